@@ -1,0 +1,143 @@
+"""Scene encoders: a CNN over a d-dimensional grid (d = 2, 3, 4), n-linear interpolation of
+its feature map at query points, and a Fourier positional encoding.
+
+Grids are channel-first without a batch axis: a scene is (C, N_0, …, N_{d−1}) and covers the
+box [lo, hi]^d with nodes at both ends (node i of axis a sits at lo + i·(hi − lo)/(N_a − 1)).
+PyTorch has no 4D convolution; ``Conv4d`` builds one from a 3D convolution whose output
+channels hold the k taps along the first axis, shifted and summed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+import torch.nn as nn
+import torch.nn.functional as F
+
+
+class Conv4d(nn.Module):
+    """4D convolution, stride 1, zero 'same' padding, odd kernel size k.
+
+    x: (B, C_in, N_0, N_1, N_2, N_3) → (B, C_out, N_0, N_1, N_2, N_3), with
+    y[:, o, i] = b_o + Σ_j Σ_c W[o, c, j] ⋆₃ x[:, c, i + j − k//2]  (⋆₃: 3D correlation).
+    """
+
+    def __init__(self, in_channels: int, out_channels: int, kernel_size: int = 3, bias: bool = True):
+        super().__init__()
+        if kernel_size % 2 != 1:
+            raise ValueError("Conv4d needs an odd kernel size")
+        self.k = kernel_size
+        self.in_channels, self.out_channels = in_channels, out_channels
+        self.weight = nn.Parameter(torch.empty(out_channels, in_channels, *(kernel_size,) * 4))
+        self.bias = nn.Parameter(torch.zeros(out_channels)) if bias else None
+        fan_in = in_channels * kernel_size**4
+        nn.init.uniform_(self.weight, -1 / math.sqrt(fan_in), 1 / math.sqrt(fan_in))
+        if self.bias is not None:
+            nn.init.uniform_(self.bias, -1 / math.sqrt(fan_in), 1 / math.sqrt(fan_in))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        B, C, N0, N1, N2, N3 = x.shape
+        k, p, O = self.k, self.k // 2, self.out_channels
+        # taps along axis 0 become extra output channels of one 3D convolution
+        w3 = self.weight.permute(2, 0, 1, 3, 4, 5).reshape(k * O, C, k, k, k)
+        slices = x.permute(0, 2, 1, 3, 4, 5).reshape(B * N0, C, N1, N2, N3)
+        y = F.conv3d(slices, w3, padding=p).reshape(B, N0, k, O, N1, N2, N3)
+        y = F.pad(y, (0, 0, 0, 0, 0, 0, 0, 0, 0, 0, p, p))  # pad axis N0
+        out = sum(y[:, j : j + N0, j] for j in range(k))  # tap j reads slice i + j − p
+        out = out.permute(0, 2, 1, 3, 4, 5)
+        if self.bias is not None:
+            out = out + self.bias.view(1, O, 1, 1, 1, 1)
+        return out
+
+
+def conv_nd(d: int, in_ch: int, out_ch: int, k: int = 3) -> nn.Module:
+    if d == 2:
+        return nn.Conv2d(in_ch, out_ch, k, padding=k // 2)
+    if d == 3:
+        return nn.Conv3d(in_ch, out_ch, k, padding=k // 2)
+    if d == 4:
+        return Conv4d(in_ch, out_ch, k)
+    raise ValueError(f"no CNN for grids of dimension {d} (2, 3 or 4)")
+
+
+class GridCNN(nn.Module):
+    """A small CNN: (C_in, N_0, …) → feature map (feature_dim, N_0, …), same resolution."""
+
+    def __init__(self, d: int, in_channels: int, hidden: int, feature_dim: int, layers: int = 3):
+        super().__init__()
+        if layers < 1:
+            raise ValueError("GridCNN needs at least one layer")
+        self.d = d
+        chans = [in_channels] + [hidden] * (layers - 1) + [feature_dim]
+        mods: list[nn.Module] = []
+        for i in range(layers):
+            mods.append(conv_nd(d, chans[i], chans[i + 1]))
+            if i < layers - 1:
+                mods.append(nn.SiLU())
+        self.net = nn.Sequential(*mods)
+
+    def forward(self, grid: torch.Tensor) -> torch.Tensor:
+        if grid.dim() != self.d + 1:
+            raise ValueError(f"expected a grid (C, N_0..N_{self.d - 1}), got shape {tuple(grid.shape)}")
+        return self.net(grid.unsqueeze(0)).squeeze(0)
+
+
+def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> torch.Tensor:
+    """n-linear interpolation (bi-, tri-, quadrilinear, …) of fmap: (C, N_0, …, N_{d−1}) at
+    points x: (..., d) in [lo, hi]^d (clamped to the box) → features (..., C) in fmap's dtype.
+    Differentiable in both fmap and x."""
+    C, *N = fmap.shape
+    d = len(N)
+    if x.shape[-1] != d:
+        raise ValueError(f"points have {x.shape[-1]} coordinates, the grid has {d} axes")
+    batch = x.shape[:-1]
+    xf = x.reshape(-1, d).to(fmap.dtype)
+    sizes = torch.tensor(N, device=x.device, dtype=fmap.dtype)
+    u = ((xf - lo) / (hi - lo)) * (sizes - 1)
+    u = torch.minimum(u.clamp_min(0.0), sizes - 1)
+    i0 = torch.minimum(u.detach().floor(), (sizes - 2).clamp_min(0)).long()
+    frac = u - i0.to(u.dtype)
+    strides = [1] * d
+    for a in range(d - 2, -1, -1):
+        strides[a] = strides[a + 1] * N[a + 1]
+    flat = fmap.reshape(C, -1)
+    out = torch.zeros(xf.shape[0], C, dtype=fmap.dtype, device=fmap.device)
+    for corner in range(2**d):
+        idx = torch.zeros(xf.shape[0], dtype=torch.long, device=x.device)
+        wgt = torch.ones(xf.shape[0], dtype=fmap.dtype, device=fmap.device)
+        for a in range(d):
+            bit = (corner >> (d - 1 - a)) & 1
+            idx = idx + (i0[:, a] + bit).clamp(max=N[a] - 1) * strides[a]
+            wgt = wgt * (frac[:, a] if bit else 1.0 - frac[:, a])
+        out = out + wgt.unsqueeze(-1) * flat[:, idx].T
+    return out.reshape(*batch, C)
+
+
+class FourierEncoding(nn.Module):
+    """PE(x) = [x, sin(2^k π x), cos(2^k π x)]_{k<F}: (..., d) → (..., d(1 + 2F))."""
+
+    def __init__(self, d: int, frequencies: int):
+        super().__init__()
+        self.d, self.frequencies = d, frequencies
+        self.register_buffer("scales", (2.0 ** torch.arange(frequencies)) * math.pi, persistent=False)
+
+    @property
+    def out_dim(self) -> int:
+        return self.d * (1 + 2 * self.frequencies)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if self.frequencies == 0:
+            return x
+        ang = x.unsqueeze(-1) * self.scales.to(x.dtype)
+        return torch.cat([x, torch.sin(ang).flatten(-2), torch.cos(ang).flatten(-2)], dim=-1)
+
+
+def mlp(in_dim: int, hidden: int, out_dim: int, layers: int = 3) -> nn.Sequential:
+    dims = [in_dim] + [hidden] * (layers - 1) + [out_dim]
+    mods: list[nn.Module] = []
+    for i in range(layers):
+        mods.append(nn.Linear(dims[i], dims[i + 1]))
+        if i < layers - 1:
+            mods.append(nn.SiLU())
+    return nn.Sequential(*mods)

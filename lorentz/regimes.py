@@ -1,0 +1,122 @@
+"""Regimes as data: a typed run configuration plus a task, all trained by ``train.train``.
+
+The spacetime regimes live here; robotics registers its own with ``register_regime``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field as dc_field
+from typing import Any, Callable
+
+import torch
+
+from .clamp import ClampConfig
+from .field import FieldConfig, MetricField
+from .loss import path_costs
+from .paths import PathConfig, ingoing_paths, outgoing_paths
+from .probes import lorentzian_probe
+from .train import TrainConfig
+
+
+@dataclass(frozen=True)
+class SpacetimeRun:
+    """A Lorentzian spacetime run: ingoing paths are positive, outgoing negative."""
+
+    regime: str = "btz3d"
+    field: FieldConfig = dc_field(default_factory=FieldConfig)
+    paths: PathConfig = dc_field(default_factory=PathConfig)
+    train: TrainConfig = dc_field(default_factory=TrainConfig)
+
+    def __post_init__(self) -> None:
+        if self.field.signature != "lorentzian":
+            raise ValueError("a spacetime run needs a Lorentzian signature")
+
+
+class SpacetimeTask:
+    """Fresh (or pooled) ingoing/outgoing worldlines and a fixed held-out evaluation set."""
+
+    def __init__(self, cfg: SpacetimeRun):
+        self.cfg = cfg
+        self.n = cfg.field.n
+        pc = cfg.paths
+        g = torch.Generator().manual_seed(cfg.train.seed * 7919 + 17)
+        self.eval_pos = ingoing_paths(pc.eval_paths, self.n, pc, g)
+        self.eval_neg = outgoing_paths(pc.eval_paths, self.n, pc, g)
+        self.pool_pos = self.pool_neg = None
+        if pc.pool > 0:
+            gp = torch.Generator().manual_seed(cfg.train.seed * 104729 + 3)
+            self.pool_pos = ingoing_paths(pc.pool, self.n, pc, gp)
+            self.pool_neg = outgoing_paths(pc.pool, self.n, pc, gp)
+
+    def scene(self):
+        return None  # the field's own fixed latent grid
+
+    def batch(self, gen: torch.Generator):
+        pc = self.cfg.paths
+        if self.pool_pos is None:
+            return ingoing_paths(pc.n_pos, self.n, pc, gen), outgoing_paths(pc.n_neg, self.n, pc, gen)
+        ip = torch.randint(len(self.pool_pos), (pc.n_pos,), generator=gen)
+        ineg = torch.randint(len(self.pool_neg), (pc.n_neg,), generator=gen)
+        return self.pool_pos[ip], self.pool_neg[ineg]
+
+    def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]:
+        dev = fmap.device
+        cp = path_costs(lambda x: field(x, fmap), self.eval_pos.to(dev))
+        cn = path_costs(lambda x: field(x, fmap), self.eval_neg.to(dev))
+        out = {"eval_pos_cost": float(cp.mean()), "eval_neg_cost": float(cn.mean()),
+               "separation": float(cn.mean() / cp.mean())}
+        out.update(lorentzian_probe(field, fmap))
+        return out
+
+
+@dataclass(frozen=True)
+class Regime:
+    name: str
+    config_cls: type
+    default: Callable[[], Any]
+    make_task: Callable[[Any], Any]
+    make_field: Callable[[Any], MetricField]
+    summary: str = ""
+
+
+REGIMES: dict[str, Regime] = {}
+
+
+def register_regime(regime: Regime) -> None:
+    REGIMES[regime.name] = regime
+
+
+def get_regime(name: str) -> Regime:
+    if name not in REGIMES:
+        raise KeyError(f"unknown regime {name!r}; known: {', '.join(sorted(REGIMES))}")
+    return REGIMES[name]
+
+
+def btz3d() -> SpacetimeRun:
+    """Section 3D of the paper: (t, x, y) ∈ [−1, 1]³, latent grid 12³, radial clamp
+    L_c = 6, L_f = 0.5, r_tr = 0.35, w = 0.01."""
+    return SpacetimeRun(
+        regime="btz3d",
+        field=FieldConfig(n=3, signature="lorentzian", grid_shape=(12, 12, 12),
+                          clamp=ClampConfig(kind="radial", L_c=6.0, L_f=0.5, r_tr=0.35, w=0.01)),
+    )
+
+
+def schwarzschild4d() -> SpacetimeRun:
+    """Section 4D of the paper: (t, x, y, z) ∈ [−1, 1]⁴, latent grid 12⁴, radial clamp
+    L_c = 8, L_f = 0.5, r_tr = 0.20, w = 0.01."""
+    return SpacetimeRun(
+        regime="schwarzschild4d",
+        field=FieldConfig(n=4, signature="lorentzian", grid_shape=(12, 12, 12, 12),
+                          clamp=ClampConfig(kind="radial", L_c=8.0, L_f=0.5, r_tr=0.20, w=0.01)),
+    )
+
+
+def _spacetime_field(cfg: SpacetimeRun) -> MetricField:
+    return MetricField(cfg.field)
+
+
+register_regime(Regime("btz3d", SpacetimeRun, btz3d, SpacetimeTask, _spacetime_field,
+                       "3D Lorentzian, BTZ-like horizon"))
+register_regime(Regime("schwarzschild4d", SpacetimeRun, schwarzschild4d, SpacetimeTask, _spacetime_field,
+                       "4D Lorentzian, Schwarzschild-like horizon"))
