@@ -53,7 +53,7 @@ def save_checkpoint(state: TrainState, path: str | os.PathLike) -> Path:
         "epoch": state.epoch,
         "history": state.history,
         "complete": state.epoch >= state.cfg.train.epochs,
-        "software": {"lorentz": __version__, "torch": torch.__version__},
+        "software": {"lorentz": __version__, "torch": str(torch.__version__)},
     }
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
     os.close(fd)
@@ -76,8 +76,8 @@ def read_checkpoint(path: str | os.PathLike) -> dict:
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
     except (pickle.UnpicklingError, zipfile.BadZipFile, RuntimeError, EOFError, ValueError, OSError) as e:
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise CheckpointError(f"{path} is not a readable lorentz checkpoint ({first[:160]})") from None
+        kind = "unsafe or foreign objects" if isinstance(e, pickle.UnpicklingError) else "not a torch file, or damaged"
+        raise CheckpointError(f"{path} is not a readable lorentz checkpoint ({kind})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise CheckpointError(f"{path} is not a lorentz checkpoint (no '{FORMAT}' header)")
     if data.get("version") != VERSION:

@@ -133,9 +133,9 @@ def train(state: TrainState, task: Task, observers: list[Observer] = ()) -> Trai
         metrics = {
             "epoch": epoch,
             "loss": float(loss.detach()),
-            "pos_cost": float(cp.mean()),
-            "neg_cost": float(cn.mean()),
-            "train_separation": float(cn.mean() / cp.mean()),
+            "pos_cost": float(cp.detach().mean()),
+            "neg_cost": float(cn.detach().mean()),
+            "train_separation": float(cn.detach().mean() / cp.detach().mean()),
             "grad_norm": float(grad_norm),
         }
         metrics["step_seconds"] = time.perf_counter() - t_start

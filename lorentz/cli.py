@@ -1,0 +1,142 @@
+"""Shared command-line plumbing: one-line errors, --set parsing, the training command.
+
+Used by ``python -m lorentz`` and ``python -m robotics``.  A user error prints one line
+``error: …`` on standard error and exits with status 2; nothing is lost on the way, since a
+run's checkpoint is written atomically every ``checkpoint_every`` epochs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import torch
+
+from .checkpoint import CheckpointError, CheckpointWriter, build_field, read_checkpoint, resume_state, config_of
+from .config import ConfigError, apply_overrides
+from .progress import ProgressBar
+from .regimes import get_regime
+from .train import Observer, new_state, resolve_device, train
+
+USER_ERRORS = (CheckpointError, ConfigError, FileNotFoundError, ValueError, KeyError, FloatingPointError)
+
+# Observers beyond the progress bar and checkpoint writer (e.g. the Rerun recorder) are
+# contributed here as factories (out_dir, cfg) -> Observer | None.
+OBSERVER_FACTORIES: list[Callable[[Path, Any, dict], Observer | None]] = []
+# Steps run after a finished training run, e.g. writing the HTML report: (out_dir, ckpt_path) -> None.
+POST_TRAIN_HOOKS: list[Callable[[Path, Path, dict], None]] = []
+
+
+def fail(message: str, code: int = 2) -> None:
+    print(f"error: {message}", file=sys.stderr)
+    raise SystemExit(code)
+
+
+def user_error_text(e: BaseException) -> str:
+    if isinstance(e, KeyError):
+        return str(e.args[0]) if e.args else "unknown key"
+    return str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+
+
+def guarded(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | None], int]:
+    """Wrap a CLI main: user errors become one line and exit 2; Ctrl-C exits 130."""
+
+    def run(argv=None) -> int:
+        try:
+            return main(argv)
+        except USER_ERRORS as e:
+            fail(user_error_text(e))
+        except KeyboardInterrupt:
+            print("interrupted; the last checkpoint is kept (use --resume)", file=sys.stderr)
+            raise SystemExit(130)
+        return 0
+
+    return run
+
+
+def add_train_arguments(p) -> None:
+    p.add_argument("--out", required=True, help="run directory (ckpt.pt, train.rrd, report.html)")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a configuration value, e.g. --set epochs=30 --set w=0.02")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/ckpt.pt")
+    p.add_argument("--force", action="store_true", help="start over even if OUT/ckpt.pt exists")
+    p.add_argument("--device", default=None, help="cpu | cuda | cuda:K (default: cuda if available)")
+    p.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-rerun", action="store_true", help="do not write OUT/train.rrd")
+    p.add_argument("--rerun-spawn", action="store_true", help="also stream to a newly spawned Rerun viewer")
+    p.add_argument("--rerun-connect", default=None, metavar="URL", help="also stream to a running Rerun viewer")
+    p.add_argument("--no-report", action="store_true", help="do not write OUT/report.html")
+
+
+def prepare_config(regime_name: str, sets: list[str], device: str | None, base: Any = None) -> Any:
+    regime = get_regime(regime_name)
+    cfg = regime.default() if base is None else base
+    cfg = apply_overrides(cfg, sets)
+    if device is not None:
+        cfg = apply_overrides(cfg, [f"train.device={device}"])
+    return cfg
+
+
+def run_training(regime_name: str, out: str | os.PathLike, sets: list[str] = (), resume: bool = False,
+                 force: bool = False, device: str | None = None, quiet: bool = False,
+                 options: dict | None = None, base_config: Any = None) -> tuple[Any, Path]:
+    """Train (or resume) a run in ``out``; returns (final TrainState, checkpoint path)."""
+    options = dict(options or {})
+    out = Path(out)
+    ckpt = out / "ckpt.pt"
+    if ckpt.exists() and not (resume or force):
+        data = read_checkpoint(ckpt)
+        raise ValueError(f"{ckpt} exists (epoch {data['epoch']}); pass --resume to continue or --force to start over")
+    if resume and ckpt.exists():
+        data = read_checkpoint(ckpt)
+        if data["regime"] != regime_name:
+            raise ValueError(f"{ckpt} holds a {data['regime']} run, not {regime_name}")
+        cfg = prepare_config(regime_name, list(sets), device, base=config_of(data))
+        state = resume_state(ckpt, resolve_device(cfg.train.device), cfg)
+    else:
+        cfg = prepare_config(regime_name, list(sets), device, base=base_config)
+        dev = resolve_device(cfg.train.device)
+        state = new_state(cfg, build_field(cfg), dev)
+    out.mkdir(parents=True, exist_ok=True)
+    task = get_regime(regime_name).make_task(cfg)
+    observers: list[Observer] = [ProgressBar(regime_name, disable=quiet),
+                                 CheckpointWriter(ckpt, cfg.train.checkpoint_every)]
+    for factory in OBSERVER_FACTORIES:
+        ob = factory(out, cfg, options)
+        if ob is not None:
+            observers.append(ob)
+    train(state, task, observers)
+    for hook in POST_TRAIN_HOOKS:
+        hook(out, ckpt, options)
+    return state, ckpt
+
+
+SUMMARY_KEYS = ("loss", "separation", "eval_pos_cost", "eval_neg_cost", "g_tt_center", "g_tt_far",
+                "horizon_r", "clamp_saturation", "pass_rate")
+
+
+def summary_lines(state, ckpt: Path) -> list[str]:
+    last = next((h for h in reversed(state.history) if "separation" in h), state.history[-1])
+    secs = [h["step_seconds"] for h in state.history if "step_seconds" in h]
+    lines = [f"run        {state.cfg.regime}, {state.epoch}/{state.cfg.train.epochs} epochs",
+             f"checkpoint {ckpt}"]
+    for k in SUMMARY_KEYS:
+        if k in last:
+            v = last[k]
+            lines.append(f"{k:<18} {'-' if isinstance(v, float) and math.isnan(v) else f'{v:.6g}'}")
+    if secs:
+        lines.append(f"{'step seconds':<18} {sum(secs) / len(secs):.4f} (mean)")
+    return lines
+
+
+def write_json(path: Path, obj: Any) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2, default=float))
+    os.replace(tmp, path)
