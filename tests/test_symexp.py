@@ -1,0 +1,105 @@
+"""cartan_exp against torch.linalg.matrix_exp: forward and gradient, random and degenerate."""
+
+import pytest
+import torch
+
+from lorentz.clamp import cartan_factor
+from lorentz.symexp import cartan_exp, exp_divided_differences, sym_expm
+
+# float64 tolerances: relative 1e-10 on values, 1e-8 on gradients
+RTOL, ATOL = 1e-10, 1e-12
+GRTOL, GATOL = 1e-8, 1e-10
+
+
+def rand_sym(batch, n, scale=1.0, seed=0):
+    g = torch.Generator().manual_seed(seed)
+    A = scale * torch.randn(batch, n, n, generator=g, dtype=torch.float64)
+    return 0.5 * (A + A.transpose(-1, -2))
+
+
+def degenerate(n, seed=0):
+    """H = t0·I, and H with a repeated eigenvalue pair (U diag(a, a, b, …) Uᵀ)."""
+    g = torch.Generator().manual_seed(seed)
+    iso = 0.7 * torch.eye(n, dtype=torch.float64)
+    Q, _ = torch.linalg.qr(torch.randn(n, n, generator=g, dtype=torch.float64))
+    lam = torch.linspace(-1.0, 1.0, n, dtype=torch.float64)
+    lam[1] = lam[0]
+    rep = Q @ torch.diag(lam) @ Q.T
+    return torch.stack([iso, 0.5 * (rep + rep.T)])
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 6])
+def test_forward_matches_matrix_exp(n):
+    H = torch.cat([rand_sym(16, n, 2.0, n), degenerate(n)])
+    assert torch.allclose(sym_expm(H), torch.linalg.matrix_exp(H), rtol=RTOL, atol=ATOL)
+    L = torch.full((len(H),), 0.8, dtype=torch.float64)
+    E, mu, s = cartan_exp(H, L)
+    c = cartan_factor(torch.linalg.eigvalsh(H).abs().amax(-1), L)
+    assert torch.allclose(E, torch.linalg.matrix_exp(c[:, None, None] * H), rtol=RTOL, atol=ATOL)
+    assert torch.allclose(mu, c[:, None] * torch.linalg.eigvalsh(H), rtol=RTOL, atol=ATOL)
+
+
+@pytest.mark.parametrize("n", [2, 3, 4, 6])
+def test_gradient_matches_matrix_exp_including_degenerate(n):
+    H0 = torch.cat([rand_sym(8, n, 1.5, 10 + n), degenerate(n, 3)])
+    W = rand_sym(len(H0), n, 1.0, 99)  # a fixed cotangent
+    H1 = H0.clone().requires_grad_(True)
+    (sym_expm(H1) * W).sum().backward()
+    H2 = H0.clone().requires_grad_(True)
+    (torch.linalg.matrix_exp(H2) * W).sum().backward()
+    assert torch.isfinite(H1.grad).all()
+    assert torch.allclose(H1.grad, H2.grad, rtol=GRTOL, atol=GATOL)
+
+
+def test_eigh_backward_would_fail_where_ours_does_not():
+    """torch.linalg.eigh's own backward is undefined at repeated eigenvalues (the reason for ours)."""
+    H = (0.7 * torch.eye(3, dtype=torch.float64)).requires_grad_(True)
+    lam, U = torch.linalg.eigh(H)
+    (U * torch.exp(lam).unsqueeze(-2) @ U.T).sum().backward()
+    assert not torch.isfinite(H.grad).all()
+    H2 = (0.7 * torch.eye(3, dtype=torch.float64)).requires_grad_(True)
+    sym_expm(H2).sum().backward()
+    assert torch.allclose(H2.grad, torch.exp(torch.tensor(0.7, dtype=torch.float64)) * torch.ones(3, 3, dtype=torch.float64))
+
+
+@pytest.mark.parametrize("n", [3, 4])
+def test_clamped_gradcheck(n):
+    """Whole chain incl. the clamp factor's dependence on ‖H‖ and on L, by finite differences."""
+    H = rand_sym(3, n, 2.0, 5).requires_grad_(True)
+    L = torch.tensor([0.5, 1.3, 6.0], dtype=torch.float64, requires_grad=True)
+
+    def f(H, L):
+        Hs = 0.5 * (H + H.transpose(-1, -2))
+        E, mu, _ = cartan_exp(Hs, L)
+        return E, mu
+
+    assert torch.autograd.gradcheck(f, (H, L), eps=1e-6, atol=1e-6, rtol=1e-5)
+
+
+def test_isotropic_clamp_gradient_matches_closed_form():
+    """H = t·I: E = exp(c(t)·t)·I with c(t) = tanh(t/L)/(t/L + ε), so dΣE/dt = n·e^{tanh(t/L)L'}·d/dt[...]."""
+    n, t, L = 3, 2.0, 1.5
+    tt = torch.tensor(t, dtype=torch.float64, requires_grad=True)
+    E, _, _ = cartan_exp(tt * torch.eye(n, dtype=torch.float64), torch.tensor(L, dtype=torch.float64))
+    torch.diagonal(E).sum().backward()
+    tt2 = torch.tensor(t, dtype=torch.float64, requires_grad=True)
+    ref = n * torch.exp(cartan_factor(tt2, L) * tt2)
+    ref.backward()
+    assert torch.allclose(tt.grad, tt2.grad, rtol=1e-10)
+
+
+def test_spectral_radius_bounded_by_L():
+    H = rand_sym(200, 4, 30.0, 7)
+    L = torch.rand(200, dtype=torch.float64) * 5 + 0.1
+    _, mu, s = cartan_exp(H, L)
+    assert (mu.abs().amax(-1) <= L).all()
+    assert torch.allclose(s, torch.linalg.eigvalsh(H).abs().amax(-1))
+
+
+def test_divided_differences_limits():
+    mu = torch.tensor([0.3, 0.3 + 1e-9, 2.0], dtype=torch.float64)
+    F = exp_divided_differences(mu)
+    assert torch.allclose(torch.diagonal(F), torch.exp(mu), rtol=1e-14)
+    assert torch.allclose(F[0, 1], torch.exp(torch.tensor(0.3, dtype=torch.float64)), rtol=1e-8)
+    exact = (torch.exp(mu[2]) - torch.exp(mu[0])) / (mu[2] - mu[0])
+    assert torch.allclose(F[0, 2], exact, rtol=1e-13)
