@@ -28,7 +28,10 @@ def test_field_output_is_float64_lorentzian_and_clamped():
     assert ((ev < 0).sum(-1) == 1).all()
     r = pts(4000)[:, 1:].norm(dim=-1)
     assert torch.allclose(s.L, cfg.field.clamp.scale(r))
-    assert torch.allclose(torch.linalg.det(s.G).abs(), torch.exp(2 * s.mu.sum(-1)), rtol=1e-8)
+    # |det G| = exp(2 tr H̃); LU's relative error grows with the condition number κ = e^{2(μmax − μmin)}
+    kappa = torch.exp(2 * (s.mu.amax(-1) - s.mu.amin(-1)))
+    rel = (torch.linalg.det(s.G).abs() / torch.exp(2 * s.mu.sum(-1)) - 1).abs()
+    assert (rel <= 1e-10 + 1e-14 * kappa).all()
 
 
 def test_frozen_time_axis_makes_field_static():
