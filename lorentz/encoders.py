@@ -95,7 +95,7 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
     xf = x.reshape(-1, d).to(fmap.dtype)
     sizes = torch.tensor(N, device=x.device, dtype=fmap.dtype)
     u = ((xf - lo) / (hi - lo)) * (sizes - 1)
-    u = torch.minimum(u.clamp_min(0.0), sizes - 1)
+    u = torch.clamp(u.clamp_min(0.0), max=sizes - 1)  # clamp passes the full gradient on the faces
     i0 = torch.minimum(u.detach().floor(), (sizes - 2).clamp_min(0)).long()
     frac = u - i0.to(u.dtype)
     strides = [1] * d
