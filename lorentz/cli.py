@@ -27,7 +27,8 @@ from .train import Observer, new_state, resolve_device, train
 USER_ERRORS = (CheckpointError, ConfigError, FileNotFoundError, ValueError, KeyError, FloatingPointError)
 
 # Observers beyond the progress bar and checkpoint writer (e.g. the Rerun recorder) are
-# contributed here as factories (out_dir, cfg) -> Observer | None.
+# contributed here as factories (out_dir, cfg, options) -> Observer | None; options holds the
+# command-line options plus "task", the run's Task (its scene and paths).
 OBSERVER_FACTORIES: list[Callable[[Path, Any, dict], Observer | None]] = []
 # Steps run after a finished training run, e.g. writing the HTML report: (out_dir, ckpt_path) -> None.
 POST_TRAIN_HOOKS: list[Callable[[Path, Path, dict], None]] = []
@@ -109,7 +110,7 @@ def run_training(regime_name: str, out: str | os.PathLike, sets: list[str] = (),
     observers: list[Observer] = [ProgressBar(regime_name, disable=quiet),
                                  CheckpointWriter(ckpt, cfg.train.checkpoint_every)]
     for factory in OBSERVER_FACTORIES:
-        ob = factory(out, cfg, options)
+        ob = factory(out, cfg, {**options, "task": task})
         if ob is not None:
             observers.append(ob)
     train(state, task, observers)
