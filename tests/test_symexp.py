@@ -2,6 +2,7 @@
 
 import pytest
 import torch
+from hypothesis import given, settings, strategies as st
 
 from lorentz.clamp import cartan_factor
 from lorentz.symexp import cartan_exp, exp_divided_differences, sym_expm
@@ -88,9 +89,11 @@ def test_isotropic_clamp_gradient_matches_closed_form():
     assert torch.allclose(tt.grad, tt2.grad, rtol=1e-10)
 
 
-def test_spectral_radius_bounded_by_L():
-    H = rand_sym(200, 4, 30.0, 7)
-    L = torch.rand(200, dtype=torch.float64) * 5 + 0.1
+@settings(max_examples=25, deadline=None)
+@given(n=st.sampled_from([2, 3, 4, 6]), seed=st.integers(0, 9999), scale=st.floats(0.01, 100.0))
+def test_spectral_radius_bounded_by_L(n, seed, scale):
+    H = rand_sym(200, n, scale, seed)
+    L = torch.rand(200, dtype=torch.float64, generator=torch.Generator().manual_seed(seed)) * 5 + 0.1
     _, mu, s = cartan_exp(H, L)
     assert (mu.abs().amax(-1) <= L).all()
     assert torch.allclose(s, torch.linalg.eigvalsh(H).abs().amax(-1))
