@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from . import recording, report_hook
 from .cli import add_train_arguments, guarded, run_training, summary_lines
 from .config import describe
 from .regimes import REGIMES, get_regime
@@ -45,11 +46,17 @@ def main(argv=None) -> int:
 
         torch.set_num_threads(max(1, args.threads))
         get_regime(args.regime)
+        recording.install()  # OUT/train.rrd (--no-rerun: off)
+        report_hook.install()  # OUT/report.html (--no-report: off)
         options = {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
                    "rerun_connect": args.rerun_connect, "report": not args.no_report}
         state, ckpt = run_training(args.regime, args.out, args.sets, resume=args.resume, force=args.force,
                                    device=args.device, quiet=args.quiet, options=options)
         print("\n".join(summary_lines(state, ckpt)))
+        if options["rerun"] and (ckpt.parent / "train.rrd").exists():
+            print(f"recording  {ckpt.parent / 'train.rrd'} (open: rerun {ckpt.parent / 'train.rrd'})")
+        if options["report"] and (ckpt.parent / "report.html").exists():
+            print(f"report     {ckpt.parent / 'report.html'}")
         print(f"validate: python -m analysis.horizon {ckpt}")
         return 0
     from .scan import run_scan, table_lines
