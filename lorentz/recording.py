@@ -193,7 +193,8 @@ class TrainingRecorder(Observer):
         self.lo, self.hi = (float(b) for b in cfg.field.box)
         self.rec = None
         self._blueprint_sent = False
-        self._keys: set[str] = set()
+        self._keys: set[str] = set()  # logged (finite at least once)
+        self._seen: set[str] = set()  # numeric metrics, NaN included (e.g. horizon_r before a horizon)
         self._last_view = None
 
     # -- set-up
@@ -257,6 +258,7 @@ class TrainingRecorder(Observer):
         import rerun as rr
 
         self.rec.set_time("epoch", sequence=int(epoch))
+        self._seen.update(k for k, v in metrics.items() if k not in NOT_PLOTTED and isinstance(v, (int, float)))
         for k, v in _finite_numbers(metrics).items():
             if k not in self._keys:
                 self._keys.add(k)
@@ -362,12 +364,12 @@ class TrainingRecorder(Observer):
         grouped = set()
         series = []
         for title, keys in METRIC_GROUPS:
-            present = [k for k in keys if k in self._keys]
+            present = [k for k in keys if k in self._seen]
             grouped.update(keys)
             if present:
                 series.append(rrb.TimeSeriesView(name=title, origin="/metrics",
                                                  contents=[f"+ /{_entity(k)}" for k in present]))
-        rest = sorted(self._keys - grouped)
+        rest = sorted(self._seen - grouped)
         if rest:
             series.append(rrb.TimeSeriesView(name="other metrics", origin="/metrics",
                                              contents=[f"+ /{_entity(k)}" for k in rest]))
