@@ -1,0 +1,108 @@
+"""Forward kinematics of the paper's 6-DOF arm (Table "DH parameters"), standard DH.
+
+Standard (distal) Denavit–Hartenberg: the transform from frame i−1 to frame i is
+
+    A_i(θ_i) = Rot_z(θ_i) · Trans_z(d_i) · Trans_x(a_i) · Rot_x(α_i)
+
+        = [[cθ, −sθ cα,  sθ sα, a cθ],
+           [sθ,  cθ cα, −cθ sα, a sθ],
+           [ 0,     sα,     cα,    d],
+           [ 0,      0,      0,    1]],
+
+and T_i = A_1 ⋯ A_i, T_0 = I (the base frame sits at the world origin).  With the paper's
+table (d = 0.5, 0, 0, 0.3, 0, 0.15; a = 0, 0.8, 0.7, 0, 0, 0; α = π/2, 0, 0, π/2, −π/2, 0)
+the frame origins o_0 … o_6 are: the base o_0 = 0, the shoulder o_1 = (0, 0, 0.5) (fixed for
+every q), the elbow o_2, the wrist o_3, o_4 = o_5 (joints 4 and 5 share an origin), and the
+flange o_6.  Joints are revolute, q ∈ [−π, π]⁶ (no wrap-around: the box is the configuration
+space).
+
+Everything is batched and differentiable in torch: q: (..., 6) → T: (..., 7, 4, 4), origins
+(..., 7, 3), in q's dtype.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+DH_D = (0.5, 0.0, 0.0, 0.3, 0.0, 0.15)
+DH_A = (0.0, 0.8, 0.7, 0.0, 0.0, 0.0)
+DH_ALPHA = (math.pi / 2, 0.0, 0.0, math.pi / 2, -math.pi / 2, 0.0)
+JOINT_LIMITS = (-math.pi, math.pi)
+DOF = 6
+
+
+@dataclass(frozen=True)
+class DHArm:
+    """A serial arm of revolute joints in standard DH: one (d, a, α) per joint."""
+
+    d: tuple[float, ...] = DH_D
+    a: tuple[float, ...] = DH_A
+    alpha: tuple[float, ...] = DH_ALPHA
+    limits: tuple[float, float] = JOINT_LIMITS
+
+    def __post_init__(self) -> None:
+        if not len(self.d) == len(self.a) == len(self.alpha) >= 1:
+            raise ValueError("DH table needs equal, non-empty d, a, alpha")
+        if not self.limits[0] < self.limits[1]:
+            raise ValueError("joint limits must be (lo, hi) with lo < hi")
+
+    @property
+    def dof(self) -> int:
+        return len(self.d)
+
+    def transforms(self, q: torch.Tensor) -> torch.Tensor:
+        """T: (..., dof+1, 4, 4): T[..., 0] = I, T[..., i] = A_1(q_1) ⋯ A_i(q_i)."""
+        if q.shape[-1] != self.dof:
+            raise ValueError(f"configurations must have {self.dof} joint angles, got shape {tuple(q.shape)}")
+        A = dh_transforms(q, torch.tensor(self.d, dtype=q.dtype, device=q.device),
+                          torch.tensor(self.a, dtype=q.dtype, device=q.device),
+                          torch.tensor(self.alpha, dtype=q.dtype, device=q.device))
+        eye = torch.eye(4, dtype=q.dtype, device=q.device).expand(*q.shape[:-1], 4, 4)
+        out = [eye]
+        for i in range(self.dof):
+            out.append(out[-1] @ A[..., i, :, :])
+        return torch.stack(out, dim=-3)
+
+    def origins(self, q: torch.Tensor) -> torch.Tensor:
+        """Frame origins o_0 … o_dof: (..., dof+1, 3); o_0 = 0 is the base."""
+        return self.transforms(q)[..., :3, 3]
+
+    def in_limits(self, q: torch.Tensor) -> torch.Tensor:
+        """(...) bool: every joint inside [lo, hi]."""
+        lo, hi = self.limits
+        return ((q >= lo) & (q <= hi)).all(dim=-1)
+
+    def fixed_link_count(self) -> int:
+        """Number of leading links whose end points do not depend on q.  Link k runs from
+        o_k to o_{k+1}; o_0 = 0 and o_1 = (0, 0, d_1) never move (joint 1 turns about z_0)."""
+        return 1 if self.a[0] == 0.0 else 0
+
+
+def dh_transforms(theta: torch.Tensor, d: torch.Tensor, a: torch.Tensor, alpha: torch.Tensor) -> torch.Tensor:
+    """A_i for each joint: theta (..., J), d, a, alpha (J,) → (..., J, 4, 4)."""
+    ct, st = torch.cos(theta), torch.sin(theta)
+    ca, sa = torch.cos(alpha).expand_as(theta), torch.sin(alpha).expand_as(theta)
+    zero, one = torch.zeros_like(theta), torch.ones_like(theta)
+    rows = [
+        torch.stack([ct, -st * ca, st * sa, a * ct], dim=-1),
+        torch.stack([st, ct * ca, -ct * sa, a * st], dim=-1),
+        torch.stack([zero, sa, ca, d.expand_as(theta)], dim=-1),
+        torch.stack([zero, zero, zero, one], dim=-1),
+    ]
+    return torch.stack(rows, dim=-2)
+
+
+PAPER_ARM = DHArm()
+
+
+def link_points(origins: torch.Tensor, fractions: tuple[float, ...], links: tuple[int, ...]) -> torch.Tensor:
+    """Points on links: o_k + f (o_{k+1} − o_k) for each link k in ``links`` and f in
+    ``fractions``.  origins: (..., J+1, 3) → (..., len(links)·len(fractions), 3), link-major."""
+    f = torch.tensor(fractions, dtype=origins.dtype, device=origins.device)
+    idx = torch.tensor(links, device=origins.device)
+    p0, p1 = origins[..., idx, :], origins[..., idx + 1, :]
+    pts = p0.unsqueeze(-2) + f[:, None] * (p1 - p0).unsqueeze(-2)  # (..., links, F, 3)
+    return pts.flatten(-3, -2)
