@@ -1,0 +1,103 @@
+"""The field's own curvature scalars by finite differences on the sampled grid.
+
+On one time slice t_k, with ∂ and ∂∂ of g_bc from second-order central differences
+(``np.gradient``, one-sided of second order at the box edges; time derivatives from the
+neighbouring slices, zero when the grid has one slice):
+
+    Γ_{c,ab} = ½(∂_a g_bc + ∂_b g_ac − ∂_c g_ab),   Γ^e_ab = g^{ec} Γ_{c,ab}
+    R_abcd  = ½(∂_b∂_c g_ad + ∂_a∂_d g_bc − ∂_a∂_c g_bd − ∂_b∂_d g_ac)
+              + Γ_{f,bc} Γ^f_ad − Γ_{f,bd} Γ^f_ac
+    R = g^{ac} g^{bd} R_abcd,    K = R_abcd R^abcd.
+
+This is the convention under which the sympy derivation in ``references`` gives BTZ
+R = −6/ℓ²; the tests hold the two implementations against each other.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .profiles import RadialBins
+from .sampled import SampledField
+
+
+def _grad(a: np.ndarray, coords: np.ndarray, axis: int) -> np.ndarray:
+    if len(coords) == 1:
+        return np.zeros_like(a)
+    step = np.diff(coords)
+    spacing = float(step[0]) if np.allclose(step, step[0], rtol=1e-9, atol=0) else coords  # uniform: faster path
+    return np.gradient(a, spacing, axis=axis, edge_order=2 if len(coords) >= 3 else 1)
+
+
+def slice_derivatives(sf: SampledField, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Metric and derivatives on slice k, derivative indices first (contiguous blocks):
+    g: (N..., d, d);  ∂g: (d, N..., d, d), [a, ..., b, c] = ∂_a g_bc;
+    ∂∂g: (d, d, N..., d, d), [a, e, ..., b, c] = ∂_a ∂_e g_bc."""
+    d, T = sf.d, len(sf.times)
+    lo, hi = max(0, k - 2), min(T, k + 3)
+    win, tw, kk = sf.G[lo:hi], sf.times[lo:hi], k - lo  # (W, N_1, …, d, d)
+    g = win[kk]
+    gt_win = _grad(win, tw, 0)
+    dg = np.empty((d,) + g.shape)
+    ddg = np.empty((d, d) + g.shape)
+    dg[0] = gt_win[kk]
+    ddg[0, 0] = _grad(gt_win, tw, 0)[kk]
+    for i in range(1, d):
+        dg[i] = _grad(g, sf.axes[i], i - 1)
+        ddg[0, i] = ddg[i, 0] = _grad(dg[0], sf.axes[i], i - 1)
+    for i in range(1, d):
+        for j in range(i, d):
+            ddg[i, j] = _grad(dg[i], sf.axes[j], j - 1)
+            if j != i:
+                ddg[j, i] = ddg[i, j]
+    return g, dg, ddg
+
+
+def curvature_scalars(g: np.ndarray, dg: np.ndarray, ddg: np.ndarray, chunk: int = 1024) -> tuple[np.ndarray, np.ndarray]:
+    """(R, K): (...) from g (..., d, d), ∂g (d, ..., d, d), ∂∂g (d, d, ..., d, d) (layout of
+    ``slice_derivatives``).
+
+    Contractions are batched matrix products: with P = g⁻¹ ⊗ g⁻¹ acting on index pairs and
+    R_abcd read as a (d², d²) matrix M[(ab), (cd)], R^abcd = P M P and K = Σ M ∘ (P M P).
+    Nodes are processed ``chunk`` at a time so the d⁴ temporaries stay in cache."""
+    lead, d = g.shape[:-2], g.shape[-1]
+    N = int(np.prod(lead))
+    g, dg, ddg = g.reshape(N, d, d), dg.reshape(d, N, d, d), ddg.reshape(d, d, N, d, d)
+    R, K = np.empty(N), np.empty(N)
+    for s in range(0, N, chunk):
+        e = min(N, s + chunk)
+        R[s:e], K[s:e] = _scalars(g[s:e], np.moveaxis(dg[:, s:e], 0, 1), np.moveaxis(ddg[:, :, s:e], (0, 1), (1, 2)))
+    return R.reshape(lead), K.reshape(lead)
+
+
+def _scalars(g: np.ndarray, dg: np.ndarray, ddg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    N, d = g.shape[0], g.shape[-1]
+    gi = np.linalg.inv(g)
+    gl = 0.5 * (dg.transpose(0, 3, 1, 2) + dg.transpose(0, 3, 2, 1) - dg)  # Γ_{c,ab}: [N, c, a, b]
+    gu = (gi @ gl.reshape(N, d, d * d)).reshape(N, d, d, d)  # Γ^e_ab
+    second = 0.5 * (ddg.transpose(0, 3, 1, 2, 4) + ddg.transpose(0, 1, 3, 4, 2)
+                    - ddg.transpose(0, 1, 3, 2, 4) - ddg.transpose(0, 3, 1, 4, 2))
+    # quad1[a, b, c, d] = Σ_f Γ_{f,bc} Γ^f_ad;  the second quadratic term is quad1 with c ↔ d
+    q = (np.swapaxes(gu.reshape(N, d, d * d), 1, 2) @ gl.reshape(N, d, d * d)).reshape(N, d, d, d, d)  # [a, d, b, c]
+    quad1 = q.transpose(0, 1, 3, 4, 2)
+    Rl = second + quad1 - np.swapaxes(quad1, -1, -2)  # R_abcd
+    ric = (Rl.transpose(0, 2, 4, 1, 3).reshape(N, d * d, d * d) @ gi.reshape(N, d * d, 1)).reshape(N, d, d)
+    R = (gi * ric).sum(axis=(-1, -2))
+    P = (gi[:, :, None, :, None] * gi[:, None, :, None, :]).reshape(N, d * d, d * d)
+    M = Rl.reshape(N, d * d, d * d)
+    K = (M * (P @ M @ P)).sum(axis=(-1, -2))
+    return R, K
+
+
+def field_invariants(sf: SampledField, bins: RadialBins, t: float = 0.0) -> dict:
+    """Ricci and Kretschmann scalars on the slice nearest t, with their radial medians."""
+    k = int(np.argmin(np.abs(sf.times - t)))
+    g, dg, ddg = slice_derivatives(sf, k)
+    with np.errstate(all="ignore"):
+        R, K = curvature_scalars(g, dg, ddg)
+    return {"t": float(sf.times[k]), "r": bins.r, "ricci": bins.median(R), "kretschmann": bins.median(K),
+            "ricci_median": float(np.median(R[bins.labels >= 0])),
+            "kretschmann_median": float(np.median(K[bins.labels >= 0])),
+            "method": "finite differences on the grid (2nd order)",
+            "time_derivatives": "from neighbouring slices" if len(sf.times) > 1 else "assumed zero (one slice)",
+            "_R": R, "_K": K}

@@ -1,0 +1,121 @@
+"""Fits of a learned G_tt(r) profile to the reference forms (scipy ``curve_fit``).
+
+  btz                 (3D)  G_tt = M − r²/ℓ²                    fitted M, 1/ℓ²;  r_h = ℓ√M
+  schwarzschild       (4D)  G_tt = −α(1 − r_s/r),  r ≥ r_core   fitted α, r_s;   M = r_s/2, r_h = r_s
+  reissner-nordstrom  (4D)  G_tt = −α(1 − 2M/r + Q²/r²), r ≥ r_core   fitted α, M, Q²;  r± = M ± √(M² − Q²)
+
+α is a rescaling of t (a change of coordinates, so the curvature does not depend on it).
+Each fit reports its parameters, its horizon(s) beside the profile's crossings, the RMS
+residual (absolute and relative to the RMS of the profile) and the fitted reference's Ricci
+and Kretschmann scalars at the radii where the field's own are reported.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+from scipy.optimize import OptimizeWarning, curve_fit
+
+from .references import parse_reference
+
+
+def _summary(model: str, r: np.ndarray, f: np.ndarray, pred: np.ndarray, params: dict, horizons: list[float],
+             crossings: list[float], reference: str | None, inv_r: np.ndarray | None) -> dict:
+    res = f - pred
+    rms = float(np.sqrt(np.mean(res**2)))
+    scale = float(np.sqrt(np.mean(f**2)))
+    outer = horizons[-1] if horizons else None
+    crossing = crossings[-1] if crossings else None
+    out = {"model": model, "params": params, "horizons": horizons, "crossings": crossings,
+           "horizon_minus_crossing": outer - crossing if outer is not None and crossing is not None else None,
+           "residual_rms": rms, "relative_residual": rms / scale if scale > 0 else None,
+           "r_range": [float(r.min()), float(r.max())], "points": int(len(r)), "reference": reference,
+           "ricci": None, "kretschmann": None}
+    if reference is not None and inv_r is not None:
+        ref = parse_reference(reference)
+        with np.errstate(all="ignore"):
+            out["ricci"] = ref.ricci(inv_r).tolist()
+            out["kretschmann"] = ref.kretschmann(inv_r).tolist()
+    return out
+
+
+def _curve_fit(fn, r, f, p0):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OptimizeWarning)
+        try:
+            p, _ = curve_fit(fn, r, f, p0=p0, maxfev=20000)
+        except (RuntimeError, ValueError):
+            return None
+    return p if np.all(np.isfinite(p)) else None
+
+
+def fit_btz(r: np.ndarray, f: np.ndarray, crossings: list[float], inv_r: np.ndarray | None = None) -> dict | None:
+    if len(r) < 3:
+        return None
+    c = np.polyfit(r**2, f, 1)  # start: linear in r²
+    p = _curve_fit(lambda rr, M, b: M - b * rr**2, r, f, [c[1], -c[0]])
+    if p is None:
+        return None
+    M, b = float(p[0]), float(p[1])
+    ell = 1.0 / math.sqrt(b) if b > 0 else None
+    horizons = [ell * math.sqrt(M)] if ell is not None and M > 0 else []
+    ref = f"btz:M={M:.17g},l={ell:.17g}" if ell is not None else None
+    return _summary("btz", r, f, M - b * r**2, {"M": M, "l": ell, "inv_l2": b}, horizons, crossings, ref, inv_r)
+
+
+def fit_schwarzschild(r: np.ndarray, f: np.ndarray, crossings: list[float], r_core: float,
+                      inv_r: np.ndarray | None = None) -> dict | None:
+    sel = r >= r_core
+    rr, ff = r[sel], f[sel]
+    if len(rr) < 3:
+        return None
+    # start: f = −α + α r_s / r is linear in 1/r
+    c = np.polyfit(1.0 / rr, ff, 1)
+    alpha0 = -c[1] if c[1] != 0 else 1.0
+    p = _curve_fit(lambda x, a, rs: -a * (1.0 - rs / x), rr, ff, [alpha0, c[0] / alpha0])
+    if p is None:
+        return None
+    a, rs = float(p[0]), float(p[1])
+    horizons = [rs] if rs > 0 else []
+    ref = f"schwarzschild:M={rs / 2:.17g}" if rs >= 0 else None
+    out = _summary("schwarzschild", rr, ff, -a * (1.0 - rs / rr), {"alpha": a, "r_s": rs, "M": rs / 2}, horizons,
+                   crossings, ref, inv_r)
+    out["r_core"] = r_core
+    return out
+
+
+def fit_reissner_nordstrom(r: np.ndarray, f: np.ndarray, crossings: list[float], r_core: float,
+                           inv_r: np.ndarray | None = None) -> dict | None:
+    sel = r >= r_core
+    rr, ff = r[sel], f[sel]
+    if len(rr) < 4:
+        return None
+    c = np.polyfit(1.0 / rr, ff, 2)  # f = −α + 2αM/r − αQ²/r²
+    a0 = -c[2] if c[2] != 0 else 1.0
+    p = _curve_fit(lambda x, a, M, q2: -a * (1.0 - 2 * M / x + q2 / x**2), rr, ff, [a0, c[1] / (2 * a0), -c[0] / a0])
+    if p is None:
+        return None
+    a, M, q2 = (float(v) for v in p)
+    disc = M * M - q2
+    horizons = sorted(v for v in ([M - math.sqrt(disc), M + math.sqrt(disc)] if disc >= 0 else []) if v > 0)
+    ref = f"reissner-nordstrom:M={M:.17g},Q={math.sqrt(q2):.17g}" if q2 >= 0 and M >= 0 else None
+    pred = -a * (1.0 - 2 * M / rr + q2 / rr**2)
+    out = _summary("reissner-nordstrom", rr, ff, pred, {"alpha": a, "M": M, "Q2": q2,
+                                                         "Q": math.sqrt(q2) if q2 >= 0 else None},
+                   horizons, crossings, ref, inv_r)
+    out["r_core"] = r_core
+    return out
+
+
+def reference_fits(d: int, r: np.ndarray, f: np.ndarray, crossings: list[float], r_core: float,
+                   inv_r: np.ndarray | None = None) -> list[dict]:
+    """The fits that apply in dimension d: BTZ in 3D; Schwarzschild and Reissner–Nordström in 4D."""
+    fits = []
+    if d == 3:
+        fits.append(fit_btz(r, f, crossings, inv_r))
+    elif d == 4:
+        fits.append(fit_schwarzschild(r, f, crossings, r_core, inv_r))
+        fits.append(fit_reissner_nordstrom(r, f, crossings, r_core, inv_r))
+    return [x for x in fits if x is not None]

@@ -1,0 +1,362 @@
+"""python -m analysis.horizon SOURCE [options]: the validator of Lorentzian metric fields.
+
+SOURCE is a lorentz checkpoint (sampled in float64 on a grid), a sampled field (.npz, see
+``analysis.sampled``) or a named analytic reference such as ``schwarzschild-ks:M=0.15`` or
+``btz-ef:M=0.5,l=1`` (see ``analysis.references``).  Every check runs on all three.
+
+Exit status: 0 when the analysis ran; 2 with one line on standard error for input it cannot
+use (missing or damaged file, wrong keys or shapes, non-symmetric or non-finite G, unknown
+reference or parameter, bad option); 1 when ``--expect VERDICT`` was given and differs.
+
+Python API: ``analyse(source, **options) -> dict``, the JSON result.  Its schema
+("lorentz-horizon/1"; radii and coordinates in grid units, arrays as lists, NaN/inf → null):
+
+  schema              "lorentz-horizon/1"
+  source              {kind: checkpoint|sampled|reference, name, meta}
+  grid                {shape [N_0..], dimension d, spacing h, times [..], r_max, points, resolution}
+  verdict             black_hole | shell_flip | no_horizon | inverted_horizon | inverted_shell |
+                      g_tt_positive_everywhere | multiple_crossings | degenerate | time_dependent
+                      (time_dependent: the per-slice verdicts differ)
+  verdict_over_time   verdict of the median-over-time profile
+  horizons            crossing radii of the median-over-time G_tt profile, ascending
+  touches             radii where G_tt comes within tolerance of zero without changing sign
+  g_tt_center, g_tt_center_r   G_tt in the innermost radial bin (median over time) and its radius
+  g_tt_far, far_range          G_tt over r ∈ [0.85, 0.95]·r_max (median)
+  genuine_horizon, genuine_reason   black_hole ∧ no signature violations ∧ static, and why (not)
+  signature           {expected, points, violations, degenerate, margin, violation_patterns
+                       {"2-1+": n, …}, violation_r_range, min_abs_eigenvalue_ratio,
+                       det_identity {max_abs_log_error, median_abs_log_error} | null}
+  profile             {r [B], counts [B], g_tt_over_time [B], g_tt [T][B] (angular medians),
+                       g_tt_mean [T][B] (angular means), bin_width, plus the over-time sign
+                       reading: signs, sign_changes, tolerance, crossings [{r, inside_sign, bracket}]}
+  per_slice           [{t, verdict, horizons, touches, sign_changes, g_tt_center, g_tt_far, …}]
+  static              {is_static (null: one slice), reason, max_relative_variation, per_slice_variation,
+                       pointwise_p99, g_tt_profile_variation, tolerance, verdicts_agree,
+                       per_slice_verdicts, horizon_spread, separation {paths, fresh, frozen_t0,
+                       t_reversed, log_share_retained_frozen} | null, separation_from_time}
+  clamp               {saturated_share, saturated_share_core, saturation_threshold, L_center,
+                       ceiling = −exp(2 L(0)), center_relative_gap, center_at_ceiling, note} | null
+  cross_terms         {max_abs, radial_max, tangential_max, far_abs, far_radial, far_tangential,
+                       max_relative, far_relative, relative_to, far_range}
+  symmetry            {anisotropy (median), anisotropy_p95, anisotropy_max, samples, method
+                       direct|interpolation, r_range, measure} | null (d = 2)
+  references          {fits [{model, params, horizons, crossings, horizon_minus_crossing,
+                       residual_rms, relative_residual, r_range, points, reference, ricci [B],
+                       kretschmann [B], r_core?}],
+                       invariants {t, r [B], ricci [B], kretschmann [B], ricci_median,
+                       kretschmann_median, method, time_derivatives},
+                       source {name, horizons, g_tt_center, ricci, kretschmann (sympy strings),
+                       horizons_exact} | null (for a named reference)}
+  notes               plain-language findings (e.g. a saturated clamp, time dependence)
+  options             the options the analysis ran with
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .checks import (CEILING_TOL, STATIC_TOL, SIGNATURE_MARGIN, apply_separation, clamp_check, cross_terms, genuine_horizon,
+                     separation_check, signature_check, staticity, symmetry_check)
+from .curvature import field_invariants
+from .fits import reference_fits
+from .profiles import REL_TOL, VERDICTS, g_tt_profiles, radial_bins
+from .references import FORMS, ReferenceError, looks_like_reference, parse_reference
+from .sampled import FieldError, LiveField, SampledField, grid_axes, sample_live, sample_reference
+
+SCHEMA = "lorentz-horizon/1"
+DEFAULTS = dict(resolution=None, slices=5, times=None, chunk=32768, device="cpu", margin=SIGNATURE_MARGIN,
+                zero_tol=REL_TOL, static_tol=STATIC_TOL, symmetry_samples=2000, paths=256, seed=0, fit_core=None,
+                save_field=None)
+
+
+def jsonable(x: Any) -> Any:
+    """numpy → Python; NaN/inf → None; drops keys starting with '_'."""
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items() if not str(k).startswith("_")}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, (np.bool_, bool)):
+        return bool(x)
+    if isinstance(x, (np.integer, int)):
+        return int(x)
+    if isinstance(x, (np.floating, float)):
+        return float(x) if math.isfinite(x) else None
+    return x
+
+
+def load_source(source: Any, opts: dict) -> tuple[SampledField, LiveField | None, Any, str, str]:
+    """(sampled field, live checkpoint or None, reference or None, kind, name)."""
+    grid_opts = opts["resolution"] is not None or opts["times"] is not None or opts["slices"] != DEFAULTS["slices"]
+    if isinstance(source, SampledField):
+        if grid_opts:
+            raise FieldError("resolution and time-slice options apply to checkpoints and references, not to a sampled field")
+        return source, None, None, "sampled", source.meta.get("name", "<SampledField>")
+    text = str(source)
+    path = Path(text)
+    if path.exists():
+        if path.suffix.lower() == ".npz":
+            if grid_opts:
+                raise FieldError("resolution and time-slice options apply to checkpoints and references, not to a sampled field")
+            return SampledField.load(path), None, None, "sampled", str(path)
+        live = LiveField(path, device=opts["device"], chunk=opts["chunk"])
+        axes = grid_axes(live.d, live.box, opts["resolution"], opts["slices"], opts["times"])
+        return sample_live(live, axes), live, None, "checkpoint", str(path)
+    if looks_like_reference(text):
+        ref = parse_reference(text)
+        include_origin = ref.derivation.regular_at_origin
+        axes = grid_axes(ref.dimension, (-1.0, 1.0), opts["resolution"], opts["slices"], opts["times"], include_origin)
+        return sample_reference(ref, axes, opts["chunk"]), None, ref, "reference", ref.name
+    if path.suffix or os.sep in text:
+        raise FieldError(f"no such file: {text}")
+    raise ReferenceError(f"{text!r} is neither a file nor a known reference (references: {', '.join(sorted(FORMS))})")
+
+
+def _reference_facts(ref) -> dict:
+    der = ref.derivation
+    return {"name": ref.name, "description": FORMS[ref.form].description, "horizons": ref.horizons(),
+            "horizons_exact": [str(h) for h in der.horizons], "g_tt_center": ref.g_tt_center(),
+            "g_tt_center_exact": None if der.g_tt_center is None else str(der.g_tt_center),
+            "ricci": str(der.ricci), "kretschmann": str(der.kretschmann)}
+
+
+def analyse(source: Any, **options) -> dict:
+    """Run every check on SOURCE (path, reference name or SampledField); the JSON-ready result."""
+    unknown = set(options) - set(DEFAULTS)
+    if unknown:
+        raise TypeError(f"unknown option(s): {', '.join(sorted(unknown))}")
+    opts = {**DEFAULTS, **options}
+    sf, live, ref, kind, name = load_source(source, opts)
+    if opts["save_field"] is not None:
+        sf.save(opts["save_field"])
+    bins = radial_bins(sf)
+    prof = g_tt_profiles(sf, opts["zero_tol"], bins)
+    sig = signature_check(sf, opts["margin"])
+    static = staticity(sf, prof, opts["static_tol"])
+    if live is not None:
+        static = apply_separation(static, separation_check(live, opts["paths"], opts["seed"]))
+    clamp = clamp_check(sf, prof["g_tt_center"], prof["g_tt_center_r"], [p["g_tt_center"] for p in prof["per_slice"]])
+    cross = cross_terms(sf, bins, tuple(prof["far_range"]))
+    sym = symmetry_check(sf, live, opts["symmetry_samples"], opts["seed"])
+    inv = field_invariants(sf, bins)
+    core = opts["fit_core"] if opts["fit_core"] is not None else max(0.1 * sf.r_max, 2.0 * sf.spatial_spacing)
+    fits = reference_fits(sf.d, prof["r"], prof["g_tt_over_time"], prof["horizons"], core, prof["r"])
+    genuine, why = genuine_horizon(prof["verdict"], sig, static)
+
+    notes = []
+    if clamp and clamp.get("center_at_ceiling"):
+        notes.append(clamp["note"])
+    elif clamp and clamp.get("slices_at_ceiling"):
+        ts = ", ".join(f"{sf.times[k]:g}" for k in clamp["slices_at_ceiling"])
+        notes.append(f"at t = {ts} G_tt at the centre is the clamp ceiling {clamp['ceiling']:.6g} "
+                     f"(within {100 * CEILING_TOL:g}%): a saturated clamp, not geometry")
+    if static.get("is_static") is False:
+        notes.append("the field is not static: " + static["reason"])
+    if sig["violations"]:
+        notes.append(f"{sig['violations']} of {sig['points']} points have the wrong signature")
+    if prof["over_time"]["touches"]:
+        notes.append("G_tt touches zero without changing sign at r = " +
+                     ", ".join(f"{t:.4g}" for t in prof["over_time"]["touches"]))
+
+    result = {
+        "schema": SCHEMA,
+        "source": {"kind": kind, "name": name, "meta": sf.meta},
+        "grid": {"shape": list(sf.shape), "dimension": sf.d, "spacing": sf.spatial_spacing,
+                 "times": sf.times, "r_max": sf.r_max, "points": int(np.prod(sf.shape)),
+                 "resolution": [len(a) for a in sf.axes[1:]]},
+        "verdict": prof["verdict"], "verdict_over_time": prof["over_time"]["verdict"],
+        "horizons": prof["horizons"], "touches": prof["over_time"]["touches"],
+        "g_tt_center": prof["g_tt_center"], "g_tt_center_r": prof["g_tt_center_r"],
+        "g_tt_far": prof["g_tt_far"], "far_range": prof["far_range"],
+        "genuine_horizon": genuine, "genuine_reason": why,
+        "signature": sig,
+        "profile": {"r": prof["r"], "counts": prof["counts"], "g_tt_over_time": prof["g_tt_over_time"],
+                    "g_tt": prof["g_tt"], "g_tt_mean": prof["g_tt_mean"], "bin_width": prof["bin_width"],
+                    **{k: v for k, v in prof["over_time"].items() if k not in ("verdict", "horizons", "touches")}},
+        "per_slice": prof["per_slice"],
+        "static": static, "clamp": clamp, "cross_terms": cross, "symmetry": sym,
+        "references": {"fits": fits, "invariants": inv, "source": _reference_facts(ref) if ref is not None else None},
+        "notes": notes,
+        "options": {k: v for k, v in opts.items()},
+    }
+    return jsonable(result)
+
+
+# ---------------------------------------------------------------- table
+
+def _f(v, fmt="{:.4g}") -> str:
+    return "—" if v is None else fmt.format(v)
+
+
+def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
+    """A readable table of an ``analyse`` result."""
+    g, s, st, ct = res["grid"], res["signature"], res["static"], res["cross_terms"]
+    meta = res["source"]["meta"]
+    src = res["source"]["kind"] + " " + res["source"]["name"]
+    if res["source"]["kind"] == "checkpoint":
+        src += f" ({meta.get('regime')}, epoch {meta.get('epoch')})"
+    ts = ", ".join(f"{t:g}" for t in g["times"])
+    L = [f"{'source':<12} {src}",
+         f"{'grid':<12} {' × '.join(map(str, g['shape']))} (t first), h = {g['spacing']:.4g}, t ∈ {{{ts}}}, "
+         f"r ≤ {g['r_max']:.3g}",
+         f"{'verdict':<12} {res['verdict']}   (median over time: {res['verdict_over_time']}; per slice: "
+         + ", ".join(p["verdict"] for p in res["per_slice"]) + ")",
+         f"{'horizons':<12} " + (", ".join(f"{h:.5g}" for h in res["horizons"]) or "—")
+         + (f"   touches: {', '.join(f'{t:.4g}' for t in res['touches'])}" if res["touches"] else ""),
+         f"{'G_tt':<12} centre {_f(res['g_tt_center'], '{:.6g}')} (r = {res['g_tt_center_r']:.3g})   far "
+         f"{_f(res['g_tt_far'], '{:.6g}')} (r ∈ [{res['far_range'][0]:.3g}, {res['far_range'][1]:.3g}])",
+         f"{'genuine':<12} {'yes' if res['genuine_horizon'] else 'no'}: {res['genuine_reason']}",
+         f"{'signature':<12} {s['violations']} violations, {s['degenerate']} degenerate of {s['points']} points "
+         f"(margin {s['margin']:g})" + (f", patterns {s['violation_patterns']}" if s["violations"] else "")]
+    if s["det_identity"]:
+        L.append(f"{'':<12} log|det G| = 2 tr H~: max error {s['det_identity']['max_abs_log_error']:.3g}")
+    stat = {True: "yes", False: "no", None: "unknown"}[st["is_static"]]
+    L.append(f"{'static':<12} {stat}: max relative variation {st['max_relative_variation']:.4g} (tol {st['tolerance']:g}), "
+             f"G_tt profile variation {st['g_tt_profile_variation']:.4g}, verdicts "
+             f"{'agree' if st['verdicts_agree'] else 'differ'}")
+    if st["separation"]:
+        sp = st["separation"]
+        L.append(f"{'separation':<12} fresh paths {sp['fresh']:.4g}×, field frozen at t=0 {sp['frozen_t0']:.4g}×, "
+                 f"t reversed {sp['t_reversed']:.4g}×" + ("  → from time dependence" if st["separation_from_time"] else ""))
+    c = res["clamp"]
+    if c:
+        share = _f(c["saturated_share"], "{:.3%}")
+        core = _f(c.get("saturated_share_core"), "{:.3%}")
+        L.append(f"{'clamp':<12} saturated at {share} of points (core r < r_tr: {core}); centre G_tt vs ceiling "
+                 f"-exp(2 L(0)) = {_f(c.get('ceiling'), '{:.6g}')}: gap {_f(c.get('center_relative_gap'), '{:.3%}')}"
+                 + ("  → AT THE CLAMP CEILING" if c.get("center_at_ceiling") else ""))
+    L.append(f"{'cross terms':<12} max |G_ti| {ct['max_abs']:.4g} (radial {ct['radial_max']:.4g}, tangential "
+             f"{ct['tangential_max']:.4g}); far {_f(ct['far_abs'])} (relative {_f(ct['far_relative'])})")
+    sy = res["symmetry"]
+    if sy:
+        L.append(f"{'symmetry':<12} anisotropy {sy['anisotropy']:.4g} (p95 {sy['anisotropy_p95']:.4g}, max "
+                 f"{sy['anisotropy_max']:.4g}; {sy['method']}, {sy['samples']} rotations)")
+    inv = res["references"]["invariants"]
+    L.append(f"{'curvature':<12} t = {inv['t']:g}: Ricci median {_f(inv['ricci_median'])}, Kretschmann median "
+             f"{_f(inv['kretschmann_median'])} ({inv['method']})")
+    for fit in res["references"]["fits"]:
+        ps = ", ".join(f"{k} = {_f(v)}" for k, v in fit["params"].items())
+        L.append(f"{'fit ' + fit['model'][:8]:<12} {ps}; horizons {', '.join(f'{h:.4g}' for h in fit['horizons']) or '—'}"
+                 f" vs crossing {_f(fit['crossings'][-1] if fit['crossings'] else None)}; residual rms "
+                 f"{fit['residual_rms']:.4g} (relative {_f(fit['relative_residual'])})")
+    src_ref = res["references"]["source"]
+    if src_ref:
+        L.append(f"{'reference':<12} {src_ref['name']}: horizons {src_ref['horizons_exact'] or '—'} = "
+                 f"{[round(h, 6) for h in src_ref['horizons']]}, g_tt(0) = {src_ref['g_tt_center_exact']}, "
+                 f"R = {src_ref['ricci']}, K = {src_ref['kretschmann']}")
+    for n in res["notes"]:
+        L.append(f"{'note':<12} {n}")
+    p = res["profile"]
+    r, over = p["r"], p["g_tt_over_time"]
+    step = max(1, len(r) // profile_rows)
+    times = [q["t"] for q in res["per_slice"]]
+    L.append("")
+    L.append(f"{'r':>8} {'G_tt med(t)':>13} " + " ".join(f"{'t=' + format(t, 'g'):>11}" for t in times)
+             + f" {'Ricci':>11} {'Kretsch.':>11}")
+    for i in list(range(0, len(r), step)) + ([len(r) - 1] if (len(r) - 1) % step else []):
+        L.append(f"{r[i]:>8.4f} {_f(over[i], '{:.5g}'):>13} " + " ".join(f"{_f(row[i], '{:.5g}'):>11}" for row in p["g_tt"])
+                 + f" {_f(inv['ricci'][i], '{:.4g}'):>11} {_f(inv['kretschmann'][i], '{:.4g}'):>11}")
+    return L
+
+
+# ---------------------------------------------------------------- command line
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2
+        print(f"error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _times(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--t takes comma-separated numbers, got {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="python -m analysis.horizon", description="Validate a Lorentzian metric field: horizon verdict "
+                "and physics checks for a checkpoint, a sampled field (.npz) or a named reference.")
+    p.add_argument("source", help="checkpoint file, sampled field .npz, or reference e.g. schwarzschild-ks:M=0.15 "
+                   f"(forms: {', '.join(sorted(FORMS))})")
+    p.add_argument("--resolution", type=int, default=None, help="nodes per spatial axis (default 65 in 3D, 33 in 4D;"
+                   " one fewer for references singular at r = 0)")
+    p.add_argument("--slices", type=int, default=DEFAULTS["slices"], help="time slices over the box (default 5)")
+    p.add_argument("--t", dest="times", type=_times, default=None, help="explicit time slices, e.g. 0 or -0.5,0,0.5")
+    p.add_argument("--json", dest="json_out", default=None, metavar="OUT", help="write the JSON result ('-': stdout, "
+                   "and no table)")
+    p.add_argument("--save-field", default=None, metavar="OUT.npz", help="write the sampled field")
+    p.add_argument("--expect", default=None, metavar="VERDICT", help="exit 1 unless the verdict is VERDICT")
+    p.add_argument("--margin", type=float, default=DEFAULTS["margin"], help="relative eigenvalue margin for the "
+                   "signature (default 1e-12)")
+    p.add_argument("--zero-tol", type=float, default=DEFAULTS["zero_tol"], help="G_tt counts as zero below this "
+                   "fraction of median |G_tt| (default 2e-3)")
+    p.add_argument("--static-tol", type=float, default=DEFAULTS["static_tol"], help="largest relative variation of "
+                   "G over time for a static field (default 0.05)")
+    p.add_argument("--symmetry-samples", type=int, default=DEFAULTS["symmetry_samples"])
+    p.add_argument("--paths", type=int, default=DEFAULTS["paths"], help="fresh paths per kind for the separation test")
+    p.add_argument("--fit-core", type=float, default=None, help="inner radius of the 4D fits (default max(0.1 r_max, 2h))")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--device", default="cpu", help="device for evaluating a checkpoint (default cpu)")
+    p.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    return p
+
+
+def _check_options(args) -> None:
+    if args.resolution is not None and args.resolution < 2:
+        raise FieldError("--resolution must be at least 2")
+    if args.slices < 1:
+        raise FieldError("--slices must be at least 1")
+    if args.expect is not None and args.expect not in VERDICTS:
+        raise FieldError(f"unknown verdict {args.expect!r} for --expect; known: {', '.join(VERDICTS)}")
+    for name in ("margin", "zero_tol", "static_tol"):
+        if not getattr(args, name) >= 0:
+            raise FieldError(f"--{name.replace('_', '-')} must be >= 0")
+    if args.symmetry_samples < 1 or args.paths < 1:
+        raise FieldError("--symmetry-samples and --paths must be positive")
+
+
+def main(argv: list[str] | None = None) -> int:
+    from lorentz.checkpoint import CheckpointError
+    from lorentz.config import ConfigError
+
+    args = build_parser().parse_args(argv)
+    try:
+        import torch
+
+        torch.set_num_threads(max(1, args.threads))
+        _check_options(args)
+        res = analyse(args.source, resolution=args.resolution, slices=args.slices, times=args.times,
+                      device=args.device, margin=args.margin, zero_tol=args.zero_tol, static_tol=args.static_tol,
+                      symmetry_samples=args.symmetry_samples, paths=args.paths, seed=args.seed,
+                      fit_core=args.fit_core, save_field=args.save_field)
+        text = json.dumps(res, indent=2, allow_nan=False)
+        if args.json_out not in (None, "-"):
+            Path(args.json_out).write_text(text + "\n")
+    except (FieldError, ReferenceError, CheckpointError, ConfigError) as e:
+        print(f"error: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"error: {e.strerror or e}: {e.filename or ''}".rstrip(": "), file=sys.stderr)
+        return 2
+    try:
+        print(text if args.json_out == "-" else "\n".join(summary_lines(res)), flush=True)
+    except BrokenPipeError:  # e.g. piped into head
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    if args.expect is not None and res["verdict"] != args.expect:
+        print(f"expected verdict {args.expect}, got {res['verdict']}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

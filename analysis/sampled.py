@@ -1,0 +1,335 @@
+"""SampledField: a Lorentzian metric on a grid, its ``.npz`` format, and sampling onto a grid.
+
+A sampled field of dimension d holds
+
+  G          float64 (N_0, …, N_{d−1}, d, d)   the metric at every grid node; axis 0 is time
+  axis_k     float64 (N_k,), k = 0 … d−1        strictly increasing node coordinates
+  signature  int (d,), entries ±1, time first   e.g. (−1, 1, 1, 1)
+  meta       optional str                       a JSON object (source, regime, config, …)
+  mu         optional float64 (N_0, …, N_{d−1}, d)  eigenvalues of H̃ (written for checkpoints)
+  clamp_L    optional float64 (N_0, …, N_{d−1})     the clamp scale L(r) at each node
+
+The spatial origin is the centre: every spatial axis must contain 0 strictly inside its
+range, and r is the Euclidean radius of the spatial coordinates.  Files are read with
+``np.load(..., allow_pickle=False)``; anything unusable raises ``FieldError`` with one line.
+
+Sampling: ``sample_reference`` evaluates a sympy reference (lambdified) on the grid,
+``load_live`` + ``sample_live`` evaluate a checkpoint's MetricField in float64, in chunks.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass, field as dc_field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+REQUIRED = ("G", "signature")
+OPTIONAL = ("meta", "mu", "clamp_L")
+SYMMETRY_RTOL = 1e-10
+
+
+class FieldError(ValueError):
+    """A sampled field (or its file) that cannot be used; the message is one line."""
+
+
+def _node(sf_axes, idx) -> str:
+    return "(" + ", ".join(f"{a[i]:.4g}" for a, i in zip(sf_axes, idx)) + ")"
+
+
+@dataclass(frozen=True, eq=False)
+class SampledField:
+    G: np.ndarray  # (N_0, …, N_{d−1}, d, d) float64
+    axes: tuple[np.ndarray, ...]  # d arrays (N_k,)
+    signature: tuple[int, ...]
+    meta: dict = dc_field(default_factory=dict)
+    mu: np.ndarray | None = None  # (N_0, …, d)
+    clamp_L: np.ndarray | None = None  # (N_0, …)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "axes", tuple(np.asarray(a, dtype=np.float64) for a in self.axes))
+        object.__setattr__(self, "signature", tuple(int(s) for s in np.asarray(self.signature).ravel()))
+        self.validate()
+
+    # ------------------------------------------------------------ validation
+    def validate(self) -> None:
+        G = self.G
+        if not isinstance(G, np.ndarray) or G.dtype != np.float64:
+            raise FieldError(f"G must be a float64 array, got {getattr(G, 'dtype', type(G).__name__)}")
+        if G.ndim < 4 or G.shape[-1] != G.shape[-2] or G.shape[-1] != G.ndim - 2:
+            raise FieldError(f"G must have shape (N_0, …, N_(d-1), d, d) with d >= 2, got {G.shape}")
+        d = G.shape[-1]
+        if len(self.axes) != d:
+            raise FieldError(f"G is {d}-dimensional but {len(self.axes)} axes were given")
+        for k, a in enumerate(self.axes):
+            if a.ndim != 1 or len(a) != G.shape[k]:
+                raise FieldError(f"axis_{k} must be 1-D of length {G.shape[k]}, got shape {a.shape}")
+            if not np.all(np.isfinite(a)):
+                raise FieldError(f"axis_{k} has non-finite coordinates")
+            if len(a) > 1 and not np.all(np.diff(a) > 0):
+                raise FieldError(f"axis_{k} must be strictly increasing")
+            if k > 0 and (len(a) < 2 or not a[0] < 0 < a[-1]):
+                raise FieldError(f"spatial axis_{k} must have >= 2 nodes and contain the origin inside its range")
+        sig = self.signature
+        if len(sig) != d or any(s not in (-1, 1) for s in sig):
+            raise FieldError(f"signature must have {d} entries of ±1, got {list(sig)}")
+        if sig[0] != -1 or any(s != 1 for s in sig[1:]):
+            raise FieldError(f"signature must be Lorentzian with time first, (-1, 1, …), got {list(sig)}")
+        bad = ~np.isfinite(G)
+        if bad.any():
+            idx = np.argwhere(bad.any(axis=(-1, -2)))[0]
+            raise FieldError(f"G has {int(bad.sum())} non-finite entries (first at node {_node(self.axes, idx)})")
+        asym = np.abs(G - np.swapaxes(G, -1, -2))
+        scale = 1.0 + np.abs(G).max(axis=(-1, -2), keepdims=True)
+        rel = (asym / scale).max(axis=(-1, -2))
+        if rel.max() > SYMMETRY_RTOL:
+            idx = np.unravel_index(int(rel.argmax()), rel.shape)
+            raise FieldError(f"G is not symmetric (relative asymmetry {rel.max():.3g} at node {_node(self.axes, idx)})")
+        if self.mu is not None:
+            if not isinstance(self.mu, np.ndarray) or self.mu.shape != G.shape[:-1] or not np.all(np.isfinite(self.mu)):
+                raise FieldError(f"mu must be finite with shape {G.shape[:-1]}")
+        if self.clamp_L is not None:
+            L = self.clamp_L
+            if not isinstance(L, np.ndarray) or L.shape != G.shape[:-2] or not np.all(np.isfinite(L)) or not np.all(L > 0):
+                raise FieldError(f"clamp_L must be positive and finite with shape {G.shape[:-2]}")
+        if not isinstance(self.meta, dict):
+            raise FieldError("meta must be a JSON object")
+
+    # ------------------------------------------------------------ geometry
+    @property
+    def d(self) -> int:
+        return self.G.shape[-1]
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Grid shape (N_0, …, N_{d−1})."""
+        return self.G.shape[:-2]
+
+    @property
+    def times(self) -> np.ndarray:
+        return self.axes[0]
+
+    @property
+    def spatial_spacing(self) -> float:
+        """h: the largest node spacing over the spatial axes."""
+        return float(max(np.diff(a).max() for a in self.axes[1:]))
+
+    @property
+    def r_max(self) -> float:
+        """Radius of the largest origin-centred ball inside the spatial box."""
+        return float(min(min(-a[0], a[-1]) for a in self.axes[1:]))
+
+    def spatial_points(self) -> np.ndarray:
+        """x: (N_1, …, N_{d−1}, d−1) spatial coordinates of the nodes of one slice."""
+        return np.stack(np.meshgrid(*self.axes[1:], indexing="ij"), axis=-1)
+
+    def radius(self) -> np.ndarray:
+        """r: (N_1, …, N_{d−1}) spatial radius of the nodes of one slice."""
+        return np.linalg.norm(self.spatial_points(), axis=-1)
+
+    # ------------------------------------------------------------ files
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write the .npz format atomically (temporary file beside the target, then rename)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays: dict[str, Any] = {"G": self.G, "signature": np.asarray(self.signature, dtype=np.int64),
+                                  "meta": np.asarray(json.dumps(self.meta, default=float))}
+        arrays.update({f"axis_{k}": a for k, a in enumerate(self.axes)})
+        if self.mu is not None:
+            arrays["mu"] = self.mu
+        if self.clamp_L is not None:
+            arrays["clamp_L"] = self.clamp_L
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+        try:
+            with os.fdopen(fd, "wb") as fh:
+                np.savez(fh, **arrays)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "SampledField":
+        path = Path(path)
+        if not path.exists():
+            raise FieldError(f"no such sampled field: {path}")
+        if path.is_dir():
+            raise FieldError(f"{path} is a directory, not a sampled field")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError) as e:
+            why = "holds objects that need pickle" if "pickle" in str(e) else "not an .npz file, or damaged"
+            raise FieldError(f"{path} is not a readable sampled field ({why})") from None
+        if not isinstance(data, dict) or not data:
+            raise FieldError(f"{path} is not a sampled field (no arrays)")
+        missing = [k for k in REQUIRED if k not in data]
+        if missing:
+            raise FieldError(f"{path} is missing key(s) {', '.join(missing)}")
+        G = data["G"]
+        if G.ndim < 4:
+            raise FieldError(f"{path}: G must have shape (N_0, …, N_(d-1), d, d), got {G.shape}")
+        d = G.ndim - 2
+        axis_keys = [f"axis_{k}" for k in range(d)]
+        missing = [k for k in axis_keys if k not in data]
+        if missing:
+            raise FieldError(f"{path} is missing key(s) {', '.join(missing)}")
+        extra = sorted(set(data) - set(REQUIRED) - set(OPTIONAL) - set(axis_keys))
+        if extra:
+            raise FieldError(f"{path} has unexpected key(s) {', '.join(extra)}")
+        for k in axis_keys + ["signature"]:
+            if not np.issubdtype(data[k].dtype, np.number):
+                raise FieldError(f"{path}: {k} must be numeric, got dtype {data[k].dtype}")
+        meta: dict = {}
+        if "meta" in data:
+            m = data["meta"]
+            if m.dtype.kind != "U" or m.ndim != 0:
+                raise FieldError(f"{path}: meta must be a JSON string")
+            try:
+                meta = json.loads(str(m))
+            except json.JSONDecodeError:
+                raise FieldError(f"{path}: meta is not valid JSON") from None
+            if not isinstance(meta, dict):
+                raise FieldError(f"{path}: meta must be a JSON object")
+        try:
+            return cls(G, tuple(data[k] for k in axis_keys), tuple(data["signature"].ravel()), meta,
+                       data.get("mu"), data.get("clamp_L"))
+        except FieldError as e:
+            raise FieldError(f"{path}: {e}") from None
+
+
+# ---------------------------------------------------------------- grids
+
+def default_resolution(d: int, include_origin: bool = True) -> int:
+    """Nodes per spatial axis: 65 for d ≤ 3, 33 for d ≥ 4 (one fewer when the origin must be avoided)."""
+    n = 65 if d <= 3 else 33
+    return n if include_origin else n - 1
+
+
+def grid_axes(d: int, box: tuple[float, float] = (-1.0, 1.0), resolution: int | None = None,
+              slices: int = 5, times: list[float] | None = None, include_origin: bool = True) -> tuple[np.ndarray, ...]:
+    """(axis_0 = times, axis_1 … axis_{d−1}) over the box; odd resolutions put a node at r = 0."""
+    lo, hi = box
+    if resolution is None:
+        resolution = default_resolution(d, include_origin)
+    if resolution < 2:
+        raise FieldError("the resolution needs at least 2 nodes per spatial axis")
+    if times is None:
+        if slices < 1:
+            raise FieldError("at least one time slice is needed")
+        t = np.array([0.5 * (lo + hi)]) if slices == 1 else np.linspace(lo, hi, slices)
+    else:
+        t = np.unique(np.asarray(times, dtype=np.float64))
+        if len(t) == 0 or not np.all(np.isfinite(t)):
+            raise FieldError("time slices must be finite numbers")
+    space = np.linspace(lo, hi, resolution)
+    return (t,) + tuple(space.copy() for _ in range(d - 1))
+
+
+def grid_points(axes: tuple[np.ndarray, ...]) -> np.ndarray:
+    """x: (N_0, …, N_{d−1}, d) node coordinates."""
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+
+
+def sample_function(metric: Callable[[np.ndarray], np.ndarray], axes: tuple[np.ndarray, ...],
+                    meta: dict | None = None, chunk: int = 65536) -> SampledField:
+    """Evaluate metric: (P, d) → (P, d, d) on every node, ``chunk`` points at a time."""
+    d = len(axes)
+    x = grid_points(axes).reshape(-1, d)
+    G = np.empty((len(x), d, d))
+    for s in range(0, len(x), chunk):
+        G[s:s + chunk] = metric(x[s:s + chunk])
+    G = G.reshape(tuple(len(a) for a in axes) + (d, d))
+    return SampledField(G, axes, (-1,) + (1,) * (d - 1), dict(meta or {}))
+
+
+def sample_reference(ref, axes: tuple[np.ndarray, ...], chunk: int = 65536) -> SampledField:
+    """A references.Reference sampled on the grid.  The metric does not depend on t."""
+    d = ref.dimension
+    if len(axes) != d:
+        raise FieldError(f"{ref.name} is {d}-dimensional, the grid has {len(axes)} axes")
+    space = tuple(axes[1:])
+    x = grid_points((np.zeros(1),) + space)[0]  # (N_1, …, d)
+    with np.errstate(all="ignore"):
+        G1 = ref.metric(x)
+    bad = ~np.isfinite(G1).all(axis=(-1, -2))
+    if bad.any():
+        idx = np.argwhere(bad)[0]
+        r = float(np.linalg.norm(x[tuple(idx)][1:]))
+        hint = " (use an even --resolution so that no node sits at r = 0)" if r == 0 else ""
+        raise FieldError(f"{ref.name} is singular at {int(bad.sum())} grid node(s), first at r = {r:.4g}{hint}")
+    G = np.broadcast_to(G1, (len(axes[0]),) + G1.shape).copy()
+    meta = {"source": "reference", "reference": ref.name, "parameters": dict(ref.params)}
+    return SampledField(G, axes, (-1,) + (1,) * (d - 1), meta)
+
+
+# ---------------------------------------------------------------- checkpoints
+
+class LiveField:
+    """A checkpoint's MetricField with its feature map, for sampling and for checks that
+    evaluate off the grid (rotations, paths).  Evaluation is float64 from H on, chunked."""
+
+    def __init__(self, path: str | os.PathLike, device: str = "cpu", chunk: int = 32768):
+        import torch
+
+        from lorentz.checkpoint import load_field
+
+        self.torch = torch
+        self.path = Path(path)
+        self.field, self.cfg, self.data = load_field(path, device)
+        if not self.field.sig.is_lorentzian:
+            raise FieldError(f"{path} holds a {self.field.cfg.signature} field; the horizon analysis needs a Lorentzian one")
+        self.device = device
+        self.chunk = chunk
+        with torch.no_grad():
+            self.fmap = self.field.encode()
+
+    @property
+    def d(self) -> int:
+        return self.field.cfg.n
+
+    @property
+    def box(self) -> tuple[float, float]:
+        return tuple(self.field.cfg.box)
+
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(G: (P, d, d), mu: (P, d), L: (P,)) float64 at points x: (P, d)."""
+        torch = self.torch
+        x = np.asarray(x, dtype=np.float64).reshape(-1, self.d)
+        G, mu, L = np.empty((len(x), self.d, self.d)), np.empty((len(x), self.d)), np.empty(len(x))
+        with torch.no_grad():
+            for s in range(0, len(x), self.chunk):
+                xt = torch.as_tensor(x[s:s + self.chunk], dtype=torch.float64, device=self.device)
+                smp = self.field.evaluate(xt, self.fmap)
+                G[s:s + len(xt)] = smp.G.cpu().numpy()
+                mu[s:s + len(xt)] = smp.mu.cpu().numpy()
+                L[s:s + len(xt)] = smp.L.cpu().numpy()
+        return G, mu, L
+
+    def metric(self, x: np.ndarray) -> np.ndarray:
+        """G: (P, d, d) at x: (P, d)."""
+        return self.evaluate(x)[0]
+
+    def meta(self) -> dict:
+        from lorentz.config import to_dict
+
+        return {"source": "checkpoint", "path": str(self.path), "regime": self.data["regime"],
+                "epoch": int(self.data["epoch"]), "config": to_dict(self.cfg),
+                "clamp": to_dict(self.cfg.field.clamp)}
+
+
+def sample_live(live: LiveField, axes: tuple[np.ndarray, ...]) -> SampledField:
+    """The checkpoint's field on the grid, with mu and clamp_L for the clamp checks."""
+    d = live.d
+    if len(axes) != d:
+        raise FieldError(f"the checkpoint is {d}-dimensional, the grid has {len(axes)} axes")
+    shape = tuple(len(a) for a in axes)
+    G, mu, L = live.evaluate(grid_points(axes).reshape(-1, d))
+    return SampledField(G.reshape(shape + (d, d)), axes, (-1,) + (1,) * (d - 1), live.meta(),
+                        mu.reshape(shape + (d,)), L.reshape(shape))
