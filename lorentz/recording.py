@@ -418,17 +418,19 @@ def install() -> None:
 
 # ---------------------------------------------------------------- reading a recording back
 
-def read_recording(path: str | Path) -> dict[str, dict[str, list[tuple[int | None, Any]]]]:
+def read_recording(path: str | Path, timeline: str = "epoch") -> dict[str, dict[str, list[tuple[int | None, Any]]]]:
     """What an .rrd file holds, via ``rerun.chunk.RrdReader``:
-    {entity path: {component column (e.g. 'Scalars:scalars'): [(epoch, value), …]}}, rows in
-    epoch order; static rows have epoch None.  Values are Python lists as Arrow gives them."""
+    {entity path: {component column (e.g. 'Scalars:scalars'): [(sequence, value), …]}} on the
+    given sequence timeline, rows in its order; static rows have None.  Values are Python
+    lists as Arrow gives them."""
     from rerun.chunk import RrdReader
 
     out: dict[str, dict[str, list]] = {}
     for chunk in RrdReader(str(path)).stream():
         batch = chunk.to_record_batch()
-        names = [n for n in batch.schema.names if n not in ("rerun.controls.RowId", "log_time", "epoch")]
-        epochs = batch.column("epoch").to_pylist() if "epoch" in batch.schema.names else [None] * batch.num_rows
+        skip = {"rerun.controls.RowId", "log_time", *chunk.timeline_names}
+        names = [n for n in batch.schema.names if n not in skip]
+        epochs = batch.column(timeline).to_pylist() if timeline in batch.schema.names else [None] * batch.num_rows
         for name in names:
             col = batch.column(name).to_pylist()
             rows = out.setdefault(chunk.entity_path, {}).setdefault(name, [])

@@ -248,3 +248,49 @@ def test_two_dimensional_spacetime_degrades(tmp_path):
     np.testing.assert_allclose(g[[5, 20, 40]], np.minimum(G[:3], G[3:]), rtol=REL_NET)
     (_, strips), = data["/paths"]["LineStrips2D:strips"]
     assert len(strips) == 12
+
+
+# ---- python -m analysis.horizon … --rerun: the analysis recording
+
+
+def test_analysis_recording_of_btz(tmp_path):
+    from analysis.profiles import g_tt_profiles
+    from analysis.recording import log_analysis
+    from analysis.references import parse_reference
+    from analysis.sampled import SampledField, grid_axes, sample_reference
+
+    M = 0.2
+    sf = sample_reference(parse_reference(f"btz:M={M}"), grid_axes(3, resolution=34, slices=3))
+    G = sf.G.copy()
+    G[1, 5, 7] = -G[1, 5, 7]  # an injected signature violation on slice 1: two negative eigenvalues
+    sf = SampledField(G, sf.axes, sf.signature, sf.meta)
+    prof = g_tt_profiles(sf)
+    result = {"verdict": "black_hole", "horizons": prof["horizons"], "per_slice": prof["per_slice"],
+              "references": {"fits": [{"model": "btz", "params": {"M": M, "l": 1.0, "inv_l2": 1.0},
+                                       "r_range": [0.05, 0.95]}]}}
+    path = log_analysis(result, sf, tmp_path / "an.rrd", source=f"btz:M={M}")
+    data = read_recording(path, timeline="slice")
+    r = _tensor(data["/profile/over_time"]["BarChart:abscissa"][0][1])
+    np.testing.assert_array_equal(r, prof["r"])
+    over = _tensor(data["/profile/over_time"]["BarChart:values"][0][1])
+    np.testing.assert_array_equal(over, prof["g_tt_over_time"])
+    # angular medians of G_tt = M − r² in shells of width h: within (r_a − r_b)²/4 ≤ h²/4 of M − r²
+    # at the median radius (equal for odd node counts; the mean of the two middle nodes otherwise)
+    h = sf.spatial_spacing
+    assert np.abs(over - (M - r**2)).max() <= h**2 / 4
+    assert [k for k, _ in data["/profile/slice"]["BarChart:values"]] == [0, 1, 2]
+    assert [v[0] for _, v in data["/slice/t"]["Scalars:scalars"]] == [-1.0, 0.0, 1.0]
+    fit = _tensor(data["/profile/fit/0"]["BarChart:values"][0][1])
+    rf = _tensor(data["/profile/fit/0"]["BarChart:abscissa"][0][1])
+    np.testing.assert_allclose(fit, M - rf**2, rtol=1e-12)
+    for k, cell in data["/maps/negative_eigenvalues"]["Tensor:data"]:
+        neg = _tensor(cell)
+        expect = np.ones_like(neg)
+        if k == 1:  # node (x¹ index 5, x² index 7) in image order: row N2−1−7, column 5
+            expect[neg.shape[0] - 1 - 7, 5] = 2
+        np.testing.assert_array_equal(neg, expect)
+    gtt = _tensor(data["/maps/g_tt_values"]["Tensor:data"][0][1])
+    x1, x2 = sf.axes[1], sf.axes[2]
+    X1, X2 = np.meshgrid(x1, x2[::-1])  # rows x² descending, columns x¹
+    np.testing.assert_allclose(gtt, M - X1**2 - X2**2, rtol=1e-12, atol=1e-15)
+    assert np.abs(_tensor(data["/maps/cross_radial"]["Tensor:data"][0][1])).max() == 0.0  # static form: G_ti = 0
