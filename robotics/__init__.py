@@ -1,0 +1,6 @@
+"""Robotics regimes on the lorentz core: planar2d (zero-shot obstacle avoidance in the plane).
+
+Importing the package registers its regimes with ``lorentz.regimes``.
+"""
+
+from . import planar  # noqa: F401  (registers planar2d)

@@ -1,0 +1,329 @@
+"""Planning on a metric, in any dimension d: A* over a regular grid with a pluggable edge cost
+and neighbour set, and geodesic refinement of a polyline with fixed endpoints.
+
+Grid: ``shape`` nodes per axis over the box [lo, hi] (nodes at both ends), flat index in C
+order.  Neighbours are integer offsets (M, d); ``primitive_offsets(d, r)`` gives every
+offset in {−r … r}^d whose components have gcd 1 (r = 1: the 3^d − 1 box neighbours; d = 2,
+r = 2: the 16-connected set with knight moves), so no edge is a repeat of a shorter one.
+
+Edge cost of the move p → q under a metric G (``metric``: x (..., d) → G (..., d, d)):
+
+    c(p, q) = sqrt(δᵀ G(m) δ),   δ = q − p,  m = (p + q)/2          (midpoint rule)
+
+A* uses h(v) = κ·‖x_v − x_goal‖ with κ ≤ c(p, q)/‖q − p‖ for every edge (the smallest cost
+per unit length, or √λ_floor for a metric with G ⪰ λ_floor·I), which is admissible and
+consistent, so A* returns a shortest path of the graph.
+
+Geodesic refinement minimises, over the interior points of a polyline p_0 … p_K with p_0 and
+p_K fixed, the discrete energy  𝓔 = K Σ_i δ_iᵀ G(m_i) δ_i  (default) or the length
+𝓛 = Σ_i sqrt(δ_iᵀ G(m_i) δ_i).  By Cauchy–Schwarz 𝓛² ≤ 𝓔 with equality iff every segment
+has the same metric length, so energy minimisers are constant-speed geodesics: the points
+cannot bunch up and leave one long segment that jumps over an expensive region, which the
+length objective (invariant under sliding points along the curve) permits.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import torch
+
+Metric = Callable[[torch.Tensor], torch.Tensor]  # x (..., d) float64 → G (..., d, d) float64
+CostFn = Callable[[np.ndarray, np.ndarray], np.ndarray]  # p (E, d), q (E, d) → (E,), inf = blocked
+Expander = Callable[[int], tuple[np.ndarray, np.ndarray]]  # node → (neighbour nodes (k,), costs (k,))
+
+
+@dataclass(frozen=True)
+class Grid:
+    shape: tuple[int, ...]
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+
+    def __post_init__(self):
+        if not (len(self.shape) == len(self.lo) == len(self.hi)):
+            raise ValueError("shape, lo and hi need one entry per axis")
+        if any(s < 2 for s in self.shape) or any(not a < b for a, b in zip(self.lo, self.hi)):
+            raise ValueError("every axis needs >= 2 nodes and lo < hi")
+
+    @classmethod
+    def cube(cls, n: int, d: int, lo: float, hi: float) -> "Grid":
+        return cls((n,) * d, (lo,) * d, (hi,) * d)
+
+    @property
+    def d(self) -> int:
+        return len(self.shape)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+    @property
+    def spacing(self) -> np.ndarray:
+        return (np.asarray(self.hi) - np.asarray(self.lo)) / (np.asarray(self.shape) - 1)
+
+    def coords(self, flat: np.ndarray | int) -> np.ndarray:
+        """Node coordinates (..., d) of flat indices (...)."""
+        idx = np.stack(np.unravel_index(np.asarray(flat), self.shape), axis=-1)
+        return np.asarray(self.lo) + idx * self.spacing
+
+    def nodes(self) -> np.ndarray:
+        """All node coordinates (size, d) in flat order."""
+        return self.coords(np.arange(self.size))
+
+    def nearest(self, x: np.ndarray) -> np.ndarray:
+        """Flat index of the node nearest to x (..., d) (clamped into the grid)."""
+        u = np.rint((np.asarray(x, dtype=np.float64) - np.asarray(self.lo)) / self.spacing).astype(np.int64)
+        u = np.clip(u, 0, np.asarray(self.shape) - 1)
+        return np.ravel_multi_index(tuple(np.moveaxis(u, -1, 0)), self.shape)
+
+
+def primitive_offsets(d: int, radius: int = 1) -> np.ndarray:
+    """Offsets (M, d) in {−r … r}^d, non-zero, gcd of |components| = 1; sorted by length."""
+    rng = range(-radius, radius + 1)
+    out = [o for o in itertools.product(rng, repeat=d) if any(o) and math.gcd(*map(abs, o)) == 1]
+    out.sort(key=lambda o: (sum(v * v for v in o), o))
+    return np.asarray(out, dtype=np.int64)
+
+
+def neighbour_table(grid: Grid, offsets: np.ndarray) -> np.ndarray:
+    """nbr: (size, M) flat neighbour indices, −1 where the move leaves the grid."""
+    idx = np.stack(np.unravel_index(np.arange(grid.size), grid.shape), axis=-1)  # (N, d)
+    tgt = idx[:, None, :] + offsets[None]  # (N, M, d)
+    ok = np.all((tgt >= 0) & (tgt < np.asarray(grid.shape)), axis=-1)
+    flat = np.ravel_multi_index(tuple(np.moveaxis(np.where(ok[..., None], tgt, 0), -1, 0)), grid.shape)
+    return np.where(ok, flat, -1)
+
+
+def reverse_slots(offsets: np.ndarray) -> np.ndarray | None:
+    """rev[k] = the slot of −offsets[k], or None if the set is not closed under negation."""
+    pos = {tuple(o): k for k, o in enumerate(offsets.tolist())}
+    rev = [pos.get(tuple(-v for v in o)) for o in offsets.tolist()]
+    return None if any(r is None for r in rev) else np.asarray(rev)
+
+
+def edge_table(grid: Grid, nbr: np.ndarray, cost: CostFn, batch: int = 1 << 16,
+               offsets: np.ndarray | None = None) -> np.ndarray:
+    """costs: (size, M) float64 of every move, inf where blocked or off the grid.
+    With ``offsets`` closed under negation the cost is taken as symmetric, c(p, q) = c(q, p)
+    (true of the midpoint rule and of occupancy), and evaluated once per undirected edge."""
+    rev = reverse_slots(offsets) if offsets is not None else None
+    valid = nbr >= 0
+    if rev is not None:
+        valid &= (np.arange(nbr.shape[1]) < rev)[None, :]  # one slot of each ± pair
+    src, slot = np.nonzero(valid)
+    out = np.full(nbr.shape, np.inf)
+    for s in range(0, len(src), batch):
+        i, k = src[s:s + batch], slot[s:s + batch]
+        out[i, k] = cost(grid.coords(i), grid.coords(nbr[i, k]))
+    if rev is not None:
+        out[nbr[src, slot], rev[slot]] = out[src, slot]
+    return out
+
+
+def metric_cost(metric: Metric, chunk: int = 1 << 16) -> CostFn:
+    """Midpoint-rule edge cost sqrt(δᵀ G(m) δ) under ``metric``."""
+
+    def cost(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        out = np.empty(len(p))
+        with torch.no_grad():
+            for s in range(0, len(p), chunk):
+                a = torch.from_numpy(p[s:s + chunk]).to(torch.float64)
+                b = torch.from_numpy(q[s:s + chunk]).to(torch.float64)
+                delta = b - a
+                G = metric(0.5 * (a + b))
+                qf = torch.einsum("ei,eij,ej->e", delta, G.to(torch.float64), delta)
+                out[s:s + chunk] = torch.sqrt(qf.clamp_min(0.0)).cpu().numpy()
+        return out
+
+    return cost
+
+
+def euclidean_cost(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(q - p, axis=-1)
+
+
+def table_expander(nbr: np.ndarray, costs: np.ndarray) -> Expander:
+    def expand(v: int):
+        c = costs[v]
+        ok = np.isfinite(c)
+        return nbr[v][ok], c[ok]
+
+    return expand
+
+
+def lazy_expander(grid: Grid, offsets: np.ndarray, cost: CostFn) -> Expander:
+    """Costs of a node's moves computed on first expansion, in one batch (for grids too large
+    to tabulate, e.g. 9⁶ joint grids)."""
+    shape = np.asarray(grid.shape)
+
+    def expand(v: int):
+        idx = np.asarray(np.unravel_index(v, grid.shape))
+        tgt = idx[None] + offsets
+        ok = np.all((tgt >= 0) & (tgt < shape), axis=-1)
+        tgt = tgt[ok]
+        flat = np.ravel_multi_index(tuple(tgt.T), grid.shape)
+        c = cost(np.broadcast_to(grid.coords(v), tgt.shape).copy(), grid.coords(flat))
+        fin = np.isfinite(c)
+        return flat[fin], c[fin]
+
+    return expand
+
+
+def cost_per_length(grid: Grid, nbr: np.ndarray, costs: np.ndarray, offsets: np.ndarray) -> float:
+    """κ = min over finite edges of cost / Euclidean length (the admissible heuristic slope)."""
+    length = np.linalg.norm(offsets * grid.spacing, axis=-1)[None, :]
+    ratio = np.where(np.isfinite(costs), costs / length, np.inf)
+    k = float(ratio.min()) if ratio.size else 0.0
+    return k if np.isfinite(k) else 0.0
+
+
+@dataclass
+class SearchResult:
+    nodes: list[int] | None  # flat indices start … goal, None if unreachable
+    cost: float
+    expanded: int
+    seconds: float
+
+
+def astar(expand: Expander, start: int, goal: int, heuristic: Callable[[int], float] | None = None) -> SearchResult:
+    """Shortest path from start to goal on the graph given by ``expand`` (non-negative costs)."""
+    t0 = time.perf_counter()
+    h = heuristic or (lambda v: 0.0)
+    g = {start: 0.0}
+    parent = {start: -1}
+    closed = set()
+    tie = itertools.count()
+    heap = [(h(start), next(tie), start)]
+    while heap:
+        _, _, v = heapq.heappop(heap)
+        if v in closed:
+            continue
+        if v == goal:
+            path = [v]
+            while parent[path[-1]] != -1:
+                path.append(parent[path[-1]])
+            return SearchResult(path[::-1], g[v], len(closed), time.perf_counter() - t0)
+        closed.add(v)
+        gv = g[v]
+        nbrs, costs = expand(v)
+        for w, c in zip(nbrs.tolist(), costs.tolist()):
+            ng = gv + c
+            if ng < g.get(w, math.inf):
+                g[w] = ng
+                parent[w] = v
+                heapq.heappush(heap, (ng + h(w), next(tie), w))
+    return SearchResult(None, math.inf, len(closed), time.perf_counter() - t0)
+
+
+def distance_heuristic(grid: Grid, goal: int, kappa: float) -> Callable[[int], float]:
+    """h(v) = κ‖x_v − x_goal‖."""
+    xg = grid.coords(goal)
+    lo, sp, shape = np.asarray(grid.lo), grid.spacing, grid.shape
+
+    def h(v: int) -> float:
+        x = lo + np.asarray(np.unravel_index(v, shape)) * sp
+        return kappa * float(np.linalg.norm(x - xg))
+
+    return h
+
+
+def grid_path(grid: Grid, expand: Expander, kappa: float, start: np.ndarray, goal: np.ndarray):
+    """A* between the nodes nearest to start and goal; returns (points (K+1, d) with the exact
+    start and goal at the ends, SearchResult).  points is None if no path exists."""
+    s, g = int(grid.nearest(start)), int(grid.nearest(goal))
+    res = astar(expand, s, g, distance_heuristic(grid, g, kappa))
+    if res.nodes is None:
+        return None, res
+    pts = grid.coords(np.asarray(res.nodes))
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    if not np.allclose(pts[0], start, rtol=0, atol=1e-12):
+        pts = np.vstack([start, pts])
+    if not np.allclose(pts[-1], goal, rtol=0, atol=1e-12):
+        pts = np.vstack([pts, goal])
+    return pts, res
+
+
+def polyline_length(points: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(np.asarray(points, dtype=np.float64), axis=0), axis=-1).sum())
+
+
+def polyline_cost(metric: Metric, points: np.ndarray | torch.Tensor) -> float:
+    """Σ sqrt(δᵀ G(m) δ) of one polyline (K+1, d), float64."""
+    p = torch.as_tensor(np.asarray(points), dtype=torch.float64)
+    with torch.no_grad():
+        return float(_segment_q(metric, p).clamp_min(0).sqrt().sum())
+
+
+def _segment_q(metric: Metric, p: torch.Tensor) -> torch.Tensor:
+    d = p[1:] - p[:-1]
+    G = metric(0.5 * (p[1:] + p[:-1])).to(torch.float64)
+    return torch.einsum("ki,kij,kj->k", d, G, d)
+
+
+def resample_polyline(points: np.ndarray, count: int) -> np.ndarray:
+    """count ≥ 2 points at equal arc-length spacing along a polyline (K+1, d), ends kept."""
+    p = np.asarray(points, dtype=np.float64)
+    seg = np.linalg.norm(np.diff(p, axis=0), axis=-1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    if s[-1] == 0:
+        return np.repeat(p[:1], count, axis=0)
+    t = np.linspace(0.0, s[-1], count)
+    return np.stack([np.interp(t, s, p[:, a]) for a in range(p.shape[1])], axis=-1)
+
+
+@dataclass
+class Refinement:
+    points: np.ndarray  # (K+1, d)
+    cost: float  # metric length Σ sqrt(δᵀGδ) after
+    initial_cost: float  # metric length of the resampled input
+    iterations: int
+    seconds: float
+
+
+def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, hi: np.ndarray | float,
+                    segments: int = 128, iterations: int = 100, objective: str = "energy",
+                    tol: float = 1e-12, levels: int = 4) -> Refinement:
+    """Minimise the discrete energy (or length) of a polyline with fixed ends by L-BFGS over the
+    interior points, coarse to fine: the path is resampled to segments/2^(levels−1), …,
+    segments/2, segments equal arc-length pieces, each level starting from the previous one
+    (the energy's Hessian is a path Laplacian with condition ~K², so the coarse levels carry
+    the long-wavelength correction).  Points are clamped into the box [lo, hi], where the
+    metric is known."""
+    if objective not in ("energy", "length"):
+        raise ValueError("objective must be 'energy' or 'length'")
+    t0 = time.perf_counter()
+    lo_t = torch.as_tensor(lo, dtype=torch.float64)
+    hi_t = torch.as_tensor(hi, dtype=torch.float64)
+    schedule = sorted({max(2, segments >> k) for k in range(levels)})
+    initial = polyline_cost(metric, resample_polyline(points, segments + 1))
+    current = np.asarray(points, dtype=np.float64)
+    count = 0
+    for K in schedule:
+        P = torch.from_numpy(resample_polyline(current, K + 1))
+        a, b = P[:1], P[-1:]
+        inner = P[1:-1].clone().requires_grad_(True)
+
+        def full() -> torch.Tensor:
+            return torch.cat([a, torch.maximum(torch.minimum(inner, hi_t), lo_t), b])
+
+        opt = torch.optim.LBFGS([inner], lr=1.0, max_iter=iterations, tolerance_grad=tol, tolerance_change=tol,
+                                history_size=20, line_search_fn="strong_wolfe")
+
+        def closure():
+            nonlocal count
+            q = _segment_q(metric, full())
+            loss = K * q.sum() if objective == "energy" else torch.sqrt(q.clamp_min(0) + 1e-18).sum()
+            (inner.grad,) = torch.autograd.grad(loss, inner)  # only the path, never the metric's weights
+            count += 1
+            return loss
+
+        opt.step(closure)
+        with torch.no_grad():
+            current = full().numpy().copy()
+    return Refinement(current, polyline_cost(metric, current), initial, count, time.perf_counter() - t0)

@@ -1,0 +1,142 @@
+"""The planar2d regime end to end: pools, a short training run on the core loop, zero-shot
+encoding, plan2d and suite commands, and their errors."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import robotics  # noqa: F401  (registers planar2d)
+from lorentz.checkpoint import load_field
+from lorentz.cli import run_training
+from lorentz.loss import path_costs
+from robotics.__main__ import main
+from robotics.collision import path_clearance, path_collides, point_distance
+from robotics.planar import Planar2DRun, Planar2DTask, PoolConfig
+from robotics.planning import polyline_cost
+from robotics.raster import density_grid, scene_tensor
+from robotics.scenes import Circle, Rectangle, Scene, read_scene, scene_from_json, t1, write_scene
+from robotics.suites import Level, Stat, aggregate, reduce
+
+torch.set_num_threads(1)
+
+SMALL = ["batch_pos=30", "batch_neg=60", "n_pos=60", "n_neg=120", "eval_pos=30", "eval_neg=60"]
+
+
+def test_pools_are_what_they_claim():
+    cfg = Planar2DRun(pools=PoolConfig(n_pos=50, n_neg=80, batch_pos=10, batch_neg=20, eval_pos=10, eval_neg=10))
+    task = Planar2DTask(cfg)
+    sc = t1()
+    pos, neg = task.pool_pos.numpy(), task.pool_neg.numpy()
+    assert pos.shape == (50, 65, 2) and neg.shape == (80, 65, 2)
+    assert not path_collides(sc, pos).any()
+    assert path_clearance(sc, pos).min() > 0
+    assert np.linalg.norm(pos[:, -1] - pos[:, 0], axis=1).min() >= cfg.pools.min_length - 1e-12
+    assert path_collides(sc, neg).all()
+    assert point_distance(sc, np.concatenate([neg[:, 0], neg[:, -1]])).min() > 0  # free endpoints
+    np.testing.assert_allclose(np.diff(neg, 2, axis=1), 0, atol=1e-12)  # straight, evenly sampled
+    again = Planar2DTask(cfg)
+    assert torch.equal(again.pool_pos, task.pool_pos) and torch.equal(again.pool_neg, task.pool_neg)
+    p, n = task.batch(torch.Generator().manual_seed(3))
+    assert p.shape == (10, 65, 2) and n.shape == (20, 65, 2)
+    assert len({tuple(x.flatten().tolist()) for x in p}) == 10  # drawn without replacement
+
+
+def test_short_training_run_learns_and_encodes_new_scenes(tmp_path):
+    state, ckpt = run_training("planar2d", tmp_path / "run", SMALL + ["epochs=25"], quiet=True)
+    last = state.history[-1]
+    assert state.epoch == 25 and last["separation"] > 2.0  # penetrating lines already much dearer
+    field, cfg, data = load_field(ckpt)
+    assert cfg.field.n == 2 and cfg.field.clamp.kind == "uniform" and cfg.field.clamp.L == 12.0
+    assert cfg.train.grad_clip == 10.0
+    np.testing.assert_array_equal(field.scene[0].numpy(), density_grid(t1()).astype(np.float32))
+    other = Scene((Rectangle((-0.4, -1.0), (0.4, 1.0)),))
+    with torch.no_grad():
+        f_own, f_new = field.encode(), field.encode(scene_tensor(other))
+        x = torch.tensor([[0.0, 0.0], [0.0, 0.9]], dtype=torch.float64)
+        G_own, G_new = field(x, f_own), field(x, f_new)
+    assert not torch.allclose(G_own[1], G_new[1])  # (0, 0.9): free in T1, inside the new wall
+    assert torch.all(torch.linalg.eigvalsh(G_new) >= 0.05 - 1e-12)  # the Riemannian floor
+    # evaluate() is the regime's own held-out separation
+    task = Planar2DTask(cfg)
+    with torch.no_grad():
+        ev = task.evaluate(field, f_own)
+        cp = path_costs(lambda z: field(z, f_own), task.eval_pos)
+        cn = path_costs(lambda z: field(z, f_own), task.eval_neg)
+    assert ev["separation"] == pytest.approx(float(cn.mean() / cp.mean()), rel=1e-12)
+
+
+@pytest.fixture(scope="module")
+def ckpt(tmp_path_factory):
+    out = tmp_path_factory.mktemp("p2d")
+    _, path = run_training("planar2d", out / "run", SMALL + ["epochs=15"], quiet=True)
+    return path
+
+
+def test_plan2d_json(ckpt, tmp_path, capsys):
+    scene = write_scene(Scene((Circle((0.0, 0.0), 0.4),)), tmp_path / "s.json")
+    assert main(["plan2d", str(ckpt), "--scene", str(scene), "--start", "-1,-0.1", "--goal", "1,0.1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    path = np.asarray(out["path"])
+    assert np.allclose(path[0], [-1, -0.1]) and np.allclose(path[-1], [1, 0.1])
+    field, _, _ = load_field(ckpt)
+    fmap = field.encode(scene_tensor(read_scene(scene)))
+    assert out["cost"] == pytest.approx(polyline_cost(lambda x: field(x, fmap), path), rel=1e-9)
+    assert out["collision_free"] == (not path_collides(read_scene(scene), path))
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--start", "2,0", "--goal", "0,0"], "--start (2, 0) is outside the world [-1.5, 1.5]²"),
+    (["--start", "0,0", "--goal", "0,-1.6"], "--goal (0, -1.6) is outside the world"),
+    (["--start", "0,0,1", "--goal", "1,1"], "--start takes x,y"),
+    (["--start", "a,b", "--goal", "1,1"], "--start takes x,y"),
+])
+def test_plan2d_bad_points(ckpt, capsys, args, message):
+    with pytest.raises(SystemExit) as e:
+        main(["plan2d", str(ckpt), "--scene", "T1"] + args)
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and message in err and "\n" not in err
+
+
+def test_plan2d_bad_scene_and_checkpoint(ckpt, tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"obstacles": [{"type": "circle", "center": [0, 0]}]}')
+    with pytest.raises(SystemExit) as e:
+        main(["plan2d", str(ckpt), "--scene", str(bad), "--start", "0,1", "--goal", "1,1"])
+    assert e.value.code == 2 and "missing \"radius\"" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        main(["plan2d", str(tmp_path / "none.pt"), "--scene", "T1", "--start", "0,1", "--goal", "1,1"])
+    assert e.value.code == 2 and "no such checkpoint" in capsys.readouterr().err
+
+
+def test_suite_command_writes_json_table_and_figures(ckpt, tmp_path, capsys):
+    out = tmp_path / "suite"
+    assert main(["suite", str(ckpt), "--out", str(out), "--levels", "L1,L4", "--counts", "1,1",
+                 "--test-paths", "10,20", "--quiet"]) == 0
+    res = json.loads((out / "suite.json").read_text())
+    assert [r["level"] for r in res["rows"]] == ["L1", "L4"]
+    for r in res["rows"]:
+        assert isinstance(r["pass"], bool) and r["separation"] > 0 and r["oracle_pass"]
+        assert r["separation"] == pytest.approx(r["neg_cost"] / r["pos_cost"], rel=1e-12)
+        # the query is non-trivial: the straight segment meets an obstacle
+        sc = scene_from_json(r["scene"])
+        assert path_collides(sc, np.array([r["start"], r["goal"]]))
+    assert res["table"]["All"]["scenes"] == 2
+    assert set(res["figures"]) == {"fig2_a.png", "fig2.png"}  # panels come from L4/L5 only
+    assert all((out / f).stat().st_size > 1000 for f in res["figures"])
+    assert (out / "table.md").exists() and (out / "scenes" / "L4_0.json").exists()
+    printed = capsys.readouterr().out
+    assert "Pass rate (%)" in printed and "paper" in printed
+
+
+def test_aggregate_closed_form():
+    rows = [{"level": "A", "pass": True, "separation": 1.0}, {"level": "A", "pass": False, "separation": 3.0},
+            {"level": "A", "pass": True, "separation": 5.0}, {"level": "B", "pass": True, "separation": 2.0}]
+    agg = aggregate(rows, [Level("A", "", 3), Level("B", "", 1)])
+    assert agg["A"]["Pass rate (%)"] == pytest.approx(200 / 3)
+    assert agg["A"]["Median sep (×)"] == 3.0 and agg["All"]["Median sep (×)"] == 2.5
+    assert agg["A"]["Strong sep (≥2×, %)"] == pytest.approx(200 / 3) and agg["All"]["Strong sep (≥2×, %)"] == 75.0
+    assert reduce(rows, Stat("s", "separation", "sum")) == 11.0
+    assert np.isnan(reduce(rows, Stat("x", "missing", "median")))

@@ -1,0 +1,142 @@
+"""A* against brute-force shortest paths, the planner on metrics with known geodesics.
+
+Tolerances (float64): path costs of the same graph agree to 1e-9 relative; the continuous
+geodesic distance is matched to 1e-3 relative at 128 segments (midpoint rule, O(K⁻²)).
+"""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import torch
+from scipy.sparse.csgraph import dijkstra
+
+from robotics.paths2d import Roadmap, plan_metric
+from robotics.planning import (Grid, astar, cost_per_length, distance_heuristic, edge_table, euclidean_cost,
+                               grid_path, lazy_expander, metric_cost, neighbour_table, polyline_cost,
+                               primitive_offsets, refine_geodesic, resample_polyline, table_expander)
+
+torch.set_num_threads(1)
+
+
+def constant_metric(A):
+    A = torch.as_tensor(A, dtype=torch.float64)
+    return lambda x: A.expand(*x.shape[:-1], *A.shape)
+
+
+def test_primitive_offsets():
+    assert len(primitive_offsets(2, 1)) == 8
+    assert len(primitive_offsets(2, 2)) == 16  # + knight moves
+    assert len(primitive_offsets(3, 1)) == 26
+    assert len(primitive_offsets(6, 1)) == 3**6 - 1
+    o = primitive_offsets(2, 2)
+    assert not any(tuple(v) in {(2, 0), (2, 2), (0, -2)} for v in o.tolist())  # no repeated shorter moves
+
+
+@pytest.mark.parametrize("shape,radius,seed", [((7, 9), 1, 0), ((6, 6), 2, 1), ((4, 5, 3), 1, 2)])
+def test_astar_equals_dijkstra_on_random_grids(shape, radius, seed):
+    rng = np.random.default_rng(seed)
+    grid = Grid(shape, (0.0,) * len(shape), tuple(float(s - 1) for s in shape))
+    off = primitive_offsets(grid.d, radius)
+    nbr = neighbour_table(grid, off)
+    costs = np.where(nbr >= 0, rng.uniform(0.5, 3.0, nbr.shape) * np.linalg.norm(off, axis=1), np.inf)
+    costs[rng.random(nbr.shape) < 0.15] = np.inf  # blocked moves (directed)
+    i, k = np.nonzero(np.isfinite(costs))
+    graph = sp.csr_matrix((costs[i, k], (i, nbr[i, k])), shape=(grid.size, grid.size))
+    kappa = cost_per_length(grid, nbr, costs, off)
+    for _ in range(10):
+        s, g = (int(v) for v in rng.integers(grid.size, size=2))
+        want = dijkstra(graph, indices=s)[g]
+        for h in (None, distance_heuristic(grid, g, kappa)):
+            res = astar(table_expander(nbr, costs), s, g, h)
+            if not np.isfinite(want):
+                assert res.nodes is None
+                continue
+            assert res.cost == pytest.approx(want, rel=1e-9)
+            walked = sum(costs[a, list(nbr[a]).index(b)] for a, b in zip(res.nodes[:-1], res.nodes[1:]))
+            assert walked == pytest.approx(res.cost, rel=1e-12)
+            assert res.nodes[0] == s and res.nodes[-1] == g
+
+
+def test_lazy_expander_matches_table():
+    grid = Grid.cube(5, 3, -1.0, 1.0)
+    off = primitive_offsets(3, 1)
+    nbr = neighbour_table(grid, off)
+    A = np.array([[2.0, 0.3, 0.0], [0.3, 1.0, -0.2], [0.0, -0.2, 0.5]])
+    cost = metric_cost(constant_metric(A))
+    table = edge_table(grid, nbr, cost, offsets=off)
+    full = edge_table(grid, nbr, cost)  # without the symmetric shortcut
+    np.testing.assert_allclose(table, full, rtol=1e-15)
+    s, g = 0, grid.size - 1
+    a = astar(table_expander(nbr, table), s, g)
+    b = astar(lazy_expander(grid, off, cost), s, g)
+    assert a.cost == pytest.approx(b.cost, rel=1e-12)
+
+
+def test_astar_uniform_anisotropic_metric_is_the_straight_norm():
+    """Constant G = A: every move costs ‖δ‖_A, a norm, so a lattice path from s to g costs at
+    least ‖g − s‖_A (triangle inequality), with equality along a multiple of one move."""
+    th = 0.4
+    R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+    A = R @ np.diag([6.0, 0.3]) @ R.T
+    rm = Roadmap.build(33, 2, world=(-1.5, 1.5))
+    h = 3.0 / 32
+    metric = constant_metric(A)
+    norm = lambda v: math.sqrt(v @ A @ v)
+    for move, k in (((1, 2), 7), ((2, -1), 6), ((1, 1), 12), ((1, 0), 20)):
+        s = np.array([-1.5 + 4 * h, -1.5 + 8 * h])
+        g = s + k * h * np.asarray(move, dtype=float)
+        plan = plan_metric(metric, rm, s, g)
+        assert plan.search.cost == pytest.approx(norm(g - s), rel=1e-12)
+        assert plan.cost == pytest.approx(norm(g - s), rel=1e-12)
+    # general displacement: the lattice path costs more; the refinement recovers the
+    # straight segment and its cost
+    s, g = np.array([-1.2, -0.9]), np.array([1.1, 1.3])
+    plan = plan_metric(metric, rm, s, g)
+    assert plan.cost >= norm(g - s) * (1 - 1e-12)
+    ref = refine_geodesic(metric, plan.points, rm.lo, rm.hi, segments=64, iterations=200)
+    assert ref.cost == pytest.approx(norm(g - s), rel=1e-8)
+    u = (g - s) / np.linalg.norm(g - s)
+    off_line = (ref.points - s) - ((ref.points - s) @ u)[:, None] * u
+    assert np.abs(off_line).max() < 1e-5
+    # the planner with refinement keeps the better path
+    pr = plan_metric(metric, rm, s, g, refine=True)
+    assert pr.refined and pr.cost == pytest.approx(norm(g - s), rel=1e-8)
+
+
+def test_refinement_finds_poincare_half_plane_geodesic():
+    """G = I/y²: geodesics are half-circles centred on y = 0, d = arccosh(1 + |Δ|²/(2 y₁ y₂))."""
+    metric = lambda x: torch.eye(2, dtype=torch.float64) / (x[..., 1, None, None] ** 2)
+    a, b = np.array([-0.6, 0.5]), np.array([0.6, 0.5])
+    exact = math.acosh(1 + np.sum((b - a) ** 2) / (2 * a[1] * b[1]))
+    straight = np.linspace(a, b, 9)
+    assert polyline_cost(metric, straight) > exact * 1.05  # the straight line is far from geodesic
+    ref = refine_geodesic(metric, straight, np.array([-2.0, 0.05]), np.array([2.0, 3.0]), segments=128,
+                          iterations=400)
+    assert ref.cost == pytest.approx(exact, rel=1e-3)
+    r = np.hypot(ref.points[:, 0], ref.points[:, 1])  # on the circle |x| = √(0.6² + 0.5²)
+    assert np.abs(r - math.hypot(0.6, 0.5)).max() < 5e-3
+    # energy minimisers have constant speed: equal metric lengths per segment
+    p = torch.from_numpy(ref.points)
+    d = p[1:] - p[:-1]
+    seg = torch.sqrt(torch.einsum("ki,kij,kj->k", d, metric(0.5 * (p[1:] + p[:-1])), d))
+    assert float(seg.std() / seg.mean()) < 1e-2
+
+
+def test_resample_and_grid_helpers():
+    p = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    q = resample_polyline(p, 5)
+    np.testing.assert_allclose(q, [[0, 0], [0.5, 0], [1, 0], [1, 0.5], [1, 1]], atol=1e-15)
+    grid = Grid.cube(5, 2, -1.0, 1.0)
+    assert grid.nearest(np.array([0.26, -0.74])) == np.ravel_multi_index((3, 1), (5, 5))
+    np.testing.assert_allclose(grid.coords(grid.nearest(np.array([0.5, -0.5]))), [0.5, -0.5])
+    pts, res = grid_path(grid, table_expander(*_euclid(grid)), 1.0, np.array([-0.9, -0.9]), np.array([0.9, 0.9]))
+    assert np.allclose(pts[0], [-0.9, -0.9]) and np.allclose(pts[-1], [0.9, 0.9])  # exact ends appended
+    assert res.cost == pytest.approx(4 * math.sqrt(2) * 0.5, rel=1e-12)
+
+
+def _euclid(grid):
+    off = primitive_offsets(2, 1)
+    nbr = neighbour_table(grid, off)
+    return nbr, edge_table(grid, nbr, euclidean_cost, offsets=off)
