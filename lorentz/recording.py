@@ -6,12 +6,13 @@ the sequence timeline ``epoch`` (epochs completed; 0 is the field before trainin
   metrics/<key>         ``Scalars``: every finite number of the epoch's metrics dict (loss,
                         mean positive/negative path cost, separation, G_tt centre/far,
                         horizon radius when one exists, clamp saturation, and whatever a
-                        regime adds), styled once with static ``SeriesLines``
+                        regime adds), styled once with static ``SeriesLines`` (``SeriesPoints``
+                        for the horizon radius, which exists only at some epochs)
   field/profile         ``BarChart`` of G_tt(r) on the t = 0 slice, median over directions,
                         with ``abscissa`` r (Lorentzian fields)
-  field/plane/value     ``Image`` of a scalar of G over a coordinate plane, SymLog colours:
-                        G_tt over (x¹, x²) at t = 0 (Lorentzian) or ½·log det G over (x⁰, x¹)
-                        (Riemannian); rows run from the top of the box down
+  field/plane/value     ``Image`` of a scalar of G over a coordinate plane: G_tt over (x¹, x²)
+                        at t = 0 (Lorentzian; SymLog colours, red > 0 > blue) or ½·log det G over
+                        (x⁰, x¹) (Riemannian; viridis); rows run from the top of the box down
   field/plane/values    ``Tensor``: the same scalar in float64, shape (rows, columns)
   field/plane/horizon   circle r = r_h when the profile crosses zero (cleared otherwise)
   field/plane/ellipses  Riemannian: unit-cost ellipses {δ : δᵀ G_ab δ = s²} of the plane block
@@ -62,6 +63,7 @@ LABELS = {
     "horizon_r": "r_h", "clamp_saturation": "share at L(r)",
 }
 NOT_PLOTTED = ("epoch",)
+AS_POINTS = ("horizon_r",)  # only where a horizon exists: markers, not a line across the gaps
 POS_COLOR, NEG_COLOR, HORIZON_COLOR = (40, 110, 230), (220, 50, 40), (250, 250, 250)
 
 
@@ -111,6 +113,15 @@ def symlog_rgb(values: np.ndarray, linthresh: float = 0.05, cmap: str = "RdBu_r"
     vmax = max(vmax, 2 * linthresh)
     norm = SymLogNorm(linthresh=linthresh, vmin=-vmax, vmax=vmax, base=10)
     rgba = colormaps[cmap](norm(np.nan_to_num(values)))
+    return (rgba[..., :3] * 255).round().astype(np.uint8)
+
+
+def sequential_rgb(values: np.ndarray, cmap: str = "viridis") -> np.ndarray:
+    """Colours (..., 3) uint8 of ``values`` over [min, max] (matplotlib's Normalize)."""
+    from matplotlib import colormaps
+    from matplotlib.colors import Normalize
+
+    rgba = colormaps[cmap](Normalize(float(np.nanmin(values)), float(np.nanmax(values)))(values))
     return (rgba[..., :3] * 255).round().astype(np.uint8)
 
 
@@ -262,7 +273,9 @@ class TrainingRecorder(Observer):
         for k, v in _finite_numbers(metrics).items():
             if k not in self._keys:
                 self._keys.add(k)
-                self.rec.log(_entity(k), rr.SeriesLines(names=LABELS.get(k, k), widths=1.5), static=True)
+                style = (rr.SeriesPoints(names=LABELS.get(k, k), marker_sizes=3.0) if k in AS_POINTS
+                         else rr.SeriesLines(names=LABELS.get(k, k), widths=1.5))
+                self.rec.log(_entity(k), style, static=True)
             self.rec.log(_entity(k), rr.Scalars(v))
 
     def _fmap(self, field):
@@ -313,9 +326,10 @@ class TrainingRecorder(Observer):
             field.train(was_training)
 
     def _log_plane(self, values: np.ndarray) -> None:
+        """G_tt (Lorentzian): diverging SymLog colours around 0; ½ log det G (Riemannian): viridis."""
         import rerun as rr
 
-        rgb = symlog_rgb(values)
+        rgb = symlog_rgb(values) if self.sig.is_lorentzian else sequential_rgb(values)
         self.rec.log("field/plane/value", rr.Image(rgb, draw_order=0.0))
         self.rec.log("field/plane/values", rr.Tensor(values, dim_names=("row", "column")))
         verts, tris = sheet_mesh(values, self.lo, self.hi)
@@ -337,17 +351,20 @@ class TrainingRecorder(Observer):
         if self.sig.is_lorentzian:
             if n >= 3:  # (x¹, x², t): time drawn upwards
                 pts = [s[:, [1, 2, 0]] for s in strips]
-                self.rec.log("paths", rr.LineStrips3D(pts, colors=colors, radii=0.006, labels=labels), static=True)
+                self.rec.log("paths", rr.LineStrips3D(pts, colors=colors, radii=0.006, labels=labels,
+                                                         show_labels=False), static=True)
             else:
                 pts = [s[:, [1, 0]] * np.array([1.0, -1.0]) for s in strips]  # (x, t) with t up
-                self.rec.log("paths", rr.LineStrips2D(pts, colors=colors, radii=0.006, labels=labels), static=True)
+                self.rec.log("paths", rr.LineStrips2D(pts, colors=colors, radii=0.006, labels=labels,
+                                                         show_labels=False), static=True)
         else:
             if n >= 2:
                 pix = [to_pixels(s[:, :2], self.lo, self.hi, self.resolution) for s in strips]
                 self.rec.log("field/plane/paths", rr.LineStrips2D(pix, colors=colors, radii=0.25, labels=labels,
-                                                                  draw_order=10.0), static=True)
+                                                                  show_labels=False, draw_order=10.0), static=True)
             pts = [s[:, :3] if n >= 3 else np.concatenate([s, np.zeros((len(s), 3 - n))], -1) for s in strips]
-            self.rec.log("paths", rr.LineStrips3D(pts, colors=colors, radii=0.006, labels=labels), static=True)
+            self.rec.log("paths", rr.LineStrips3D(pts, colors=colors, radii=0.006, labels=labels,
+                                                         show_labels=False), static=True)
 
     def _log_scene(self) -> None:
         import rerun as rr
