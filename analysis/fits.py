@@ -42,10 +42,13 @@ def _summary(model: str, r: np.ndarray, f: np.ndarray, pred: np.ndarray, params:
 
 
 def _curve_fit(fn, r, f, p0):
+    """Least squares in relative terms: σ_k = max(|f_k|, median|f|), so that a few large
+    values near a pole or a saturated centre do not decide the fit alone."""
+    sigma = np.maximum(np.abs(f), np.median(np.abs(f)))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", OptimizeWarning)
         try:
-            p, _ = curve_fit(fn, r, f, p0=p0, maxfev=20000)
+            p, _ = curve_fit(fn, r, f, p0=p0, sigma=sigma, maxfev=20000)
         except (RuntimeError, ValueError):
             return None
     return p if np.all(np.isfinite(p)) else None

@@ -131,6 +131,11 @@ def _reference_facts(ref) -> dict:
 
 def analyse(source: Any, **options) -> dict:
     """Run every check on SOURCE (path, reference name or SampledField); the JSON-ready result."""
+    return analyse_field(source, **options)[0]
+
+
+def analyse_field(source: Any, **options) -> tuple[dict, SampledField]:
+    """(``analyse`` result, the SampledField it ran on), sampling SOURCE once."""
     unknown = set(options) - set(DEFAULTS)
     if unknown:
         raise TypeError(f"unknown option(s): {', '.join(sorted(unknown))}")
@@ -188,7 +193,7 @@ def analyse(source: Any, **options) -> dict:
         "notes": notes,
         "options": {k: v for k, v in opts.items()},
     }
-    return jsonable(result)
+    return jsonable(result), sf
 
 
 # ---------------------------------------------------------------- table

@@ -2,10 +2,11 @@
 
 Radial bins.  The nodes of one time slice are binned by spatial radius r in shells of the
 grid spacing h: bin k holds (k − ½)h ≤ r < (k + ½)h, up to the radius r_max of the largest
-ball inside the box (so every shell is complete).  A bin's radius is the median r of its
+ball inside the box (so every shell is complete).  A bin's radius is the (lower) median r of its
 nodes and its value the median of G_tt over them (the angular median; the angular mean is
-reported too).  For a spherically symmetric G_tt that is monotone across a shell the median
-of G_tt equals G_tt at the median radius exactly, so the profile points are exact samples.
+reported too).  Where G_tt is monotone in r across a shell (a spherically symmetric field)
+the median is read at the lower-median node by radius, so the profile points are exact
+samples (r, G_tt(r)), also for shells with an even node count.
 
 Sign changes.  A profile value counts as zero when |f| ≤ τ = max(rel_tol·median|f|, 1e-12);
 signs are read on the non-zero values only, so noise around zero or a double root that only
@@ -40,18 +41,29 @@ FAR_RANGE = (0.85, 0.95)  # far region, as fractions of r_max
 @dataclass(frozen=True)
 class RadialBins:
     labels: np.ndarray  # (N_1, …, N_{d−1}) int: bin of each node, −1 outside r_max
-    r: np.ndarray  # (B,) median node radius per bin, strictly increasing
+    r: np.ndarray  # (B,) lower-median node radius per bin, strictly increasing
     counts: np.ndarray  # (B,) nodes per bin
     width: float  # h
-    order: np.ndarray  # flat node indices sorted by bin (nodes inside r_max only)
+    order: np.ndarray  # flat node indices sorted by (bin, r) (nodes inside r_max only)
     starts: np.ndarray  # (B,) start of each bin in ``order``
 
     def median(self, values: np.ndarray) -> np.ndarray:
-        """Per-bin median of values: (..., N_1, …, N_{d−1}) → (..., B)."""
+        """Per-bin median of values: (..., N_1, …, N_{d−1}) → (..., B).
+
+        Where the values are monotone in r across a bin (a spherically symmetric quantity)
+        the median is taken at the lower-median node by radius, which is then the value at
+        the bin radius ``r`` exactly, also for an even count; elsewhere it is np.median."""
         lead = values.shape[: values.ndim - self.labels.ndim]
         flat = values.reshape(lead + (-1,))[..., self.order]
         ends = np.append(self.starts[1:], flat.shape[-1])
-        return np.stack([np.median(flat[..., a:b], axis=-1) for a, b in zip(self.starts, ends)], axis=-1)
+        out = np.empty(lead + (len(self.starts),))
+        for b, (a, e) in enumerate(zip(self.starts, ends)):
+            v = flat[..., a:e]
+            dv = np.diff(v, axis=-1)
+            eps = 64 * np.finfo(np.float64).eps * np.abs(v).max(axis=-1, keepdims=True)  # ties up to rounding
+            mono = np.all(dv >= -eps, axis=-1) | np.all(dv <= eps, axis=-1)
+            out[..., b] = np.where(mono, v[..., (e - a - 1) // 2], np.median(v, axis=-1))
+        return out
 
     def mean(self, values: np.ndarray) -> np.ndarray:
         lead = values.shape[: values.ndim - self.labels.ndim]
@@ -69,13 +81,12 @@ def radial_bins(sf: SampledField) -> RadialBins:
     remap = np.full(int(k.max()) + 1 if k.max() >= 0 else 1, -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
     labels[k >= 0] = remap[k[k >= 0]]
-    flat = labels.ravel()
+    flat, rf = labels.ravel(), r.ravel()
     inside = np.flatnonzero(flat >= 0)
-    order = inside[np.argsort(flat[inside], kind="stable")]
+    order = inside[np.lexsort((rf[inside], flat[inside]))]
     counts = np.bincount(flat[inside], minlength=len(used))
     starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    bins = RadialBins(labels, np.empty(0), counts, h, order, starts)
-    return RadialBins(labels, bins.median(r), counts, h, order, starts)
+    return RadialBins(labels, rf[order][starts + (counts - 1) // 2], counts, h, order, starts)
 
 
 @dataclass(frozen=True)
