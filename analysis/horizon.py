@@ -300,6 +300,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", dest="json_out", default=None, metavar="OUT", help="write the JSON result ('-': stdout, "
                    "and no table)")
     p.add_argument("--save-field", default=None, metavar="OUT.npz", help="write the sampled field")
+    p.add_argument("--rerun", default=None, metavar="OUT.rrd", help="write a Rerun recording: G_tt(r) per time slice, "
+                   "signature and cross-term maps, reference fits (open with: rerun OUT.rrd)")
+    p.add_argument("--html", default=None, metavar="OUT.html", help="write a standalone HTML report")
     p.add_argument("--expect", default=None, metavar="VERDICT", help="exit 1 unless the verdict is VERDICT")
     p.add_argument("--margin", type=float, default=DEFAULTS["margin"], help="relative eigenvalue margin for the "
                    "signature (default 1e-12)")
@@ -340,13 +343,25 @@ def main(argv: list[str] | None = None) -> int:
 
         torch.set_num_threads(max(1, args.threads))
         _check_options(args)
-        res = analyse(args.source, resolution=args.resolution, slices=args.slices, times=args.times,
-                      device=args.device, margin=args.margin, zero_tol=args.zero_tol, static_tol=args.static_tol,
-                      symmetry_samples=args.symmetry_samples, paths=args.paths, seed=args.seed,
-                      fit_core=args.fit_core, save_field=args.save_field)
+        res, sf = analyse_field(args.source, resolution=args.resolution, slices=args.slices, times=args.times,
+                                device=args.device, margin=args.margin, zero_tol=args.zero_tol,
+                                static_tol=args.static_tol, symmetry_samples=args.symmetry_samples, paths=args.paths,
+                                seed=args.seed, fit_core=args.fit_core, save_field=args.save_field)
         text = json.dumps(res, indent=2, allow_nan=False)
         if args.json_out not in (None, "-"):
             Path(args.json_out).write_text(text + "\n")
+        if args.rerun is not None:
+            from .recording import log_analysis
+
+            log_analysis(res, sf, args.rerun, source=str(args.source))
+        if args.html is not None:
+            import shlex
+
+            from .report import field_report, write_html
+
+            argv_used = sys.argv[1:] if argv is None else list(argv)
+            write_html(field_report(str(args.source), res, sf, command=shlex.join(
+                ["python", "-m", "analysis.horizon", *argv_used])), Path(args.html))
     except (FieldError, ReferenceError, CheckpointError, ConfigError) as e:
         print(f"error: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}", file=sys.stderr)
         return 2

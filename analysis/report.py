@@ -69,6 +69,13 @@ def fmt(v: Any) -> str:
     return str(v)
 
 
+class Link:
+    """A table cell that links to a relative path (both escaped)."""
+
+    def __init__(self, href: str, text: str):
+        self.href, self.text = href, text
+
+
 def table(rows: list[tuple], header: tuple | None = None) -> str:
     out = ["<table>"]
     if header:
@@ -76,6 +83,9 @@ def table(rows: list[tuple], header: tuple | None = None) -> str:
     for row in rows:
         cells = []
         for c in row:
+            if isinstance(c, Link):
+                cells.append(f'<td><a href="{E(c.href)}">{E(c.text)}</a></td>')
+                continue
             raw = c if isinstance(c, str) else fmt(c)
             cls = ' class="num"' if isinstance(c, (int, float, np.number)) and not isinstance(c, bool) else ""
             cells.append(f"<td{cls}>{E(raw)}</td>")
@@ -163,8 +173,7 @@ def analyse_source(source: str, resolution: int | None = None, slices: int | Non
     from . import horizon
 
     opts = {k: v for k, v in (("resolution", resolution), ("slices", slices)) if v is not None}
-    sf = horizon.load_source(source, {**horizon.DEFAULTS, **opts})[0]
-    return horizon.analyse(source, **opts), sf
+    return horizon.analyse_field(source, **opts)
 
 
 # ---------------------------------------------------------------- sections
@@ -469,7 +478,7 @@ def multi_report(directory: Path, analyse: bool = True, resolution: int | None =
     decay = [r for r in rows if paper_row(r)[0] == "decay"]
     lc = [r for r in rows if paper_row(r)[0] == "lc"]
     other = [r for r in rows if paper_row(r)[0] is None]
-    link = lambda r: f"{r['tag']}/report.html" if r["report"] else "—"  # noqa: E731
+    link = lambda r: Link(f"{r['tag']}/report.html", "report") if r["report"] else "—"  # noqa: E731
     if decay:
         body.append("<h2>Decay scan (paper Table 2: btz3d, L_c = 6, L_f = 0.5)</h2>")
         trs = []
