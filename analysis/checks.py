@@ -7,7 +7,8 @@
   log|det G| = 2 tr H̃ = 2 Σ μ_i.
 * ``staticity``: ‖G(t_k) − Ḡ‖_F / ‖Ḡ‖_F per slice (Ḡ the median over slices, norms over the
   whole slice), the agreement of per-slice verdicts, and for checkpoints the separation of
-  fresh paths under the field, under the field frozen at t = 0 and with t reversed.
+  fresh paths under the field, under the field frozen at t = 0 and with t reversed; when
+  less than half of log(separation) survives freezing t, the separation comes from time.
 * ``clamp_check``: share of nodes where the spectral radius of H̃ is within 1 % of L(r),
   and whether G_tt at the centre is the clamp's ceiling −exp(2 L(0)) (|G_tt| ≤ ‖E‖² ≤ e^{2L}).
 * ``cross_terms``: c_i = G_ti, split at each node into the radial part c·x̂ and the
@@ -34,6 +35,7 @@ STATIC_TOL = 0.05
 SATURATION = 0.99
 CEILING_TOL = 0.10
 TIME_SHARE = 0.5
+MIN_SEPARATION = 1.5  # below this there is no separation whose origin could be asked about
 
 
 def signature_check(sf: SampledField, margin: float = SIGNATURE_MARGIN) -> dict:
@@ -99,7 +101,10 @@ def staticity(sf: SampledField, profiles: dict, tol: float = STATIC_TOL) -> dict
 
 def separation_check(live, paths: int = 256, seed: int = 0) -> dict:
     """Fresh-path separation mean(neg)/mean(pos) under the checkpoint's field, under the field
-    frozen at its t = 0 slice, and with t → −t on every path point (same paths throughout)."""
+    frozen at its t = 0 slice, and with t → −t on every path point (same paths throughout).
+
+    log_share_retained_frozen = log(frozen)/log(fresh) (1: a static field, 0: all of the
+    separation comes from time); None when the fresh separation is below 1.5×."""
     import torch
 
     from lorentz.loss import path_costs, separation
@@ -125,7 +130,7 @@ def separation_check(live, paths: int = 256, seed: int = 0) -> dict:
         fresh = separation(path_costs(live_metric, pos), path_costs(live_metric, neg))
         froz = separation(path_costs(frozen, pos), path_costs(frozen, neg))
         rev = separation(path_costs(live_metric, reversed_t(pos)), path_costs(live_metric, reversed_t(neg)))
-    retained = math.log(froz) / math.log(fresh) if fresh > 1.0 and froz > 0 else None
+    retained = math.log(froz) / math.log(fresh) if fresh >= MIN_SEPARATION and froz > 0 else None
     return {"paths": paths, "fresh": fresh, "frozen_t0": froz, "t_reversed": rev,
             "log_share_retained_frozen": retained}
 

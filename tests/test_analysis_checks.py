@@ -228,15 +228,10 @@ def _exact_derivatives(name: str, point: np.ndarray):
     """g, ∂g, ∂∂g at one point from the sympy Cartesian metric (layout of slice_derivatives)."""
     ref = parse_reference(name)
     G, coords = cartesian_metric(ref.form, ref.dimension)
-    subs = {PARAM_SYMBOLS[k]: v for k, v in ref.params}
-    G = G.subs(subs)
-    d = ref.dimension
-    at = dict(zip(coords, point))
-    g = np.array(G.subs(at).evalf(), dtype=float)
-    dg = np.array([[[float(sp.diff(G[b, c], coords[a]).subs(at)) for c in range(d)] for b in range(d)]
-                   for a in range(d)])
-    ddg = np.array([[[[float(sp.diff(G[b, c], coords[a], coords[e]).subs(at)) for c in range(d)] for b in range(d)]
-                     for e in range(d)] for a in range(d)])
+    G = sp.Array(G.subs({PARAM_SYMBOLS[k]: v for k, v in ref.params}))
+    dG = sp.derive_by_array(G, coords)  # [a, b, c] = ∂_a g_bc
+    ddG = sp.derive_by_array(dG, coords)  # [e, a, b, c] = ∂_e ∂_a g_bc
+    g, dg, ddg = (np.array(sp.lambdify(coords, A.tolist(), "numpy")(*point), dtype=float) for A in (G, dG, ddG))
     return g[None], dg[:, None], ddg[:, :, None]
 
 
