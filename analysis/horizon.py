@@ -8,7 +8,10 @@ Exit status: 0 when the analysis ran; 2 with one line on standard error for inpu
 use (missing or damaged file, wrong keys or shapes, non-symmetric or non-finite G, unknown
 reference or parameter, bad option); 1 when ``--expect VERDICT`` was given and differs.
 
-Python API: ``analyse(source, **options) -> dict``, the JSON result.  Its schema
+Python API: ``analyse(source, **options) -> dict``, the JSON result (``analyse_field`` returns
+(result, SampledField) from one sampling; ``summary_lines(result)`` is the table).  Options
+and defaults are ``DEFAULTS``: resolution, slices, times, chunk, device, margin, zero_tol,
+static_tol, symmetry_samples, paths, seed, fit_core, save_field.  Its schema
 ("lorentz-horizon/1"; radii and coordinates in grid units, arrays as lists, NaN/inf → null):
 
   schema              "lorentz-horizon/1"
@@ -91,6 +94,8 @@ def jsonable(x: Any) -> Any:
         return int(x)
     if isinstance(x, (np.floating, float)):
         return float(x) if math.isfinite(x) else None
+    if isinstance(x, os.PathLike):
+        return os.fspath(x)
     return x
 
 
@@ -216,6 +221,8 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
          f"{'verdict':<12} {res['verdict']}   (median over time: {res['verdict_over_time']}; per slice: "
          + ", ".join(p["verdict"] for p in res["per_slice"]) + ")",
          f"{'horizons':<12} " + (", ".join(f"{h:.5g}" for h in res["horizons"]) or "—")
+         + f"   ({res['profile']['sign_changes']} sign changes of the median-over-time profile, zero band "
+         f"±{res['profile']['tolerance']:.3g})"
          + (f"   touches: {', '.join(f'{t:.4g}' for t in res['touches'])}" if res["touches"] else ""),
          f"{'G_tt':<12} centre {_f(res['g_tt_center'], '{:.6g}')} (r = {res['g_tt_center_r']:.3g})   far "
          f"{_f(res['g_tt_far'], '{:.6g}')} (r ∈ [{res['far_range'][0]:.3g}, {res['far_range'][1]:.3g}])",
@@ -265,10 +272,14 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
     step = max(1, len(r) // profile_rows)
     times = [q["t"] for q in res["per_slice"]]
     L.append("")
-    L.append(f"{'r':>8} {'G_tt med(t)':>13} " + " ".join(f"{'t=' + format(t, 'g'):>11}" for t in times)
+    mean = [None if any(row[i] is None for row in p["g_tt_mean"]) else sum(row[i] for row in p["g_tt_mean"]) / len(times)
+            for i in range(len(r))]
+    L.append("G_tt(r): angular median per time slice, their median over time, and the angular mean over all slices")
+    L.append(f"{'r':>8} {'med(t)':>11} {'mean':>11} " + " ".join(f"{'t=' + format(t, 'g'):>11}" for t in times)
              + f" {'Ricci':>11} {'Kretsch.':>11}")
     for i in list(range(0, len(r), step)) + ([len(r) - 1] if (len(r) - 1) % step else []):
-        L.append(f"{r[i]:>8.4f} {_f(over[i], '{:.5g}'):>13} " + " ".join(f"{_f(row[i], '{:.5g}'):>11}" for row in p["g_tt"])
+        L.append(f"{r[i]:>8.4f} {_f(over[i], '{:.5g}'):>11} {_f(mean[i], '{:.5g}'):>11} "
+                 + " ".join(f"{_f(row[i], '{:.5g}'):>11}" for row in p["g_tt"])
                  + f" {_f(inv['ricci'][i], '{:.4g}'):>11} {_f(inv['kretschmann'][i], '{:.4g}'):>11}")
     return L
 
