@@ -41,12 +41,14 @@ def test_time_modes_and_bent_shape():
     assert (dt < 0).any() and (dt > 0).any() and (rnd[..., 0].abs() <= 1 + 1e-12).all()
 
 
-def test_spacetime_radius_makes_sets_mirror_images():
-    """With r over all coordinates, outgoing = reversed ingoing in distribution: for ANY field
-    the expected costs agree (ratio 1 within sampling error; 4000 paths of each → ~1%)."""
+@pytest.mark.parametrize("pc", [PathConfig(radius="spacetime"), PathConfig(time="random")], ids=["spacetime-r", "random-t"])
+def test_mirror_image_path_sets_cannot_be_separated(pc):
+    """With r over all coordinates, or with no arrow of time, outgoing = reversed ingoing in
+    distribution: for ANY field the expected costs agree (ratio 1 within sampling error)."""
     cfg = dataclasses.replace(btz3d(), train=dataclasses.replace(btz3d().train, seed=3))
     field = build_field(cfg).eval()
-    pc = PathConfig(radius="spacetime")
+    with torch.no_grad():  # give the field some structure, so the equality is not trivial
+        field.head[-1].weight.mul_(20)
     with torch.no_grad():
         fmap = field.encode()
         metric = lambda x: field(x, fmap)
@@ -61,3 +63,17 @@ def test_bad_path_config():
     for kw in (dict(radius="x"), dict(time="backwards"), dict(r_inner=0.6), dict(duration=0.0)):
         with pytest.raises(ValueError):
             PathConfig(**kw)
+
+
+def test_arrow_of_time_breaks_the_mirror_symmetry():
+    """Control for the test above: the same field does tell the default (spatial r, rising t)
+    sets apart (measured 1.071 for this seeded field)."""
+    cfg = dataclasses.replace(btz3d(), train=dataclasses.replace(btz3d().train, seed=3))
+    field = build_field(cfg).eval()
+    with torch.no_grad():
+        field.head[-1].weight.mul_(20)
+        fmap = field.encode()
+        metric = lambda x: field(x, fmap)
+        cin = path_costs(metric, ingoing_paths(4000, 3, PathConfig(), gen(5)))
+        cout = path_costs(metric, outgoing_paths(4000, 3, PathConfig(), gen(6)))
+    assert abs(float(cout.mean() / cin.mean()) - 1.0) > 0.05
