@@ -11,7 +11,7 @@ sampled field, on the sequence timeline ``slice``:
   maps/cross_radial, maps/cross_tangential      ``Tensor`` of |G_t·x̂| and |G_t − (G_t·x̂)x̂|
 
 and static: ``profile/over_time`` (median over slices), ``profile/fit/<k>`` (each fitted
-reference's G_tt on the same r), ``verdict`` (a Markdown summary) and a blueprint.  Image rows
+model's G_tt(r) over its fitted range), ``verdict`` (a Markdown summary) and a blueprint.  Image rows
 run from the top of the box down (x² descending), columns along x¹.
 """
 
@@ -85,10 +85,11 @@ def log_analysis(result: dict, sf, path: str | Path, source: str = "", spawn: bo
     widths = np.full_like(r, 0.9 * float(prof.get("bin_width", r[1] - r[0] if len(r) > 1 else 1.0)))
     rec.log("verdict", rr.TextDocument(summary_markdown(result, source), media_type=rr.MediaType.MARKDOWN), static=True)
     rec.log("profile/over_time", rr.BarChart(np.asarray(prof["g_tt_over_time"]), abscissa=r, widths=widths,
-                                             color=(20, 20, 20)), static=True)
-    for k, (label, rf, gf) in enumerate(fit_curves(result, r, sf.d)):
-        rec.log(f"profile/fit/{k}", rr.BarChart(gf, abscissa=rf, color=(230, 120, 20)), static=True)
-        rec.log(f"profile/fit/{k}/label", rr.TextDocument(label), static=True)
+                                             color=(200, 200, 200)), static=True)
+    fits = fit_curves(result, r, sf.d)
+    for k, (label, rf, gf) in enumerate(fits):
+        fw = np.full_like(rf, 0.9 * (rf[1] - rf[0]) if len(rf) > 1 else 1.0)
+        rec.log(f"profile/fit/{k}", rr.BarChart(gf, abscissa=rf, widths=fw, color=(230, 120, 20)), static=True)
     per = result.get("per_slice") or prof["per_slice"]
     for k, t in enumerate(sf.times):
         rec.set_time("slice", sequence=k)
@@ -109,9 +110,9 @@ def log_analysis(result: dict, sf, path: str | Path, source: str = "", spawn: bo
             rec.log("maps/negative_eigenvalues", rr.Tensor(image_rows(neg).astype(np.int32), dim_names=("row", "column")))
             rec.log("maps/cross_radial", rr.Tensor(image_rows(radial), dim_names=("row", "column")))
             rec.log("maps/cross_tangential", rr.Tensor(image_rows(tangential), dim_names=("row", "column")))
-    views = [rrb.BarChartView(name="G_tt(r) of the slice", origin="/profile/slice"),
-             rrb.BarChartView(name="G_tt(r): median over time and reference fits", origin="/profile",
-                              contents=["+ /profile/over_time", "+ /profile/fit/**"]),
+    profiles = [rrb.BarChartView(name="G_tt(r): median over time", origin="/profile/over_time")]
+    profiles += [rrb.BarChartView(name=label, origin=f"/profile/fit/{k}") for k, (label, _, _) in enumerate(fits)]
+    views = [rrb.BarChartView(name="G_tt(r) of the slice", origin="/profile/slice"), rrb.Tabs(*profiles),
              rrb.TimeSeriesView(name="per slice: t, G_tt(0), horizon", origin="/slice")]
     maps = []
     if sf.d >= 3:

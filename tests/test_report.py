@@ -280,3 +280,19 @@ def test_browser_sees_failures(tmp_path):
     assert _nonblank(page.screenshot) < 0.05  # a page with nothing on it
 
 
+
+
+def test_horizon_writes_html_and_recording(tmp_path, capsys):
+    from analysis import horizon
+    from lorentz.recording import read_recording
+
+    html_path, rrd = tmp_path / "a.html", tmp_path / "a.rrd"
+    argv = ["btz:M=0.2", "--resolution", "32", "--slices", "2", "--html", str(html_path), "--rerun", str(rrd)]
+    assert horizon.main(argv) == 0
+    text = html_path.read_text()
+    cells = {r[0]: r[1:] for r in parse(text).rows if r}
+    assert cells["verdict"] == ["black_hole"] and cells["genuine horizon"] == ["yes"]
+    assert report.E(shlex.join(["python", "-m", "analysis.horizon", *argv])) in text
+    data = read_recording(rrd, timeline="slice")
+    assert [k for k, _ in data["/profile/slice"]["BarChart:values"]] == [0, 1]
+    assert "/profile/fit/0" in data  # the BTZ fit
