@@ -47,6 +47,7 @@ th{background:#f0f3f6}td.num{text-align:right;font-variant-numeric:tabular-nums}
 .good{background:#d9f2df;color:#1a5e2a}.bad{background:#fde2e1;color:#8a1c17}.neutral{background:#e8ecf0;color:#333}
 img{max-width:100%;height:auto;display:block;margin:.4em 0}pre{background:#f0f3f6;padding:8px;overflow-x:auto;font-size:.82em}
 .note{color:#57606a;font-size:.9em}code{background:#f0f3f6;padding:0 3px}
+.findings li{background:#fff4d6;border-left:4px solid #d4a017;margin:3px 0;padding:3px 8px;list-style:none}
 """
 
 
@@ -182,16 +183,16 @@ def verdict_section(result: dict) -> list[str]:
     v = result.get("verdict", "—")
     genuine = result.get("genuine_horizon")
     cls = "good" if genuine else ("bad" if genuine is False else "neutral")
-    reason = result.get("genuine_reason") or result.get("genuine_horizon_reason") or ""
+    reason = result.get("genuine_reason") or ""
     out = ["<h2>Verdict</h2>",
            f'<p><span class="verdict {cls}">{E(str(v))}</span>'
-           f'genuine horizon: <b>{E(fmt(genuine))}</b> {E(str(reason))}</p>']
+           f'genuine horizon: <b>{E(fmt(genuine))}</b> — {E(str(reason))}</p>']
+    notes = [str(n) for n in result.get("notes") or []]
+    if notes:  # the validator's plain-language findings: saturated clamp, time dependence, violations, …
+        out.append('<ul class="findings">' + "".join(f"<li>{E(n)}</li>" for n in notes) + "</ul>")
     clamp = result.get("clamp") or {}
-    if clamp.get("note"):
-        out.append(f'<p class="{"bad verdict" if clamp.get("center_at_ceiling") else "note"}">{E(clamp["note"])}</p>')
-    static = result.get("static") or {}
-    if static.get("reason"):
-        out.append(f"<p class=\"note\">staticity: {E(str(static['reason']))}</p>")
+    if clamp.get("note") and clamp["note"] not in notes:
+        out.append(f'<p class="note">clamp: {E(clamp["note"])}</p>')
     keys = [("verdict", "verdict"), ("horizons", "horizons (radii)"), ("g_tt_center", "G_tt at the centre"),
             ("g_tt_far", "G_tt far (median)"), ("genuine_horizon", "genuine horizon"),
             ("signature.violations", "signature violations"), ("signature.points", "points checked"),
