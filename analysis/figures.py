@@ -67,23 +67,27 @@ def _plane_extent(x1: np.ndarray, x2: np.ndarray) -> list[float]:
     return [float(x1[0]), float(x1[-1]), float(x2[0]), float(x2[-1])]
 
 
-def sheet_figure(x1: np.ndarray, x2: np.ndarray, g_tt: np.ndarray, title: str) -> Figure:
-    """Surface of G_tt(x¹, x²): g_tt (N1, N2) indexed [i1, i2]; height symlog, colour diverging."""
-    fig = Figure(figsize=(6.4, 5.0))
-    ax = fig.add_subplot(projection="3d")
-    X, Y = np.meshgrid(x1, x2, indexing="ij")
-    vmax = max(float(np.abs(g_tt).max()), 2 * LINTHRESH)
-    norm = SymLogNorm(linthresh=LINTHRESH, vmin=-vmax, vmax=vmax)
-    z = np.sign(g_tt) * np.log10(1.0 + np.abs(g_tt) / LINTHRESH)
+def sheet_figure(x1: np.ndarray, x2: np.ndarray, sheets: list[tuple[str, np.ndarray]]) -> Figure:
+    """Surfaces of G_tt(x¹, x²), one per (title, g_tt (N1, N2) indexed [i1, i2]); height
+    sign·log10(1 + |G_tt|/0.05), diverging colours (red G_tt > 0, blue < 0) on one shared scale."""
     from matplotlib import colormaps
 
-    ax.plot_surface(X, Y, z, facecolors=colormaps["RdBu_r"](norm(g_tt)), rstride=1, cstride=1,
-                    linewidth=0, antialiased=False, shade=False)
-    ax.set_xlabel("x¹")
-    ax.set_ylabel("x²")
-    ax.set_zlabel("sign·log10(1 + |G_tt|/0.05)")
-    ax.set_title(title)
-    ax.view_init(elev=28, azim=-60)
+    fig = Figure(figsize=(4.6 * len(sheets), 4.4))
+    X, Y = np.meshgrid(x1, x2, indexing="ij")
+    vmax = max(max(float(np.abs(g).max()) for _, g in sheets), 2 * LINTHRESH)
+    norm = SymLogNorm(linthresh=LINTHRESH, vmin=-vmax, vmax=vmax)
+    zmax = np.log10(1.0 + vmax / LINTHRESH)
+    for k, (title, g_tt) in enumerate(sheets):
+        ax = fig.add_subplot(1, len(sheets), k + 1, projection="3d")
+        z = np.sign(g_tt) * np.log10(1.0 + np.abs(g_tt) / LINTHRESH)
+        ax.plot_surface(X, Y, z, facecolors=colormaps["RdBu_r"](norm(g_tt)), rstride=1, cstride=1,
+                        linewidth=0, antialiased=False, shade=False)
+        ax.set_zlim(-zmax, zmax)
+        ax.set_xlabel("x¹")
+        ax.set_ylabel("x²")
+        ax.set_zlabel("sign·log10(1 + |G_tt|/0.05)", fontsize=7)
+        ax.set_title(title, fontsize=9)
+        ax.view_init(elev=28, azim=-60)
     return fig
 
 
@@ -165,6 +169,9 @@ def history_figure(history: list[dict]) -> Figure | None:
     panels = [p for p in panels if p[1]]
     grouped = {k for _, ks, _ in PANELS for k in ks}
     panels += [(k, [k], "linear") for k in series if k not in grouped]
+    first, last = min(float(e[0].min()) for e in series.values()), max(float(e[0].max()) for e in series.values())
+    if first == last:
+        first, last = first - 0.5, last + 0.5
     cols = 3
     rows = math.ceil(len(panels) / cols)
     fig = Figure(figsize=(12.0, 2.9 * rows))
@@ -172,11 +179,13 @@ def history_figure(history: list[dict]) -> Figure | None:
     for ax, (title, keys, scale) in zip(axes, panels):
         for k in keys:
             ep, val = series[k]
-            ax.plot(ep, val, lw=1.2, label=k)
+            sparse = np.isnan(val).any()  # e.g. horizon_r: only where a horizon exists
+            ax.plot(ep, val, lw=0 if sparse else 1.2, marker="." if sparse else None, ms=3, label=k)
         if scale == "log" and all(np.nanmin(series[k][1]) > 0 for k in keys):
             ax.set_yscale("log")
         elif scale == "symlog":
             _symlog_axis(ax, series[keys[0]][1])
+        ax.set_xlim(first, last)
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("epoch", fontsize=8)
         ax.grid(True, alpha=0.3)

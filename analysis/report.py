@@ -307,9 +307,13 @@ def field_sections(result: dict, sf) -> list[str]:
     out += references_section(result)
     if sf.d >= 3:
         t0 = int(np.argmin(np.abs(sf.times)))
+        shown = sorted({0, t0, len(sf.times) - 1})  # first, t ≈ 0, last: a static field looks the same in each
+        sheets = []
+        for k in shown:
+            x1, x2, G, X, what = plane_of(sf, k)
+            sheets.append((f"G_tt over (x¹, x²), {what}", G[..., 0, 0]))
         x1, x2, G, X, what = plane_of(sf, t0)
-        out += ["<h2>Rubber sheet</h2>", img(F.sheet_figure(x1, x2, G[..., 0, 0], f"G_tt over (x¹, x²), {what}"),
-                                              "rubber-sheet surface of G_tt")]
+        out += ["<h2>Rubber sheet</h2>", img(F.sheet_figure(x1, x2, sheets), "rubber-sheet surface of G_tt")]
         out += ["<h2>Signature and cross terms</h2>",
                 img(F.maps_figure(x1, x2, G, X, f"slice {what}"), "signature and cross-term maps")]
     return out
