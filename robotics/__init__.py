@@ -4,3 +4,4 @@ Importing the package registers its regimes with ``lorentz.regimes``.
 """
 
 from . import planar  # noqa: F401  (registers planar2d)
+from . import manipulator  # noqa: F401  (registers manipulator6d)

@@ -1,0 +1,87 @@
+"""Wiring for the 6D suite: run it with a trained field and write DIR/suite.json (every row,
+the aggregated table, options, timings), DIR/rows.jsonl (each row as it is finished),
+DIR/table.md / table.txt, DIR/suite.md, DIR/scenes/L?_i.json (each case's scene, for plan6d)
+and the four Fig. 3 panels DIR/fig3_[a-d].png (+ the strip DIR/fig3.png)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+
+from lorentz.checkpoint import load_field
+from lorentz.cli import write_json
+
+from .suites import aggregate, markdown_table, run_suite, table_lines
+
+
+def load_manipulator_field(ckpt):
+    field, cfg, data = load_field(ckpt)
+    if data["regime"] != "manipulator6d":
+        raise ValueError(f"{ckpt} holds a {data['regime']} run; this command needs a manipulator6d checkpoint")
+    return field, cfg, data
+
+
+def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, extra: dict | None = None) -> dict:
+    from .figures6d import write_panels
+    from .suite6d import PAPER, STATS, Evaluator6D, compare_stats, figure_cases
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    field, cfg, data = load_manipulator_field(ckpt)
+    levels = opts.levels_used()
+    ev = Evaluator6D(field, opts)
+    stream = (out / "rows.jsonl").open("w", encoding="utf-8")
+
+    def progress(done, total, row):
+        stream.write(json.dumps(row, default=float) + "\n")
+        stream.flush()
+        if not quiet:
+            print(f"[{done}/{total}] {row['level']}#{row['index']} {'pass' if row['pass'] else 'FAIL'} "
+                  f"(A* {'pass' if row['pass_astar'] else 'fail'}) sep {row['separation']:.3g} "
+                  f"rrt {'ok' if row['rrt_pass'] else 'no'} {row['case_seconds']:.1f}s", file=sys.stderr, flush=True)
+
+    t0 = time.perf_counter()
+    rows = run_suite(levels, ev.case, ev, progress)
+    stream.close()
+    suite_s = time.perf_counter() - t0
+    stats = STATS + compare_stats(opts.compare)
+    agg = aggregate(rows, levels, stats)
+    result = {"format": "robotics-suite6d", "version": 1, "checkpoint": str(ckpt), "epoch": int(data["epoch"]),
+              "train_scene": cfg.scene, "options": dataclasses.asdict(opts),
+              "levels": [dataclasses.asdict(lv) for lv in levels], "table": agg, "paper": PAPER, "rows": rows,
+              "seconds": {"suite": suite_s, **(extra or {})}, "figures": []}
+    (out / "table.txt").write_text("\n".join(table_lines(agg, stats, PAPER)) + "\n", encoding="utf-8")
+    md = markdown_table(agg, stats, PAPER)
+    (out / "table.md").write_text(md + "\n", encoding="utf-8")
+    if figures and rows:
+        items = []
+        for level, idx in figure_cases(rows):
+            pl = ev.plans[(level, idx)]
+            row = next(r for r in rows if r["level"] == level and r["index"] == idx)
+            if pl["learned"] is None:
+                continue
+            items.append({"scene": pl["scene"], "path": pl["learned"],
+                          "title": f"{level}#{idx}, {row['spheres']} sphere(s): "
+                                   f"{'pass' if row['pass'] else 'FAIL'}, sep {row['separation']:.3g}x"})
+        result["figures"] = [p.name for p in write_panels(items, out)]
+    scenes = out / "scenes"
+    scenes.mkdir(exist_ok=True)
+    for r in rows:
+        (scenes / f"{r['level']}_{r['index']}.json").write_text(json.dumps(r["scene"], indent=1) + "\n")
+    write_json(out / "suite.json", result)
+    figs = "\n".join(f"![{f}]({f})" for f in result["figures"])
+    secs = "\n".join(f"- {k}: {v:.1f} s" for k, v in result["seconds"].items())
+    (out / "suite.md").write_text(f"# 6D zero-shot suite\n\ncheckpoint `{ckpt}` (epoch {data['epoch']}), suite seed "
+                                  f"{opts.seed}\n\n{md}\n\n{secs}\n\n{figs}\n", encoding="utf-8")
+    return result
+
+
+def print_table(result: dict) -> None:
+    from .suite6d import PAPER, STATS, compare_stats
+
+    stats = STATS + compare_stats(tuple(result["options"]["compare"]))
+    print("\n".join(table_lines(result["table"], stats, PAPER)))
+    print("seconds: " + ", ".join(f"{k} {v:.1f}" for k, v in result["seconds"].items()))
