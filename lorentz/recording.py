@@ -64,6 +64,7 @@ LABELS = {
 }
 NOT_PLOTTED = ("epoch",)
 AS_POINTS = ("horizon_r",)  # only where a horizon exists: markers, not a line across the gaps
+FLUSH_TIMEOUT_S = 5.0
 POS_COLOR, NEG_COLOR, HORIZON_COLOR = (40, 110, 230), (220, 50, 40), (250, 250, 250)
 
 
@@ -260,7 +261,11 @@ class TrainingRecorder(Observer):
             self._log_field(state, state.epoch)
         if not self._blueprint_sent:
             self._send_blueprint()
-        self.rec.flush()
+        try:  # a live viewer that went away must not hold up the end of training
+            self.rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+        except RuntimeError as e:  # what rerun raises when the flush times out
+            print(f"warning: Rerun stream not fully flushed ({str(e).splitlines()[0] if str(e) else type(e).__name__});"
+                  f" {self.path} is complete", file=sys.stderr)
         self.rec.disconnect()  # closes the file and writes its footer
         self.rec = None
 
