@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -15,6 +16,7 @@ from typing import Callable
 
 import numpy as np
 
+from lorentz import recording, report_hook
 from lorentz.cli import add_train_arguments, guarded, run_training, summary_lines
 from lorentz.config import describe
 from lorentz.regimes import REGIMES, get_regime
@@ -109,10 +111,19 @@ def _train(regime: str, args, scene: str | None) -> tuple:
         if regime not in SCENE_SPECS:
             raise ValueError(f"--scene is not defined for regime {regime}")
         sets = [f"scene={SCENE_SPECS[regime](scene)}"] + sets
+    recording.install()  # OUT/train.rrd (--no-rerun: off)
+    report_hook.install()  # OUT/report.html (--no-report: off)
     options = {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
                "rerun_connect": args.rerun_connect, "report": not args.no_report}
     return run_training(regime, args.out, sets, resume=args.resume, force=args.force, device=args.device,
                         quiet=args.quiet, options=options)
+
+
+def _print_run(state, ckpt: Path) -> None:
+    print("\n".join(summary_lines(state, ckpt)))
+    for name, what in (("train.rrd", "recording "), ("report.html", "report    ")):
+        if (ckpt.parent / name).exists():
+            print(f"{what} {ckpt.parent / name}")
 
 
 def _print_table(result: dict) -> None:
@@ -157,7 +168,7 @@ def main(argv=None) -> int:
     if args.command == "train":
         get_regime(args.regime)
         state, ckpt = _train(args.regime, args, args.scene)
-        print("\n".join(summary_lines(state, ckpt)))
+        _print_run(state, ckpt)
         return 0
     if args.command == "plan2d":
         return _plan2d(args)
@@ -174,7 +185,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     state, ckpt = _train("planar2d", args, "T1")
     train_s = time.perf_counter() - t0
-    print("\n".join(summary_lines(state, ckpt)))
+    _print_run(state, ckpt)
     result = suite_report(ckpt, args.out, opts, figures=not args.no_figures, quiet=args.quiet,
                           extra={"seconds": {"train": train_s}})
     _print_table(result)
@@ -222,5 +233,13 @@ def torch_no_grad():
     return torch.no_grad()
 
 
+def run(argv=None) -> int:
+    try:
+        return main(argv)
+    except BrokenPipeError:  # e.g. piped into head: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(run())

@@ -101,7 +101,7 @@ def write_panels(items: list[dict], out_dir: str | Path, prefix: str = "fig2") -
         fig, ax = plt.subplots(figsize=(4.2, 4.2), dpi=120)
         im = panel(ax, it["scene"], it["metric"], it["start"], it["goal"], it["paths"], it.get("title", ""))
         fig.colorbar(im, ax=ax, fraction=0.046, pad=0.02, label="½·log10 λmax(G)")
-        ax.legend(loc="lower left", fontsize=6, framealpha=0.6)
+        ax.legend(loc="best", fontsize=6, framealpha=0.6)
         fig.tight_layout()
         p = out_dir / f"{prefix}_{chr(ord('a') + k)}.png"
         fig.savefig(p)

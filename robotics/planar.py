@@ -9,6 +9,13 @@ encodes a new scene with ``field.encode(scene_tensor(new_scene))``.
 Task: pools of 600 collision-free roadmap paths and 1 800 penetrating straight lines, 80
 and 160 drawn per epoch without replacement; ``evaluate`` reports the costs and their ratio
 ``separation`` on a held-out set drawn from the same scene with another seed.
+
+The positives keep a clearance (default 0.1, about two raster cells) from the obstacles.
+The paper does not state one.  It matters because pass/fail is decided by an exact
+continuous checker: the loss only requires cost where negatives go and positives do not, so
+the learned boundary settles inside the band the positives leave free.  With 0.05 the
+T1-trained field grazed sharp polygon corners by 0.002–0.03 (76% pass over the 90 suite
+scenes); with 0.1 it passed 98%.
 """
 
 from __future__ import annotations
@@ -42,7 +49,7 @@ class PoolConfig:
     batch_pos: int = 80
     batch_neg: int = 160
     segments: int = 64  # K: every path has K+1 points
-    clearance: float = 0.05  # positives keep this distance from obstacles on the roadmap
+    clearance: float = 0.1  # positives keep this distance (≈ 2 raster cells) from obstacles
     roadmap_nodes: int = 64  # roadmap N × N
     roadmap_radius: int = 2  # 2: 16-connected moves
     min_length: float = 0.5  # of a positive, start to goal

@@ -78,8 +78,8 @@ def suite_report(ckpt: str | Path, out: str | Path, opts: SuiteOptions = SuiteOp
             items.append({"scene": pl["scene"], "metric": metric, "start": pl["start"], "goal": pl["goal"],
                           "paths": {"learned": pl["learned"], "refined": pl["refined"], "oracle": pl["oracle"],
                                     "straight": straight},
-                          "title": f"{level}#{idx} ({kinds}): {'pass' if row['pass'] else 'FAIL'}, "
-                                   f"sep {row['separation']:.3g}×"})
+                          "title": f"{level}#{idx}: {kinds}\n{'pass' if row['pass'] else 'FAIL'}, "
+                                   f"separation {row['separation']:.3g}×"})
         result["figures"] = [p.name for p in write_panels(items, out)]
         result["figure_cases"] = [{"level": lv, "index": i} for lv, i in picks]
     scenes = out / "scenes"

@@ -217,7 +217,7 @@ def test_paths(case: Case2D, opts: SuiteOptions, rm: Roadmap) -> tuple[torch.Ten
 class Evaluator2D:
     """Evaluates suite cases with one trained field; keeps the plans for the figures."""
 
-    def __init__(self, field: MetricField, opts: SuiteOptions, pool_clearance: float = 0.05):
+    def __init__(self, field: MetricField, opts: SuiteOptions, pool_clearance: float = 0.1):
         if opts.path_clearance is None:
             opts = dataclasses.replace(opts, path_clearance=pool_clearance)
         self.field, self.opts = field, opts
