@@ -15,8 +15,9 @@ and compared with the reference: the fraction of points whose float64 eigenvalue
 not (1 negative, 3 positive) (for the float32-assembled G also with float32 eigenvalues,
 which is what a float32 pipeline would see), the G_tt error (max absolute, and relative to
 max(|G_tt|, 1)), the fraction of points where sign(G_tt) differs from the reference, the
-largest cross-term error max|ΔG_ti|, and the shift of the horizon r_h read from the t = 0
-probe profile (median over 16 directions of G_tt on 48 radii, as in lorentz.probes).
+largest cross-term error max|ΔG_ti|, and the shift of the horizon r_h read from the probe
+profile (median over 16 directions of G_tt on 48 radii, as in lorentz.probes) on the slices
+t = −0.5 and t = 0 (trained 4D fields are not static: the horizon may exist on one only).
 
 Time.  One training epoch at the paper's batch (200 + 400 paths, 16 segments) with the network
 in float32 and in float64 (assembly float64 in both), interleaved epoch by epoch on one
@@ -49,6 +50,7 @@ from lorentz.regimes import SpacetimeTask, schwarzschild4d
 from lorentz.symexp import cartan_exp
 from lorentz.train import batch_costs, epoch_generator, new_state, train
 
+PROBE_TIMES = (-0.5, 0.0)  # the horizon is read on these slices
 VARIANTS = (("n32/a64", torch.float32, torch.float64), ("n32/a32", torch.float32, torch.float32),
             ("n64/a32", torch.float64, torch.float32))
 
@@ -85,10 +87,12 @@ def sample_points(count: int, seed: int = 0) -> torch.Tensor:
     return torch.cat([box, core])
 
 
-def probe_points(radii: int = 48, directions: int = 16) -> tuple[torch.Tensor, torch.Tensor]:
+def probe_points(t: float, radii: int = 48, directions: int = 16) -> tuple[torch.Tensor, torch.Tensor]:
+    """(r: (radii,), x: (radii·directions, 4)) on the slice t, as lorentz.probes samples it."""
     r = torch.linspace(0.0, 0.95, radii, dtype=torch.float64)
     dirs = sphere_directions(3, directions)
     x = torch.zeros(radii, directions, 4, dtype=torch.float64)
+    x[..., 0] = t
     x[..., 1:] = r.view(-1, 1, 1) * dirs.unsqueeze(0)
     return r, x.reshape(-1, 4)
 
@@ -110,26 +114,25 @@ def accuracy_rows(field: MetricField, points: int) -> tuple[dict, list[dict]]:
     with torch.no_grad():
         nets = {torch.float32: (f32, f32.encode()), torch.float64: (f64, f64.encode())}
     x = sample_points(points)
-    r, xp = probe_points()
+    probes = {t: probe_points(t) for t in PROBE_TIMES}
     ref = metric_in(f64, x, nets[torch.float64][1], torch.float64)
-    ref_p = metric_in(f64, xp, nets[torch.float64][1], torch.float64)
+    ref_h = {t: horizon(r, metric_in(f64, xp, nets[torch.float64][1], torch.float64)) for t, (r, xp) in probes.items()}
     # the default path must be exactly what MetricField.evaluate computes
     with torch.no_grad():
         assert torch.equal(metric_in(f32, x[:4096], nets[torch.float32][1], torch.float64), f32(x[:4096]))
     gtt_ref = ref[:, 0, 0]
     core = x[:, 1:].norm(dim=-1) < 0.3
     info = {"points": len(x), "core_points": int(core.sum()), "G_tt ref range": (float(gtt_ref.min()), float(gtt_ref.max())),
-            "max |G| ref": float(ref.abs().max()), "bad signature ref": bad_signature(ref), "r_h ref": horizon(r, ref_p)}
+            "max |G| ref": float(ref.abs().max()), "bad signature ref": bad_signature(ref), "r_h ref": ref_h}
     rows = []
     for name, ndt, adt in VARIANTS:
         net, fmap = nets[ndt]
         G = metric_in(net, x, fmap, adt)
-        Gp = metric_in(net, xp, fmap, adt)
         G64 = G.double()
         d = (G64 - ref).abs()
         rel = d[:, 0, 0] / gtt_ref.abs().clamp_min(1.0)
         flip = torch.sign(G64[:, 0, 0]) != torch.sign(gtt_ref)
-        rows.append({
+        row = {
             "variant": name,
             "bad sig (eig f64)": bad_signature(G64),
             "bad sig (eig own)": bad_signature(G) if adt == torch.float32 else float("nan"),
@@ -139,8 +142,10 @@ def accuracy_rows(field: MetricField, points: int) -> tuple[dict, list[dict]]:
             "max rel G_tt core": float(rel[core].max()),
             "sign flips": float(flip.double().mean()),
             "max|dG_ti|": float(d[:, 0, 1:].max()),
-            "dr_h": horizon(r, Gp) - info["r_h ref"],
-        })
+        }
+        for t, (r, xp) in probes.items():
+            row[f"dr_h t={t:g}"] = horizon(r, metric_in(net, xp, fmap, adt)) - ref_h[t]
+        rows.append(row)
     return info, rows
 
 
@@ -228,12 +233,13 @@ def main(argv=None) -> int:
             fields.append((f"trained here {args.train_epochs} epochs, L_c={lc:g}", trained_field(lc, args.train_epochs)))
 
     cols = ["variant", "bad sig (eig f64)", "bad sig (eig own)", "max|dG_tt|", "max rel G_tt", "median rel G_tt",
-            "max rel G_tt core", "sign flips", "max|dG_ti|", "dr_h"]
+            "max rel G_tt core", "sign flips", "max|dG_ti|"] + [f"dr_h t={t:g}" for t in PROBE_TIMES]
     for label, f in fields:
         info, rows = accuracy_rows(f, args.points)
         print(f"\n== {label}: {info['points']} points ({info['core_points']} with r < 0.3); reference G_tt ∈ "
               f"[{info['G_tt ref range'][0]:.4g}, {info['G_tt ref range'][1]:.4g}], max|G| {info['max |G| ref']:.4g}, "
-              f"bad signature {info['bad signature ref']:.3g}, probe r_h {fmt(info['r_h ref'])}")
+              f"bad signature {info['bad signature ref']:.3g}, probe r_h " + ", ".join(
+                  f"t={t:g}: {fmt(h)}" for t, h in info['r_h ref'].items()))
         print(" | ".join(f"{c:>17}" for c in cols))
         for row in rows:
             print(" | ".join(f"{row[c]:>17}" if c == "variant" else f"{fmt(row[c]):>17}" for c in cols))
