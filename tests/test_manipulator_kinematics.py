@@ -1,0 +1,94 @@
+"""Forward kinematics of the paper's arm: roboticstoolbox's DHRobot, an independent numpy DH
+chain, closed-form poses, gradients; the workspace voxel grid; the arm readout."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from robotics.kinematics import DH_A, DH_ALPHA, DH_D, PAPER_ARM, link_points
+from robotics.manipulator import READOUT_POINTS, arm_points
+from robotics.workspace import grid_axis, t1, voxelize
+
+ATOL64 = 1e-12
+
+
+def numpy_dh_origins(q):
+    """Independent standard-DH chain: Rz(θ) Tz(d) Tx(a) Rx(α) as four matrices."""
+    T = np.eye(4)
+    out = [T[:3, 3].copy()]
+    for th, d, a, al in zip(q, DH_D, DH_A, DH_ALPHA):
+        Rz = np.array([[math.cos(th), -math.sin(th), 0, 0], [math.sin(th), math.cos(th), 0, 0], [0, 0, 1, 0],
+                       [0, 0, 0, 1]])
+        Tz = np.eye(4); Tz[2, 3] = d
+        Tx = np.eye(4); Tx[0, 3] = a
+        Rx = np.array([[1, 0, 0, 0], [0, math.cos(al), -math.sin(al), 0], [0, math.sin(al), math.cos(al), 0],
+                       [0, 0, 0, 1]])
+        T = T @ Rz @ Tz @ Tx @ Rx
+        out.append(T[:3, 3].copy())
+    return np.array(out)
+
+
+def random_q(n, seed=0):
+    return torch.from_numpy(np.random.default_rng(seed).uniform(-math.pi, math.pi, (n, 6)))
+
+
+def test_fk_matches_roboticstoolbox_dhrobot():
+    rtb = pytest.importorskip("roboticstoolbox")
+    robot = rtb.DHRobot([rtb.RevoluteDH(d=d, a=a, alpha=al) for d, a, al in zip(DH_D, DH_A, DH_ALPHA)])
+    q = random_q(25, 1)
+    T = PAPER_ARM.transforms(q).numpy()
+    for k in range(len(q)):
+        ref = robot.fkine_all(q[k].numpy())
+        for i in range(7):
+            np.testing.assert_allclose(T[k, i], ref[i].A, atol=ATOL64, rtol=0)
+
+
+def test_fk_matches_independent_numpy_chain_and_closed_forms():
+    q = random_q(50, 2)
+    o = PAPER_ARM.origins(q).numpy()
+    for k in range(len(q)):
+        np.testing.assert_allclose(o[k], numpy_dh_origins(q[k].numpy()), atol=ATOL64, rtol=0)
+    zero = PAPER_ARM.origins(torch.zeros(6, dtype=torch.float64)).numpy()
+    expect = [[0, 0, 0], [0, 0, 0.5], [0.8, 0, 0.5], [1.5, 0, 0.5], [1.5, -0.3, 0.5], [1.5, -0.3, 0.5],
+              [1.5, -0.45, 0.5]]
+    np.testing.assert_allclose(zero, expect, atol=ATOL64)
+    # joint 1 turns the whole arm about z: origins rotate by q1, the shoulder never moves
+    q1 = torch.zeros(6, dtype=torch.float64); q1[0] = 0.7
+    R = np.array([[math.cos(0.7), -math.sin(0.7), 0], [math.sin(0.7), math.cos(0.7), 0], [0, 0, 1]])
+    np.testing.assert_allclose(PAPER_ARM.origins(q1).numpy(), zero @ R.T, atol=ATOL64)
+    # link lengths are invariants of q: |o2−o1| = 0.8, |o3−o2| = 0.7, |o4−o3| = 0.3, |o6−o5| = 0.15
+    L = np.linalg.norm(np.diff(o, axis=1), axis=-1)
+    np.testing.assert_allclose(L, np.broadcast_to([0.5, 0.8, 0.7, 0.3, 0.0, 0.15], L.shape), atol=1e-12)
+
+
+def test_fk_gradient():
+    q = random_q(3, 3).requires_grad_(True)
+    assert torch.autograd.gradcheck(lambda x: PAPER_ARM.origins(x), (q,), eps=1e-6, atol=1e-7)
+
+
+def test_readout_points_lie_on_links():
+    q = random_q(10, 4)
+    o = PAPER_ARM.origins(q)
+    pts = arm_points(q)
+    assert pts.shape == (10, READOUT_POINTS, 3)
+    np.testing.assert_allclose(pts[:, 3].numpy(), o[:, 2].numpy(), atol=ATOL64)  # upper arm at f = 1: the elbow
+    np.testing.assert_allclose(pts[:, -1].numpy(), o[:, 6].numpy(), atol=ATOL64)  # flange tip
+    mid = link_points(o, (0.5,), (2,))[:, 0]
+    np.testing.assert_allclose(mid.numpy(), (0.5 * (o[:, 2] + o[:, 3])).numpy(), atol=ATOL64)
+
+
+def test_voxel_grid_occupancy():
+    sc = t1()
+    v = voxelize(sc)[0].numpy()
+    assert v.shape == (32, 32, 32) and v.min() >= 0 and v.max() <= 1
+    ax = grid_axis()
+    X = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), -1)
+    h = ax[1] - ax[0]
+    d = np.min([np.linalg.norm(X - c, axis=-1) - r for c, r in zip(sc.centers, sc.radii)], axis=0)
+    assert np.all(v[d < -h / 2] == 1.0) and np.all(v[d > h / 2] == 0.0)
+    # the occupied volume approximates the spheres' volume (the ramp is one voxel wide)
+    vol = v.sum() * h**3
+    exact = sum(4 / 3 * math.pi * r**3 for r in sc.radii)
+    assert abs(vol - exact) / exact < 0.05

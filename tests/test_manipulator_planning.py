@@ -1,0 +1,90 @@
+"""6D joint-grid A* against Dijkstra on the same graph, the neighbour sets under a metric with
+cross terms, and the geodesic refinement on constant metrics (geodesics: straight lines)."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+import torch
+
+from robotics.plan6d import PlanConfig, neighbour_offsets, plan_joint_path, query_grid
+
+
+def constant_metric(G0):
+    G0 = torch.as_tensor(G0, dtype=torch.float64)
+    return lambda x: G0.expand(*x.shape[:-1], 6, 6)
+
+
+def bumpy_metric(x):
+    """G(x) = (1 + 4 exp(−|x − c|²)) (I + 0.3 offdiag): a smooth, position-dependent SPD metric."""
+    c = torch.tensor([0.5, -0.5, 0.0, 0.5, 0.0, -0.5], dtype=torch.float64)
+    s = 1 + 4 * torch.exp(-((x - c) ** 2).sum(-1))
+    B = torch.eye(6, dtype=torch.float64) + 0.3 * (torch.ones(6, 6, dtype=torch.float64) - torch.eye(6))
+    return s[..., None, None] * B
+
+
+def test_neighbour_sets():
+    assert len(neighbour_offsets("axis")) == 12
+    assert len(neighbour_offsets("pairs")) == 12 + 4 * 15
+    assert len(neighbour_offsets("full")) == 3**6 - 1
+    with pytest.raises(ValueError):
+        neighbour_offsets("knight")
+
+
+def test_query_grid_has_the_start_as_a_node():
+    s = np.array([0.3, -3.0, 3.1, 0.0, -1.234, 2.0])
+    g = query_grid(s, 9)
+    assert np.allclose(g.coords(g.nearest(s)), s, atol=1e-12)
+    assert np.all(np.asarray(g.lo) >= -math.pi - 1e-12) and np.all(np.asarray(g.hi) <= math.pi + 1e-12)
+
+
+@pytest.mark.parametrize("kind", ["axis", "pairs"])
+def test_astar_equals_dijkstra_on_the_same_graph(kind):
+    """Admissible heuristic (floor, w = 1): A* returns the graph's shortest path cost."""
+    start, goal = np.array([-math.pi] * 6), np.array([math.pi, 0, math.pi, 0, -math.pi, 0.0])
+    cfg = PlanConfig(nodes=3, neighbours=kind, heuristic="floor", heuristic_weight=1.0, refine=False,
+                     max_expansions=10_000)
+    plan = plan_joint_path(bumpy_metric, start, goal, cfg)
+    grid = query_grid(start, 3)
+    offs = neighbour_offsets(kind)
+    idx = np.stack(np.unravel_index(np.arange(grid.size), grid.shape), -1)
+    rows, cols, w = [], [], []
+    for o in offs:
+        tgt = idx + o
+        ok = np.all((tgt >= 0) & (tgt < 3), -1)
+        a = grid.coords(np.arange(grid.size)[ok])
+        b = grid.coords(np.ravel_multi_index(tuple(tgt[ok].T), grid.shape))
+        d = torch.from_numpy(b - a)
+        G = bumpy_metric(torch.from_numpy(0.5 * (a + b)))
+        w.append(torch.einsum("ei,eij,ej->e", d, G, d).sqrt().numpy())
+        rows.append(np.arange(grid.size)[ok])
+        cols.append(np.ravel_multi_index(tuple(tgt[ok].T), grid.shape))
+    A = sp.csr_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))), shape=(grid.size,) * 2)
+    ref = dijkstra(A, indices=int(grid.nearest(start)))[int(grid.nearest(goal))]
+    assert plan.astar_cost == pytest.approx(ref, rel=1e-12)
+
+
+def test_pairs_see_the_cross_terms_and_refinement_finds_the_straight_geodesic():
+    """G0 with strong cross terms: the straight line is the geodesic, of length sqrt(δᵀG0δ).
+    Axis moves price only diag(G0); pair moves use G0_ij and find a cheaper graph path; the
+    refinement reaches the straight-line length from either."""
+    B = np.eye(6)
+    B[0, 1] = B[1, 0] = -0.9
+    B[2, 3] = B[3, 2] = 0.9
+    G0 = B @ B + 0.05 * np.eye(6)
+    start = np.array([-2.0, -2.0, -2.0, 2.0, 0.0, 0.0])
+    goal = np.array([2.0, 2.0, 2.0, -2.0, 0.0, 0.0])
+    geodesic = float(np.sqrt((goal - start) @ G0 @ (goal - start)))
+    m = constant_metric(G0)
+    res = {}
+    for kind in ("axis", "pairs"):
+        res[kind] = plan_joint_path(m, start, goal, PlanConfig(nodes=5, neighbours=kind, heuristic="local",
+                                                               heuristic_weight=1.5, segments=32, iterations=200))
+    assert res["pairs"].astar_cost < 0.8 * res["axis"].astar_cost
+    for kind, p in res.items():
+        assert p.astar_cost >= geodesic - 1e-9  # no polyline beats the geodesic
+        assert p.refined and p.cost == pytest.approx(geodesic, rel=1e-3)
+        line = start + np.linspace(0, 1, len(p.points))[:, None] * (goal - start)
+        assert np.abs(p.points - line).max() < 2e-2

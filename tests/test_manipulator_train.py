@@ -1,0 +1,55 @@
+"""A short manipulator6d training run on small pools: the pools (cache, labels), the loss
+going down, a held-out separation above 1, and the checkpoint rebuilding the same field."""
+
+import numpy as np
+import pytest
+import torch
+
+from lorentz.checkpoint import build_field, load_field, save_checkpoint
+from lorentz.config import apply_overrides
+from lorentz.train import new_state, train
+
+pytest.importorskip("ompl")
+
+from robotics.arm_collision import ArmCollision  # noqa: E402
+from robotics.manipulator import Manipulator6DTask, manipulator6d  # noqa: E402
+from robotics.workspace import t1  # noqa: E402
+
+SMALL = ["batch_pos=8", "batch_neg=16", "n_pos=16", "n_neg=48", "eval_pos=12", "eval_neg=24", "epochs=25",
+         "eval_every=25", "checkpoint_every=25", "plan_seconds=0.2", "simplify_seconds=0.02"]
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("m6d")
+    cfg = apply_overrides(manipulator6d(), SMALL + [f"pool_dir={d / 'pools'}"])
+    task = Manipulator6DTask(cfg)
+    state = new_state(cfg, build_field(cfg), torch.device("cpu"))
+    train(state, task)
+    return cfg, task, state, d
+
+
+def test_pools_are_labelled_and_cached(small_run):
+    cfg, task, _, _ = small_run
+    chk = ArmCollision(t1())
+    assert task.pool_pos.shape == (16, 20, 6) and task.pool_neg.shape == (48, 20, 6)
+    assert all(chk.dense_free(p) for p in task.pool_pos)
+    assert bool(chk.label(task.pool_neg).all())
+    again = Manipulator6DTask(cfg)
+    assert again.pool_info["cached"] and torch.equal(again.pool_pos, task.pool_pos)
+
+
+def test_short_training_separates_and_round_trips(small_run):
+    cfg, task, state, d = small_run
+    h = state.history
+    assert np.mean([e["loss"] for e in h[-5:]]) < h[0]["loss"]
+    assert h[-1]["separation"] > 1.0
+    ckpt = save_checkpoint(state, d / "ckpt.pt")
+    field, cfg2, _ = load_field(ckpt)
+    assert cfg2 == cfg
+    q = task.eval_pos[:3].reshape(-1, 6)
+    with torch.no_grad():
+        G1 = state.field(q, state.field.encode())
+        G2 = field(q, field.encode())
+    assert torch.equal(G1, G2)
+    assert torch.allclose(G1, G1.transpose(-1, -2)) and bool((torch.linalg.eigvalsh(G1) >= 0.05 - 1e-12).all())
