@@ -64,6 +64,7 @@ def _suite_arguments(p) -> None:
     p.add_argument("--test-paths", type=int, default=1000, help="straight test paths per scene (separation)")
     p.add_argument("--rrt-seconds", type=float, default=10.0, help="RRTConnect baseline budget per query")
     p.add_argument("--compare", default="", help="other neighbour sets to run A* with, e.g. axis")
+    p.add_argument("--max-expansions", type=int, default=5000, help="A* expansion limit per query")
     p.add_argument("--no-figures", action="store_true")
 
 
@@ -96,8 +97,11 @@ def suite_options(args):
 
     for k in compare:
         neighbour_offsets(k)
+    from .plan6d import PlanConfig
+
     opts = SuiteOptions6D(seed=args.suite_seed, levels=levels, counts=counts, test_paths=args.test_paths,
-                          rrt_seconds=args.rrt_seconds, compare=compare)
+                          rrt_seconds=args.rrt_seconds, compare=compare,
+                          plan=PlanConfig(max_expansions=args.max_expansions))
     opts.levels_used()
     return opts
 

@@ -60,7 +60,7 @@ class PlanConfig:
     neighbours: str = "pairs"
     heuristic: str = "local"  # floor: w·√0.05 (admissible for w ≤ 1); local: w·κ measured at start and goal
     heuristic_weight: float = 1.5
-    max_expansions: int = 20_000
+    max_expansions: int = 5_000
     refine: bool = True
     segments: int = 64
     iterations: int = 30
