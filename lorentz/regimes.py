@@ -12,10 +12,9 @@ import torch
 
 from .clamp import ClampConfig
 from .field import FieldConfig, MetricField
-from .loss import path_costs
 from .paths import PathConfig, ingoing_paths, outgoing_paths
 from .probes import lorentzian_probe
-from .train import TrainConfig
+from .train import TrainConfig, draw_from_pools, held_out_separation
 
 
 @dataclass(frozen=True)
@@ -30,6 +29,8 @@ class SpacetimeRun:
     def __post_init__(self) -> None:
         if self.field.signature != "lorentzian":
             raise ValueError("a spacetime run needs a Lorentzian signature")
+        if 0 < self.paths.pool < max(self.paths.n_pos, self.paths.n_neg):
+            raise ValueError("paths.pool must be 0 (fresh paths) or at least max(n_pos, n_neg)")
 
 
 class SpacetimeTask:
@@ -55,16 +56,10 @@ class SpacetimeTask:
         pc = self.cfg.paths
         if self.pool_pos is None:
             return ingoing_paths(pc.n_pos, self.n, pc, gen), outgoing_paths(pc.n_neg, self.n, pc, gen)
-        ip = torch.randint(len(self.pool_pos), (pc.n_pos,), generator=gen)
-        ineg = torch.randint(len(self.pool_neg), (pc.n_neg,), generator=gen)
-        return self.pool_pos[ip], self.pool_neg[ineg]
+        return draw_from_pools(self.pool_pos, self.pool_neg, pc.n_pos, pc.n_neg, gen)
 
     def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]:
-        dev = fmap.device
-        cp = path_costs(lambda x: field(x, fmap), self.eval_pos.to(dev))
-        cn = path_costs(lambda x: field(x, fmap), self.eval_neg.to(dev))
-        out = {"eval_pos_cost": float(cp.mean()), "eval_neg_cost": float(cn.mean()),
-               "separation": float(cn.mean() / cp.mean())}
+        out = held_out_separation(field, fmap, self.eval_pos, self.eval_neg)
         out.update(lorentzian_probe(field, fmap))
         return out
 

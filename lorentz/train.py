@@ -21,7 +21,7 @@ from typing import Any, Protocol
 import torch
 
 from .field import MetricField
-from .loss import causal_contrastive_loss, midpoints_and_steps, segment_costs
+from .loss import causal_contrastive_loss, midpoints_and_steps, path_costs, segment_costs
 
 
 @dataclass(frozen=True)
@@ -63,6 +63,26 @@ class Task(Protocol):
     def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]: ...
 
     def scene(self) -> torch.Tensor | None: ...
+
+
+def draw_from_pools(pool_pos: torch.Tensor, pool_neg: torch.Tensor, n_pos: int, n_neg: int,
+                    gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    """A batch of n_pos positive and n_neg negative paths drawn without replacement from fixed
+    pools (P, K+1, n) and (Q, K'+1, n): the paper's random subset per epoch."""
+    if n_pos > len(pool_pos) or n_neg > len(pool_neg):
+        raise ValueError(f"batch ({n_pos}, {n_neg}) is larger than the pools ({len(pool_pos)}, {len(pool_neg)})")
+    ip = torch.randperm(len(pool_pos), generator=gen)[:n_pos]
+    ineg = torch.randperm(len(pool_neg), generator=gen)[:n_neg]
+    return pool_pos[ip], pool_neg[ineg]
+
+
+def held_out_separation(field: MetricField, fmap: torch.Tensor, pos: torch.Tensor, neg: torch.Tensor) -> dict[str, float]:
+    """Mean costs of held-out positive and negative paths and their ratio (``separation``)."""
+    dev = fmap.device
+    cp = path_costs(lambda x: field(x, fmap), pos.to(dev))
+    cn = path_costs(lambda x: field(x, fmap), neg.to(dev))
+    return {"eval_pos_cost": float(cp.mean()), "eval_neg_cost": float(cn.mean()),
+            "separation": float(cn.mean() / cp.mean())}
 
 
 def epoch_generator(seed: int, epoch: int) -> torch.Generator:
