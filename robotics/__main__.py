@@ -2,6 +2,9 @@
                   plan2d CKPT --scene SCENE --start x,y --goal x,y [--json] [--refine]
                   suite CKPT --out DIR [--levels L1,L5 --counts 10,50] [--no-figures]
                   reproduce2d --out DIR [--set key=value …]   (train on T1, then the suite)
+                  plan6d CKPT --scene SCENE --start q1,…,q6 --goal q1,…,q6 [--json]
+                  suite6d CKPT --out DIR [--counts 1,10,10,10,10,50]
+                  reproduce6d --out DIR [--set key=value …]   (train manipulator6d on T1, then suite6d)
                   config REGIME"""
 
 from __future__ import annotations
@@ -21,11 +24,14 @@ from lorentz.cli import add_train_arguments, guarded, run_training, summary_line
 from lorentz.config import describe
 from lorentz.regimes import REGIMES, get_regime
 
-from . import planar  # noqa: F401  (registers planar2d)
+from . import cli6d, planar  # noqa: F401  (planar registers planar2d)
 from .scenes import check_in_world, load_scene, scene_spec
 
-# regime → how --scene becomes the run's ``scene`` value (other regimes add theirs)
+# regime → how --scene becomes the run's ``scene`` value, and regime → default --set's from the
+# arguments (manipulator6d adds both through cli6d.install)
 SCENE_SPECS: dict[str, Callable[[str], str]] = {"planar2d": scene_spec}
+TRAIN_SETS: dict[str, Callable] = {}
+cli6d.install(SCENE_SPECS, TRAIN_SETS)
 
 
 def _point(text: str, what: str) -> np.ndarray:
@@ -71,6 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_train_arguments(r)
     _suite_arguments(r, out=False)
 
+    cli6d.add_commands(sub, add_train_arguments)
+
     c = sub.add_parser("config", help="print a regime's default configuration")
     c.add_argument("regime")
     return p
@@ -106,13 +114,14 @@ def suite_options(args):
 
 
 def _train(regime: str, args, scene: str | None) -> tuple:
-    sets = list(args.sets)
+    sets = list(TRAIN_SETS.get(regime, lambda a: [])(args)) + list(args.sets)
     if scene is not None:
         if regime not in SCENE_SPECS:
             raise ValueError(f"--scene is not defined for regime {regime}")
         sets = [f"scene={SCENE_SPECS[regime](scene)}"] + sets
     recording.install()  # OUT/train.rrd (--no-rerun: off)
-    report_hook.install()  # OUT/report.html (--no-report: off)
+    if regime != "manipulator6d":  # manipulator6d writes its own OUT/report.html (robotics.record6d)
+        report_hook.install()  # OUT/report.html (--no-report: off)
     options = {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
                "rerun_connect": args.rerun_connect, "report": not args.no_report}
     return run_training(regime, args.out, sets, resume=args.resume, force=args.force, device=args.device,
@@ -172,6 +181,8 @@ def main(argv=None) -> int:
         return 0
     if args.command == "plan2d":
         return _plan2d(args)
+    if args.command in cli6d.COMMANDS:
+        return cli6d.run(args, _train)
     from .reproduce2d import suite_report
 
     if args.command == "suite":
