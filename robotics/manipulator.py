@@ -38,9 +38,8 @@ import torch.nn as nn
 from lorentz.clamp import ClampConfig
 from lorentz.encoders import FourierEncoding, multilinear_interpolate
 from lorentz.field import FieldConfig, MetricField, register_readout
-from lorentz.loss import path_costs
 from lorentz.regimes import Regime, register_regime
-from lorentz.train import TrainConfig
+from lorentz.train import TrainConfig, draw_from_pools, held_out_separation
 
 from .arm_collision import ArmCollision
 from .arm_paths import cached_arrays, colliding_lines, rrt_positives
@@ -202,16 +201,10 @@ class Manipulator6DTask:
 
     def batch(self, gen: torch.Generator):
         pc = self.cfg.paths
-        ip = torch.randperm(len(self.pool_pos), generator=gen)[: pc.batch_pos]
-        ineg = torch.randperm(len(self.pool_neg), generator=gen)[: pc.batch_neg]
-        return self.pool_pos[ip], self.pool_neg[ineg]
+        return draw_from_pools(self.pool_pos, self.pool_neg, pc.batch_pos, pc.batch_neg, gen)
 
     def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]:
-        dev = fmap.device
-        cp = path_costs(lambda x: field(x, fmap), self.eval_pos.to(dev))
-        cn = path_costs(lambda x: field(x, fmap), self.eval_neg.to(dev))
-        return {"eval_pos_cost": float(cp.mean()), "eval_neg_cost": float(cn.mean()),
-                "separation": float(cn.mean() / cp.mean())}
+        return held_out_separation(field, fmap, self.eval_pos, self.eval_neg)
 
 
 register_regime(Regime("manipulator6d", Manipulator6DRun, manipulator6d, Manipulator6DTask, make_field,
