@@ -114,7 +114,7 @@ def write_panels(items: list[dict], out_dir: str | Path, prefix: str = "fig2") -
         axes[0][0].legend(loc="lower left", fontsize=6, framealpha=0.6)
         fig.tight_layout()
         p = out_dir / f"{prefix}.png"
-        fig.savefig(p)
+        fig.savefig(p, bbox_inches="tight")  # keep the two-line titles of the square panels
         plt.close(fig)
         written.append(p)
     return written
