@@ -43,7 +43,7 @@ from .paths2d import (Roadmap, euclidean_costs, free_paths, occupancy_costs, pen
 from .planning import refine_geodesic, polyline_cost
 from .raster import scene_tensor
 from .scenes import (WORLD, Circle, Corridor, LShape, Polygon, Rectangle, Scene, Triangle, t1)
-from .suites import Level, Stat, TABLE1, level_seed
+from .suites import Level, Stat, TABLE1, level_seed, select_levels
 
 LEVELS = (Level("L1", "start/goal", 10), Level("L2", "position", 10), Level("L3", "count", 10),
           Level("L4", "shape", 10), Level("L5", "random", 50))
@@ -80,17 +80,7 @@ class SuiteOptions:
     roadmap_radius: int = 2
 
     def levels_used(self) -> list[Level]:
-        known = {lv.name: lv for lv in LEVELS}
-        if len(self.counts) != len(self.levels):
-            raise ValueError("give one count per level")
-        out = []
-        for name, c in zip(self.levels, self.counts):
-            if name not in known:
-                raise ValueError(f"unknown level {name!r}; known: {', '.join(known)}")
-            if c < 0:
-                raise ValueError("scene counts must be >= 0")
-            out.append(Level(name, known[name].title, c))
-        return out
+        return select_levels(LEVELS, self.levels, self.counts)
 
 
 # --- scene generators -------------------------------------------------------------------

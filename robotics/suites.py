@@ -125,6 +125,22 @@ def run_suite(levels: Iterable[Level], make_case: Callable[[Level, int], Any], e
     return rows
 
 
+def select_levels(known: Iterable[Level], names: Iterable[str], counts: Iterable[int]) -> list[Level]:
+    """The levels named, in order, each with its own scene count (ValueError for a bad request)."""
+    by_name = {lv.name: lv for lv in known}
+    names, counts = list(names), list(counts)
+    if len(counts) != len(names):
+        raise ValueError("give one count per level")
+    out = []
+    for name, c in zip(names, counts):
+        if name not in by_name:
+            raise ValueError(f"unknown level {name!r}; known: {', '.join(by_name)}")
+        if c < 0:
+            raise ValueError("scene counts must be >= 0")
+        out.append(Level(name, by_name[name].title, c))
+    return out
+
+
 def level_seed(base: int, level_index: int, case_index: int) -> int:
     """The seed of one case: independent streams per (suite seed, level, case)."""
     return int(np.random.SeedSequence([base, level_index, case_index]).generate_state(1)[0])
