@@ -46,6 +46,7 @@ def add_commands(sub, add_train_arguments) -> None:
     p.add_argument("--neighbours", default="pairs", choices=["axis", "pairs", "full"])
     p.add_argument("--nodes", type=int, default=9, help="joint grid nodes per axis (default 9)")
     p.add_argument("--no-refine", action="store_true", help="skip the geodesic refinement")
+    p.add_argument("--search", default="via", choices=["via", "astar", "both"], help="initial paths (default via)")
     p.add_argument("--json", action="store_true", help="print JSON")
     s = sub.add_parser("suite6d", help="the 6D zero-shot suite L0-L5 with the RRTConnect baseline and Fig. 3")
     s.add_argument("ckpt")
@@ -65,6 +66,8 @@ def _suite_arguments(p) -> None:
     p.add_argument("--rrt-seconds", type=float, default=10.0, help="RRTConnect baseline budget per query")
     p.add_argument("--compare", default="", help="other neighbour sets to run A* with, e.g. axis")
     p.add_argument("--max-expansions", type=int, default=5000, help="A* expansion limit per query")
+    p.add_argument("--search", default="via", choices=["via", "astar", "both"],
+                   help="learned planner's initial paths: via-point candidates, grid A*, or both (default via)")
     p.add_argument("--no-figures", action="store_true")
 
 
@@ -101,7 +104,7 @@ def suite_options(args):
 
     opts = SuiteOptions6D(seed=args.suite_seed, levels=levels, counts=counts, test_paths=args.test_paths,
                           rrt_seconds=args.rrt_seconds, compare=compare,
-                          plan=PlanConfig(max_expansions=args.max_expansions))
+                          plan=PlanConfig(max_expansions=args.max_expansions, search=args.search))
     opts.levels_used()
     return opts
 
@@ -146,7 +149,8 @@ def plan6d(args) -> int:
     with torch.no_grad():
         fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
         plan = plan_joint_path(lambda x: field(x, fmap), start, goal,
-                               PlanConfig(nodes=args.nodes, neighbours=args.neighbours, refine=not args.no_refine))
+                               PlanConfig(nodes=args.nodes, neighbours=args.neighbours, refine=not args.no_refine,
+                                          search=args.search))
     if plan.points is None:
         raise ValueError(f"no joint path found ({plan.reason})")
     free = checker.dense_free(torch.from_numpy(plan.points))

@@ -1,24 +1,37 @@
-"""Joint-space planning on a learned 6D metric: A* on a discrete joint grid, then geodesic
-refinement, with no collision information (the generic machinery is ``planning``).
+"""Joint-space planning on a learned 6D metric: initial paths priced by the metric (via-point
+candidates and/or A* on a joint grid), then geodesic refinement, with no collision information
+anywhere (the generic machinery is ``planning``); the path of least metric length wins.
+
+Via-point search (search 'via', the default).  Candidates are the straight segment and
+``via`` = 512 two-leg polylines start → v → goal (v seeded: half uniform in [−π, π]⁶, half
+N(mid, 1 rad²) around the midpoint), each leg cut into ``via_pieces`` = 8 pieces and priced by
+the midpoint rule Σ sqrt(δᵀ G(m) δ) in one field call (513·16 points); the ``via_refine``
+cheapest are refined.  Why: on the joint grid (below) the learned metric's cheap regions lure
+A* into expanding thousands of nodes (5 000 on 9 of 12 suite queries, ~2 ms each in field
+calls), while one batched call prices 513 whole paths in ~0.13 s.
 
 Grid.  N nodes per axis at spacing h = 2π/(N − 1), shifted per query so that the start is a
 node (axis a runs from the first node ≥ −π to the last ≤ π); the goal is joined to its
 nearest node.  Edge cost of p → q is the midpoint rule c = sqrt(δᵀ G(m) δ), evaluated lazily
-when A* expands p (one batched field call per expansion).
+(``LazyEdgeCosts``): when A* is about to expand an unpriced node, it and the next ``batch``−1
+open nodes in (f, tie) order are priced in one field call; the search itself (order, path,
+expansions) is the same as with one node per call.
 
 Neighbour sets (offsets in units of h):
   axis    ±e_i                        12 moves: δᵀGδ = h² G_ii sees only the diagonal of G
   pairs   ±e_i, ±e_i ± e_j            72 moves: adds δᵀGδ = h²(G_ii + G_jj ± 2 G_ij), so every
                                       off-diagonal entry of G prices some move
   full    {−1, 0, 1}⁶ \\ 0            728 moves: every sign pattern, all of G in every move
-Heuristic h(v) = w·√λ_floor·‖x_v − x_goal‖ with λ_floor = 0.05, the metric's eigenvalue floor
-(G ⪰ 0.05·I, so w = 1 is admissible and A* is optimal on the graph; w > 1 is weighted A*,
-cost ≤ w·optimal, far fewer expansions).
+Heuristic h(v) = w·κ·‖x_v − x_goal‖: 'floor' κ = √λ_floor = √0.05, the metric's eigenvalue
+floor (G ⪰ 0.05·I, so w = 1 is admissible and A* is optimal on the graph); 'local' κ = the
+median cost per radian at start and goal (``local_slope``, not admissible); w > 1 is weighted
+A* (cost ≤ w·optimal with an admissible κ, far fewer expansions).
 
-Refinement.  The A* polyline is resampled to ``segments`` equal pieces and its discrete
-energy K Σ δᵢᵀ G(mᵢ) δᵢ is minimised over the interior points by L-BFGS (``refine_geodesic``),
-using the full G and ∂G/∂q through the forward kinematics; the refined path is kept only if
-its metric length is lower than the A* path's (resampled to the same count).
+Refinement.  Each kept initial path is resampled to ``segments`` equal pieces and its discrete
+energy K Σ δᵢᵀ G(mᵢ) δᵢ is minimised over the interior points by L-BFGS (``refine_geodesic``,
+coarse to fine, ``iterations`` per level), using the full G and ∂G/∂q through the forward
+kinematics; a refined path is a candidate only if its metric length is lower than its
+initial path's.
 """
 
 from __future__ import annotations
@@ -33,7 +46,7 @@ import torch
 
 from lorentz.metric import MIN_EIGENVALUE
 
-from .planning import Grid, astar, distance_heuristic, lazy_expander, metric_cost, polyline_cost, refine_geodesic
+from .planning import Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost, refine_geodesic
 
 LIMIT = math.pi
 
@@ -61,20 +74,30 @@ class PlanConfig:
     heuristic: str = "local"  # floor: w·√0.05 (admissible for w ≤ 1); local: w·κ measured at start and goal
     heuristic_weight: float = 1.5
     max_expansions: int = 5_000
+    batch: int = 64  # nodes priced per field call (speculative prefetch; the search is unchanged)
+    search: str = "via"  # via | astar | both (see module doc)
+    via: int = 512  # via-point candidates (search 'via' or 'both')
+    via_pieces: int = 8  # pieces per leg when a candidate is priced
+    via_refine: int = 1  # cheapest candidates kept (each is refined)
+    via_seed: int = 0
     refine: bool = True
-    segments: int = 64
-    iterations: int = 30
+    segments: int = 128
+    iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
 
     def __post_init__(self):
         if self.nodes < 3:
             raise ValueError("the joint grid needs at least 3 nodes per axis")
         neighbour_offsets(self.neighbours)
+        if self.search not in ("astar", "via", "both"):
+            raise ValueError("search must be 'astar', 'via' or 'both'")
+        if self.via < 0 or self.via_pieces < 1 or self.via_refine < 1:
+            raise ValueError("via >= 0, via_pieces >= 1, via_refine >= 1")
         if self.heuristic not in ("floor", "local"):
             raise ValueError("heuristic must be 'floor' or 'local'")
         if self.heuristic_weight < 0:
             raise ValueError("heuristic_weight must be >= 0")
-        if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1:
-            raise ValueError("segments >= 2, iterations >= 1, max_expansions >= 1")
+        if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1 or self.batch < 1:
+            raise ValueError("segments >= 2, iterations >= 1, max_expansions >= 1, batch >= 1")
 
 
 def query_grid(start: np.ndarray, nodes: int, limit: float = LIMIT) -> Grid:
@@ -91,12 +114,15 @@ def query_grid(start: np.ndarray, nodes: int, limit: float = LIMIT) -> Grid:
 class Plan6D:
     points: np.ndarray | None  # (K+1, 6) final path, start → goal
     cost: float  # metric length of the final path
-    astar_points: np.ndarray | None
-    astar_cost: float  # metric length (midpoint rule) of the A* polyline
+    astar_points: np.ndarray | None  # the initial path the final one came from (A* or via polyline)
+    astar_cost: float  # its metric length (midpoint rule)
     refined: bool  # the refined path was kept
     expanded: int
     seconds: dict = dc_field(default_factory=dict)  # field, search, refine, total
     reason: str = ""
+    priced: int = 0  # grid nodes whose moves were priced (≥ expanded with speculative prefetch)
+    field_calls: int = 0
+    source: str = "astar"  # which initial path the final one came from: astar, via, straight
 
 
 class TimedMetric:
@@ -132,54 +158,103 @@ class ExpansionLimit(Exception):
     pass
 
 
-def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
-    """A* on the query's joint grid under ``metric`` (x (..., 6) → G (..., 6, 6)), then refinement."""
-    t_all = time.perf_counter()
-    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, pieces: int, seed: int,
+                   limit: float = LIMIT) -> tuple[np.ndarray, np.ndarray]:
+    """The straight segment and ``count`` two-leg polylines start → v → goal, priced in one call.
+
+    v is drawn (seeded) half uniformly in the box [−limit, limit]⁶ and half from N(mid, 1 rad²)
+    around the midpoint of start and goal, clipped into the box; the straight segment is v =
+    mid.  Each leg is cut into ``pieces`` equal parts and costed by the midpoint rule, so a
+    candidate's cost is the metric length of its (2·pieces)-segment polyline.
+    Returns paths (count + 1, 2·pieces + 1, 6) and costs (count + 1,) float64."""
+    rng = np.random.default_rng(seed)
+    mid = 0.5 * (start + goal)
+    n_u = count // 2
+    v = np.concatenate([mid[None], rng.uniform(-limit, limit, (n_u, 6)),
+                        np.clip(mid + rng.normal(0.0, 1.0, (count - n_u, 6)), -limit, limit)])
+    t = np.linspace(0.0, 1.0, pieces + 1)[None, :, None]
+    leg1 = start + t * (v[:, None] - start)
+    leg2 = v[:, None] + t * (goal - v[:, None])
+    paths = np.concatenate([leg1, leg2[:, 1:]], axis=1)
+    P = torch.from_numpy(paths)
+    d = P[:, 1:] - P[:, :-1]
+    with torch.no_grad():
+        G = metric(0.5 * (P[:, 1:] + P[:, :-1])).to(torch.float64)
+        q = torch.einsum("pki,pkij,pkj->pk", d, G, d)
+    return paths, q.clamp_min(0).sqrt().sum(-1).numpy()
+
+
+def grid_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
+    """A* on the query's grid; (points (K+1, 6) with the exact ends or None, expanded, priced,
+    calls, reason)."""
     grid = query_grid(start, cfg.nodes)
-    tm = TimedMetric(metric)
-    base = lazy_expander(grid, neighbour_offsets(cfg.neighbours), metric_cost(tm))
+    edges = LazyEdgeCosts(grid, neighbour_offsets(cfg.neighbours), metric_cost(tm))
     count = [0]
 
     def expand(v):
         count[0] += 1
         if count[0] > cfg.max_expansions:
             raise ExpansionLimit
-        return base(v)
+        return edges.expand(v)
 
     s, g = int(grid.nearest(start)), int(grid.nearest(goal))
-    t0 = time.perf_counter()
     kappa = cfg.heuristic_weight * (math.sqrt(MIN_EIGENVALUE) if cfg.heuristic == "floor"
                                     else local_slope(tm, start, goal, grid.spacing))
     try:
-        res = astar(expand, s, g, distance_heuristic(grid, g, kappa))
+        hv = distance_heuristic(grid, g, kappa)
+        res = astar(expand, s, g, heuristic_many=hv.many, prefetch=edges, batch=cfg.batch)
         nodes = res.nodes
     except ExpansionLimit:
         nodes = None
-    t_search = time.perf_counter() - t0
-    field_search = tm.seconds
     if nodes is None:
         reason = "expansion limit" if count[0] > cfg.max_expansions else "unreachable"
-        return Plan6D(None, math.inf, None, math.inf, False, count[0],
-                      {"field": field_search, "search": t_search - field_search, "refine": 0.0,
-                       "total": time.perf_counter() - t_all}, reason)
+        return None, count[0], edges.evaluated, edges.calls, reason
     pts = grid.coords(np.asarray(nodes))
     if not np.allclose(pts[-1], goal, rtol=0, atol=1e-12):
         pts = np.vstack([pts, goal])
     pts[0] = start
-    astar_cost = polyline_cost(tm, pts)
-    final, cost, refined, t_ref = pts, astar_cost, False, 0.0
+    return pts, count[0], edges.evaluated, edges.calls, ""
+
+
+def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
+    """Initial paths under ``metric`` (x (..., 6) → G (..., 6, 6)), then refinement; the path of
+    least metric length wins.  search 'astar': the grid A* path; 'via': the ``via_refine``
+    cheapest via-point candidates (``via_candidates``); 'both': all of them."""
+    t_all = time.perf_counter()
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    tm = TimedMetric(metric)
+    cands: list[tuple[float, np.ndarray, str]] = []
+    expanded = priced = calls = 0
+    reason = ""
+    t0 = time.perf_counter()
+    if cfg.search in ("astar", "both"):
+        pts, expanded, priced, calls, reason = grid_search(tm, start, goal, cfg)
+        if pts is not None:
+            cands.append((polyline_cost(tm, pts), pts, "astar"))
+    if cfg.search in ("via", "both"):
+        paths, costs = via_candidates(tm, start, goal, cfg.via, cfg.via_pieces, cfg.via_seed)
+        for k in np.argsort(costs, kind="stable")[:cfg.via_refine]:
+            cands.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
+    t_search = time.perf_counter() - t0
+    field_search = tm.seconds
+    if not cands:
+        return Plan6D(None, math.inf, None, math.inf, False, expanded,
+                      {"field": field_search, "search": t_search - field_search, "refine": 0.0,
+                       "total": time.perf_counter() - t_all}, reason, priced, calls)
+    # options: (final cost, final points, initial cost, initial points, refined, source)
+    options = [(c0, p0, c0, p0, False, src) for c0, p0, src in cands]
+    t_ref = field_refine = 0.0
     if cfg.refine:
         t1 = time.perf_counter()
         f0 = tm.seconds
-        with torch.enable_grad():
-            ref = refine_geodesic(tm, pts, -LIMIT, LIMIT, segments=cfg.segments, iterations=cfg.iterations)
-        if ref.cost < min(ref.initial_cost, astar_cost):
-            final, cost, refined = ref.points, ref.cost, True
+        for c0, p0, src in cands:
+            with torch.enable_grad():
+                ref = refine_geodesic(tm, p0, -LIMIT, LIMIT, segments=cfg.segments, iterations=cfg.iterations)
+            if ref.cost < min(ref.initial_cost, c0):
+                options.append((ref.cost, ref.points, c0, p0, True, src))
         t_ref = time.perf_counter() - t1
         field_refine = tm.seconds - f0
-    else:
-        field_refine = 0.0
+    cost, final, init_cost, init_pts, refined, source = min(options, key=lambda o: o[0])
     secs = {"field": field_search, "search": t_search - field_search, "refine": t_ref,
             "refine_field": field_refine, "total": time.perf_counter() - t_all}
-    return Plan6D(final, cost, pts, astar_cost, refined, count[0], secs)
+    return Plan6D(final, cost, init_pts, init_cost, refined, expanded, secs, "", priced, calls, source)

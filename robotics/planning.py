@@ -175,6 +175,47 @@ def lazy_expander(grid: Grid, offsets: np.ndarray, cost: CostFn) -> Expander:
     return expand
 
 
+class LazyEdgeCosts:
+    """Edge costs of grid nodes computed on demand and cached, many nodes per cost call.
+
+    ``prefetch(nodes)`` evaluates the moves of every uncached node in ``nodes`` in one batch
+    (one field call for k·M edges instead of k calls of M); ``expand(v)`` is an ``Expander``
+    that reads the cache (prefetching v alone on a miss).  ``evaluated`` counts the nodes whose
+    moves were priced, ``calls`` the cost calls."""
+
+    def __init__(self, grid: Grid, offsets: np.ndarray, cost: CostFn):
+        self.grid, self.offsets, self.cost = grid, np.asarray(offsets, dtype=np.int64), cost
+        self.cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.evaluated, self.calls = 0, 0
+
+    def __contains__(self, v: int) -> bool:
+        return v in self.cache
+
+    def prefetch(self, nodes) -> None:
+        todo = [int(v) for v in dict.fromkeys(nodes) if int(v) not in self.cache]
+        if not todo:
+            return
+        shape = np.asarray(self.grid.shape)
+        idx = np.stack(np.unravel_index(np.asarray(todo), self.grid.shape), axis=-1)  # (k, d)
+        tgt = idx[:, None, :] + self.offsets[None]  # (k, M, d)
+        ok = np.all((tgt >= 0) & (tgt < shape), axis=-1)  # (k, M)
+        src, slot = np.nonzero(ok)
+        flat = np.ravel_multi_index(tuple(tgt[src, slot].T), self.grid.shape)
+        c = self.cost(self.grid.coords(np.asarray(todo)[src]), self.grid.coords(flat))
+        self.calls += 1
+        self.evaluated += len(todo)
+        bounds = np.searchsorted(src, np.arange(len(todo) + 1))
+        for i, v in enumerate(todo):
+            f, cc = flat[bounds[i]:bounds[i + 1]], c[bounds[i]:bounds[i + 1]]
+            fin = np.isfinite(cc)
+            self.cache[v] = (f[fin], cc[fin])
+
+    def expand(self, v: int) -> tuple[np.ndarray, np.ndarray]:
+        if v not in self.cache:
+            self.prefetch([v])
+        return self.cache[v]
+
+
 def cost_per_length(grid: Grid, nbr: np.ndarray, costs: np.ndarray, offsets: np.ndarray) -> float:
     """κ = min over finite edges of cost / Euclidean length (the admissible heuristic slope)."""
     length = np.linalg.norm(offsets * grid.spacing, axis=-1)[None, :]
@@ -191,15 +232,28 @@ class SearchResult:
     seconds: float
 
 
-def astar(expand: Expander, start: int, goal: int, heuristic: Callable[[int], float] | None = None) -> SearchResult:
-    """Shortest path from start to goal on the graph given by ``expand`` (non-negative costs)."""
+def astar(expand: Expander, start: int, goal: int, heuristic: Callable[[int], float] | None = None,
+          heuristic_many: Callable[[np.ndarray], np.ndarray] | None = None,
+          prefetch: LazyEdgeCosts | None = None, batch: int = 1) -> SearchResult:
+    """Shortest path from start to goal on the graph given by ``expand`` (non-negative costs).
+
+    ``heuristic_many`` (nodes (k,) → h (k,)) replaces ``heuristic`` by one vectorised call per
+    expansion.  With ``prefetch`` and ``batch`` = k > 1, whenever the node about to be expanded
+    has no cached costs, the next k − 1 distinct open nodes in (f, tie) order are priced with
+    it in one batch (speculatively: they are expanded later only if A* reaches them).  The heap
+    is restored exactly, so the search (order, path, cost, expansions) is the same as with
+    k = 1; only the number of cost calls changes."""
     t0 = time.perf_counter()
-    h = heuristic or (lambda v: 0.0)
+    if heuristic_many is not None:
+        hm = heuristic_many
+    else:
+        h1 = heuristic or (lambda v: 0.0)
+        hm = lambda vs: np.fromiter((h1(int(v)) for v in vs), dtype=np.float64, count=len(vs))  # noqa: E731
     g = {start: 0.0}
     parent = {start: -1}
     closed = set()
     tie = itertools.count()
-    heap = [(h(start), next(tie), start)]
+    heap = [(float(hm(np.asarray([start]))[0]), next(tie), start)]
     while heap:
         _, _, v = heapq.heappop(heap)
         if v in closed:
@@ -209,20 +263,33 @@ def astar(expand: Expander, start: int, goal: int, heuristic: Callable[[int], fl
             while parent[path[-1]] != -1:
                 path.append(parent[path[-1]])
             return SearchResult(path[::-1], g[v], len(closed), time.perf_counter() - t0)
+        if prefetch is not None and batch > 1 and v not in prefetch:
+            popped, ahead = [], [v]
+            while heap and len(ahead) < batch:
+                item = heapq.heappop(heap)
+                popped.append(item)
+                if item[2] not in closed and item[2] not in ahead:
+                    ahead.append(item[2])
+            for item in popped:
+                heapq.heappush(heap, item)
+            prefetch.prefetch(ahead)
         closed.add(v)
         gv = g[v]
         nbrs, costs = expand(v)
-        for w, c in zip(nbrs.tolist(), costs.tolist()):
-            ng = gv + c
-            if ng < g.get(w, math.inf):
-                g[w] = ng
+        ng = gv + costs
+        better = [(i, w) for i, w in enumerate(nbrs.tolist()) if ng[i] < g.get(w, math.inf)]
+        if better:
+            sel = np.asarray([i for i, _ in better])
+            hv = hm(nbrs[sel])
+            for (i, w), hw in zip(better, hv.tolist()):
+                g[w] = float(ng[i])
                 parent[w] = v
-                heapq.heappush(heap, (ng + h(w), next(tie), w))
+                heapq.heappush(heap, (g[w] + hw, next(tie), w))
     return SearchResult(None, math.inf, len(closed), time.perf_counter() - t0)
 
 
 def distance_heuristic(grid: Grid, goal: int, kappa: float) -> Callable[[int], float]:
-    """h(v) = κ‖x_v − x_goal‖."""
+    """h(v) = κ‖x_v − x_goal‖ (a callable on one node; ``.many`` takes an array of nodes)."""
     xg = grid.coords(goal)
     lo, sp, shape = np.asarray(grid.lo), grid.spacing, grid.shape
 
@@ -230,6 +297,11 @@ def distance_heuristic(grid: Grid, goal: int, kappa: float) -> Callable[[int], f
         x = lo + np.asarray(np.unravel_index(v, shape)) * sp
         return kappa * float(np.linalg.norm(x - xg))
 
+    def many(vs: np.ndarray) -> np.ndarray:
+        x = lo + np.stack(np.unravel_index(np.asarray(vs), shape), axis=-1) * sp
+        return kappa * np.linalg.norm(x - xg, axis=-1)
+
+    h.many = many
     return h
 
 

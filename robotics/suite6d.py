@@ -18,9 +18,9 @@ uncertified "hard" query is most often unsolvable by any planner; scene and quer
 redrawn until certified, and the number of draws is recorded.
 
 Per scene:
-  pass            the learned planner's final path (A* + refinement, no collision information)
-                  is collision-free at joint steps ≤ 0.01 rad
-  pass_astar      the A* polyline alone is
+  pass            the learned planner's final path (``plan6d``: via-point candidates or A*, then
+                  refinement; no collision information) is collision-free at joint steps ≤ 0.01 rad
+  pass_astar      the initial path (the via polyline or A* path the final one came from) alone is
   separation      over ``test_paths`` straight joint segments between random free
                   configurations, labelled by the 20-point check: mean learned cost of the
                   colliding ones / mean learned cost of the collision-free ones
@@ -28,8 +28,8 @@ Per scene:
                   planning time, joint path length (after simplification)
   straight_pass   the straight segment passes (False by construction: it is the filter)
   times           field evaluation (incl. encoding), search, refinement
-  neighbours_*    with ``compare``: A* with each other neighbour set, to measure what the
-                  off-diagonal entries of G change (cost under the full metric, pass)
+  neighbours_*    with ``compare``: grid A* (search 'astar') with each named neighbour set, to
+                  measure what the off-diagonal entries of G change (cost under the full metric, pass)
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ PAPER = {
 }
 
 STATS = TABLE1 + (
-    Stat("A* only pass (%)", "pass_astar", "percent", 0),
+    Stat("Initial path pass (%)", "pass_astar", "percent", 0),
     Stat("Refined kept (%)", "refined", "percent", 0),
     Stat("Straight line pass (%)", "straight_pass", "percent", 0),
     Stat("RRTConnect success (%)", "rrt_pass", "percent", 0),
@@ -71,6 +71,7 @@ STATS = TABLE1 + (
     Stat("Learned: field ms (median)", "field_ms", "median", 0),
     Stat("Learned: search ms (median)", "search_ms", "median", 0),
     Stat("Learned: refine ms (median)", "refine_ms", "median", 0),
+    Stat("Learned: total ms (median)", "plan_ms", "median", 0),
     Stat("A* expansions (median)", "expanded", "median", 0),
 )
 
@@ -195,6 +196,8 @@ class Evaluator6D:
         row["learned_length"] = joint_path_length(torch.from_numpy(plan.points)) if ok else math.nan
         row["expanded"] = plan.expanded
         row["plan_reason"] = plan.reason
+        row["plan_source"] = plan.source
+        row["priced"], row["field_calls"] = plan.priced, plan.field_calls
         row["field_ms"] = 1e3 * (plan.seconds["field"] + t_enc)
         row["search_ms"] = 1e3 * plan.seconds["search"]
         row["refine_ms"] = 1e3 * plan.seconds["refine"]
@@ -214,7 +217,7 @@ class Evaluator6D:
                 row["rrt_cost"] = polyline_cost(metric, rrt.path)
         for kind in self.opts.compare:
             with torch.no_grad():
-                alt = plan_joint_path(metric, case.start, case.goal, replace(self.opts.plan, neighbours=kind))
+                alt = plan_joint_path(metric, case.start, case.goal, replace(self.opts.plan, neighbours=kind, search="astar"))
             aok = alt.points is not None
             row[f"{kind}_pass"] = bool(aok and checker.dense_free(torch.from_numpy(alt.points)))
             row[f"{kind}_pass_astar"] = bool(aok and checker.dense_free(torch.from_numpy(alt.astar_points)))

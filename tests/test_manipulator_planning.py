@@ -45,7 +45,7 @@ def test_astar_equals_dijkstra_on_the_same_graph(kind):
     """Admissible heuristic (floor, w = 1): A* returns the graph's shortest path cost."""
     start, goal = np.array([-math.pi] * 6), np.array([math.pi, 0, math.pi, 0, -math.pi, 0.0])
     cfg = PlanConfig(nodes=3, neighbours=kind, heuristic="floor", heuristic_weight=1.0, refine=False,
-                     max_expansions=10_000)
+                     max_expansions=10_000, search="astar")
     plan = plan_joint_path(bumpy_metric, start, goal, cfg)
     grid = query_grid(start, 3)
     offs = neighbour_offsets(kind)
@@ -81,10 +81,57 @@ def test_pairs_see_the_cross_terms_and_refinement_finds_the_straight_geodesic():
     res = {}
     for kind in ("axis", "pairs"):
         res[kind] = plan_joint_path(m, start, goal, PlanConfig(nodes=5, neighbours=kind, heuristic="local",
-                                                               heuristic_weight=1.5, segments=32, iterations=200))
+                                                               heuristic_weight=1.5, segments=32, iterations=200,
+                                                               search="astar"))
     assert res["pairs"].astar_cost < 0.8 * res["axis"].astar_cost
     for kind, p in res.items():
         assert p.astar_cost >= geodesic - 1e-9  # no polyline beats the geodesic
         assert p.refined and p.cost == pytest.approx(geodesic, rel=1e-3)
         line = start + np.linspace(0, 1, len(p.points))[:, None] * (goal - start)
         assert np.abs(p.points - line).max() < 2e-2
+
+
+@pytest.mark.parametrize("kind", ["axis", "pairs"])
+def test_batched_astar_equals_unbatched(kind):
+    """Speculative prefetch (k nodes priced per metric call) leaves the search unchanged: the
+    same node path, cost and expansion count as k = 1, with fewer metric calls."""
+    start, goal = np.array([-math.pi] * 6), np.array([math.pi, 0, math.pi, 0, -math.pi, 0.0])
+    plans = {}
+    for k in (1, 7, 64):
+        cfg = PlanConfig(nodes=4, neighbours=kind, heuristic="local", heuristic_weight=1.5, refine=False,
+                         max_expansions=20_000, batch=k, search="astar")
+        plans[k] = plan_joint_path(bumpy_metric, start, goal, cfg)
+    ref = plans[1]
+    assert ref.points is not None and ref.field_calls == ref.priced
+    for k in (7, 64):
+        p = plans[k]
+        np.testing.assert_array_equal(p.astar_points, ref.astar_points)
+        assert p.astar_cost == pytest.approx(ref.astar_cost, rel=1e-12)
+        assert p.expanded == ref.expanded and p.priced >= ref.priced
+        assert p.field_calls < ref.field_calls
+
+
+def test_via_candidates_price_the_polyline_and_include_the_straight_segment():
+    """Candidate 0 is the straight segment (cost sqrt(δᵀG0δ) under a constant metric); every
+    candidate's cost equals the midpoint rule on its polyline; under a constant metric the
+    straight segment is the cheapest, so search 'via' returns it (refinement cannot improve)."""
+    from robotics.plan6d import via_candidates
+    from robotics.planning import polyline_cost
+
+    B = np.eye(6)
+    B[0, 1] = B[1, 0] = -0.9
+    G0 = B @ B + 0.05 * np.eye(6)
+    m = constant_metric(G0)
+    start, goal = np.array([-2.0, -1.0, 0.5, 2.0, 0.0, 0.3]), np.array([2.0, 1.5, -0.5, -2.0, 1.0, 0.0])
+    paths, costs = via_candidates(m, start, goal, 20, 4, seed=3)
+    assert paths.shape == (21, 9, 6) and costs.shape == (21,)
+    np.testing.assert_allclose(paths[:, 0], np.broadcast_to(start, (21, 6)), atol=0)
+    np.testing.assert_allclose(paths[:, -1], np.broadcast_to(goal, (21, 6)), atol=0)
+    d = goal - start
+    assert costs[0] == pytest.approx(math.sqrt(d @ G0 @ d), rel=1e-12)
+    for k in (0, 5, 17):
+        assert costs[k] == pytest.approx(polyline_cost(m, paths[k]), rel=1e-12)
+    assert int(np.argmin(costs)) == 0
+    plan = plan_joint_path(m, start, goal, PlanConfig(search="via", via=20, via_pieces=4, segments=16,
+                                                      iterations=20))
+    assert plan.source == "straight" and plan.cost == pytest.approx(costs[0], rel=1e-6)
