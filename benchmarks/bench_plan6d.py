@@ -1,0 +1,106 @@
+"""Time the 6D learned planner's initial-path searches against grid A* priced one node per call.
+
+    python benchmarks/bench_plan6d.py CKPT [--queries 4] [--max-expansions 1000] [--batch 64]
+
+CKPT is a manipulator6d checkpoint.  Queries are drawn on the training scene T1 (free start
+and goal whose straight joint path collides; the collision checker only draws them, the
+planners never see it).  For every query, measured in the same run, without refinement:
+
+* baseline: grid A* (9 nodes per axis, 'pairs', local heuristic w = 1.5) pricing one node's
+  72 moves per field call (batch 1), at most ``--max-expansions`` expansions;
+* A* batched: the same search with ``--batch`` nodes priced per call (same expansions: the
+  prefetch is exact; the script checks that the two node paths agree);
+* via: 512 via-point candidates priced in one call (the default search).
+
+Printed: per query the wall times and expansions, then the median ratio of each to the
+baseline, and field throughput (µs per metric point) at 72 and 8 208 points per call.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from robotics.arm_collision import ArmCollision  # noqa: E402
+from robotics.arm_paths import random_free  # noqa: E402
+from robotics.plan6d import PlanConfig, plan_joint_path  # noqa: E402
+from robotics.report6d import load_manipulator_field  # noqa: E402
+from robotics.workspace import t1, voxelize  # noqa: E402
+
+
+def queries(checker: ArmCollision, n: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        a, b = random_free(checker, rng, 1)[0], random_free(checker, rng, 1)[0]
+        if not checker.dense_free(torch.from_numpy(np.stack([a, b]))):
+            out.append((a, b))
+    return out
+
+
+def throughput(metric, n: int, repeats: int = 5) -> float:
+    x = torch.rand(n, 6, dtype=torch.float64, generator=torch.Generator().manual_seed(0)) * 6.0 - 3.0
+    metric(x)
+    t = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        metric(x)
+        t.append(time.perf_counter() - t0)
+    return 1e6 * statistics.median(t) / n
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("ckpt")
+    ap.add_argument("--queries", type=int, default=4)
+    ap.add_argument("--max-expansions", type=int, default=1000)
+    ap.add_argument("--batch", type=int, default=64)
+    args = ap.parse_args(argv)
+    torch.set_num_threads(1)
+    try:
+        field, cfg, _ = load_manipulator_field(args.ckpt)
+    except Exception as e:  # one line, exit 2
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    scene = t1()
+    with torch.no_grad():
+        fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
+    metric = lambda x: field(x, fmap)  # noqa: E731
+    base = PlanConfig(search="astar", refine=False, max_expansions=args.max_expansions, batch=1)
+    confs = {"A* batch 1": base, f"A* batch {args.batch}": PlanConfig(search="astar", refine=False,
+                                                                    max_expansions=args.max_expansions,
+                                                                    batch=args.batch),
+             "via 512": PlanConfig(search="via", refine=False)}
+    ratios: dict[str, list[float]] = {k: [] for k in confs}
+    for qi, (a, b) in enumerate(queries(ArmCollision(scene), args.queries)):
+        times, plans = {}, {}
+        for name, pc in confs.items():
+            t0 = time.perf_counter()
+            with torch.no_grad():
+                plans[name] = plan_joint_path(metric, a, b, pc)
+            times[name] = time.perf_counter() - t0
+        p1, pk = plans["A* batch 1"], plans[f"A* batch {args.batch}"]
+        same = (p1.astar_points is None and pk.astar_points is None) or (
+            p1.astar_points is not None and pk.astar_points is not None
+            and np.array_equal(p1.astar_points, pk.astar_points))
+        print(f"query {qi}: " + ", ".join(f"{k} {1e3 * t:.0f} ms ({plans[k].expanded} exp, {plans[k].field_calls} calls)"
+                                          for k, t in times.items()) + f"; A* paths agree: {same}")
+        for k in confs:
+            ratios[k].append(times[k] / times["A* batch 1"])
+    print("median time / A* batch 1: " + ", ".join(f"{k} {statistics.median(v):.3f}" for k, v in ratios.items()))
+    with torch.no_grad():
+        print(f"field: {throughput(metric, 72):.1f} µs/point at 72 points per call, "
+              f"{throughput(metric, 513 * 16):.1f} µs/point at 8208")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
