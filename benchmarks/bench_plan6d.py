@@ -91,8 +91,9 @@ def main(argv=None) -> int:
         same = (p1.astar_points is None and pk.astar_points is None) or (
             p1.astar_points is not None and pk.astar_points is not None
             and np.array_equal(p1.astar_points, pk.astar_points))
-        print(f"query {qi}: " + ", ".join(f"{k} {1e3 * t:.0f} ms ({plans[k].expanded} exp, {plans[k].field_calls} calls)"
-                                          for k, t in times.items()) + f"; A* paths agree: {same}")
+        parts = [f"{k} {1e3 * t:.0f} ms ({plans[k].expanded} exp, {plans[k].field_calls} A* field calls)"
+                 for k, t in times.items()]
+        print(f"query {qi}: " + ", ".join(parts) + f"; A* paths agree: {same}")
         for k in confs:
             ratios[k].append(times[k] / times["A* batch 1"])
     print("median time / A* batch 1: " + ", ".join(f"{k} {statistics.median(v):.3f}" for k, v in ratios.items()))

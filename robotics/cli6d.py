@@ -162,8 +162,9 @@ def plan6d(args) -> int:
         json.dump(out, sys.stdout, allow_nan=False, default=float)
         sys.stdout.write("\n")
         return 0
-    print(f"path       {len(plan.points)} configurations, cost {plan.cost:.6g} (metric; initial path {plan.astar_cost:.6g}, {plan.source}), "
-          f"joint length {out['length']:.4f}, refined {plan.refined}")
+    print(f"path       {len(plan.points)} configurations, cost {plan.cost:.6g} "
+          f"(metric; initial {plan.source} path {plan.astar_cost:.6g}), joint length {out['length']:.4f}, "
+          f"refined {plan.refined}")
     print(f"check      {'collision-free' if free else 'COLLIDES'} (dense, joint steps <= 0.01 rad, after planning)")
     print("time       " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.seconds.items()))
     for q in plan.points:

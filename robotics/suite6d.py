@@ -217,7 +217,8 @@ class Evaluator6D:
                 row["rrt_cost"] = polyline_cost(metric, rrt.path)
         for kind in self.opts.compare:
             with torch.no_grad():
-                alt = plan_joint_path(metric, case.start, case.goal, replace(self.opts.plan, neighbours=kind, search="astar"))
+                alt = plan_joint_path(metric, case.start, case.goal,
+                                      replace(self.opts.plan, neighbours=kind, search="astar"))
             aok = alt.points is not None
             row[f"{kind}_pass"] = bool(aok and checker.dense_free(torch.from_numpy(alt.points)))
             row[f"{kind}_pass_astar"] = bool(aok and checker.dense_free(torch.from_numpy(alt.astar_points)))
