@@ -48,7 +48,7 @@ from .arm_collision import ArmCollision, joint_path_length
 from .arm_paths import random_free, straight
 from .plan6d import PlanConfig, plan_joint_path
 from .planning import polyline_cost
-from .suites import Level, Stat, TABLE1, level_seed
+from .suites import Level, Stat, TABLE1, level_seed, select_levels
 from .workspace import SphereScene, perturbed, random_sphere, t1, voxelize
 
 LEVELS = (Level("L0", "baseline", 1), Level("L1", "perturbation", 10), Level("L2", "position", 10),
@@ -88,17 +88,7 @@ class SuiteOptions6D:
     compare: tuple[str, ...] = ()  # other neighbour sets to run A* with, e.g. ("axis",)
 
     def levels_used(self) -> list[Level]:
-        known = {lv.name: lv for lv in LEVELS}
-        if len(self.counts) != len(self.levels):
-            raise ValueError("give one count per level")
-        out = []
-        for name, c in zip(self.levels, self.counts):
-            if name not in known:
-                raise ValueError(f"unknown level {name!r}; known: {', '.join(known)}")
-            if c < 0:
-                raise ValueError("scene counts must be >= 0")
-            out.append(Level(name, known[name].title, c))
-        return out
+        return select_levels(LEVELS, self.levels, self.counts)
 
 
 def level_scene(level: str, rng: np.random.Generator) -> SphereScene:
