@@ -40,7 +40,7 @@ def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, ext
         stream.flush()
         if not quiet:
             print(f"[{done}/{total}] {row['level']}#{row['index']} {'pass' if row['pass'] else 'FAIL'} "
-                  f"(A* {'pass' if row['pass_astar'] else 'fail'}) sep {row['separation']:.3g} "
+                  f"(initial path {'pass' if row['pass_astar'] else 'fail'}) sep {row['separation']:.3g} "
                   f"rrt {'ok' if row['rrt_pass'] else 'no'} {row['case_seconds']:.1f}s", file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
