@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from . import recording, report_hook
-from .cli import add_train_arguments, guarded, run_training, summary_lines
+from .cli import add_train_arguments, guarded, run_training, summary_lines, train_options
 from .config import describe
 from .regimes import REGIMES, get_regime
 
@@ -48,8 +48,7 @@ def main(argv=None) -> int:
         get_regime(args.regime)
         recording.install()  # OUT/train.rrd (--no-rerun: off)
         report_hook.install()  # OUT/report.html (--no-report: off)
-        options = {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
-                   "rerun_connect": args.rerun_connect, "report": not args.no_report}
+        options = train_options(args)
         state, ckpt = run_training(args.regime, args.out, args.sets, resume=args.resume, force=args.force,
                                    device=args.device, quiet=args.quiet, options=options)
         print("\n".join(summary_lines(state, ckpt)))

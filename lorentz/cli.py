@@ -76,6 +76,12 @@ def add_train_arguments(p) -> None:
     p.add_argument("--no-report", action="store_true", help="do not write OUT/report.html")
 
 
+def train_options(args) -> dict:
+    """Observer and hook options from the arguments of ``add_train_arguments``."""
+    return {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
+            "rerun_connect": args.rerun_connect, "report": not args.no_report}
+
+
 def prepare_config(regime_name: str, sets: list[str], device: str | None, base: Any = None) -> Any:
     regime = get_regime(regime_name)
     cfg = regime.default() if base is None else base

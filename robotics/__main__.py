@@ -20,7 +20,7 @@ from typing import Callable
 import numpy as np
 
 from lorentz import recording, report_hook
-from lorentz.cli import add_train_arguments, guarded, run_training, summary_lines
+from lorentz.cli import add_train_arguments, guarded, run_training, summary_lines, train_options
 from lorentz.config import describe
 from lorentz.regimes import REGIMES, get_regime
 
@@ -122,8 +122,7 @@ def _train(regime: str, args, scene: str | None) -> tuple:
     recording.install()  # OUT/train.rrd (--no-rerun: off)
     if regime != "manipulator6d":  # manipulator6d writes its own OUT/report.html (robotics.record6d)
         report_hook.install()  # OUT/report.html (--no-report: off)
-    options = {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
-               "rerun_connect": args.rerun_connect, "report": not args.no_report}
+    options = train_options(args)
     return run_training(regime, args.out, sets, resume=args.resume, force=args.force, device=args.device,
                         quiet=args.quiet, options=options)
 

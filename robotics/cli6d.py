@@ -195,14 +195,13 @@ TRAIN_SETS: dict = {}
 
 
 def train(regime: str, args, scene: str | None):
-    from lorentz.cli import run_training
+    from lorentz.cli import run_training, train_options
 
     install(SCENE_SPECS, TRAIN_SETS)
     sets = list(TRAIN_SETS[regime](args)) + list(args.sets)
     if scene is not None:
         sets = [f"scene={SCENE_SPECS[regime](scene)}"] + sets
-    options = {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
-               "rerun_connect": args.rerun_connect, "report": not args.no_report}
+    options = train_options(args)
     return run_training(regime, args.out, sets, resume=args.resume, force=args.force, device=args.device,
                         quiet=args.quiet, options=options)
 
