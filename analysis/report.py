@@ -25,12 +25,13 @@ import json
 import math
 import platform
 import shlex
-import sys
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from lorentz.files import write_text_atomic
 
 from . import figures as F
 
@@ -523,13 +524,7 @@ def multi_report(directory: Path, analyse: bool = True, resolution: int | None =
 # ---------------------------------------------------------------- command line
 
 def write_html(text: str, out: Path) -> Path:
-    import os
-
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, out)
-    return out
+    return write_text_atomic(out, text)
 
 
 def build(source: str, resolution: int | None = None, slices: int | None = None, analyse: bool = True) -> str:

@@ -21,13 +21,14 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field as dc_field
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+
+from lorentz.files import atomic_write, require_file
 
 REQUIRED = ("G", "signature")
 OPTIONAL = ("meta", "mu", "clamp_L")
@@ -144,23 +145,11 @@ class SampledField:
             arrays["mu"] = self.mu
         if self.clamp_L is not None:
             arrays["clamp_L"] = self.clamp_L
-        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return path
+        return atomic_write(path, lambda fh: np.savez(fh, **arrays))
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "SampledField":
-        path = Path(path)
-        if not path.exists():
-            raise FieldError(f"no such sampled field: {path}")
-        if path.is_dir():
-            raise FieldError(f"{path} is a directory, not a sampled field")
+        path = require_file(path, "sampled field", FieldError)
         try:
             with np.load(path, allow_pickle=False) as z:
                 data = {k: z[k] for k in z.files}

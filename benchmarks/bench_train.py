@@ -12,7 +12,6 @@ Baseline:  everything float64, ‖H‖ by torch.linalg.matrix_norm(ord=2), E by
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import statistics
 import time
 

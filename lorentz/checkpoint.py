@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import os
 import pickle
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ import torch
 from . import __version__
 from .config import ConfigError, from_dict, to_dict
 from .field import MetricField
+from .files import atomic_write, require_file
 from .regimes import get_regime
 from .train import TrainState, new_state
 
@@ -55,27 +55,12 @@ def save_checkpoint(state: TrainState, path: str | os.PathLike) -> Path:
         "complete": state.epoch >= state.cfg.train.epochs,
         "software": {"lorentz": __version__, "torch": str(torch.__version__)},
     }
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; a checkpoint is an ordinary file
-    try:
-        torch.save(payload, tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
+    return atomic_write(path, lambda fh: torch.save(payload, fh))
 
 
 def read_checkpoint(path: str | os.PathLike) -> dict:
     """The raw checkpoint dict, validated; CheckpointError for anything unusable."""
-    path = Path(path)
-    if not path.exists():
-        raise CheckpointError(f"no such checkpoint: {path}")
-    if path.is_dir():
-        raise CheckpointError(f"{path} is a directory, not a checkpoint file")
+    path = require_file(path, "checkpoint", CheckpointError)
     try:
         data = torch.load(path, map_location="cpu", weights_only=True)
     except (pickle.UnpicklingError, zipfile.BadZipFile, RuntimeError, EOFError, ValueError, OSError) as e:

@@ -7,16 +7,12 @@ run's checkpoint is written atomically every ``checkpoint_every`` epochs.
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import math
 import os
 import sys
-import time
 from pathlib import Path
 from typing import Any, Callable
 
-import torch
 
 from .checkpoint import CheckpointError, CheckpointWriter, build_field, read_checkpoint, resume_state, config_of
 from .config import ConfigError, apply_overrides
@@ -143,7 +139,3 @@ def summary_lines(state, ckpt: Path) -> list[str]:
     return lines
 
 
-def write_json(path: Path, obj: Any) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=2, default=float))
-    os.replace(tmp, path)

@@ -22,7 +22,7 @@ import numpy as np
 from lorentz import recording, report_hook
 from lorentz.cli import add_train_arguments, guarded, run_training, summary_lines, train_options
 from lorentz.config import describe
-from lorentz.regimes import REGIMES, get_regime
+from lorentz.regimes import get_regime
 
 from . import cli6d, planar  # noqa: F401  (planar registers planar2d)
 from .scenes import check_in_world, load_scene, scene_spec

@@ -10,7 +10,6 @@ OUT/pools, records OUT/train.rrd and writes OUT/report.html.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 import sys

@@ -21,7 +21,6 @@ scenes); with 0.1 it passed 98%.
 from __future__ import annotations
 
 from dataclasses import dataclass, field as dc_field
-from pathlib import Path
 
 import numpy as np
 import torch

@@ -19,8 +19,6 @@ import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import torch
 
 from lorentz.config import describe
 from lorentz.train import Observer

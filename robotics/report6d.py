@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from lorentz.checkpoint import load_field
-from lorentz.cli import write_json
+from lorentz.files import write_json
 
 from .suites import aggregate, markdown_table, run_suite, table_lines
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from lorentz.checkpoint import load_field
-from lorentz.cli import write_json
+from lorentz.files import write_json
 
 from .figures2d import write_panels
 from .suite2d import PAPER, STATS, Evaluator2D, SuiteOptions, hard_cases

@@ -30,6 +30,8 @@ from typing import Any, Union
 
 import numpy as np
 
+from lorentz.files import read_json
+
 WORLD = (-1.5, 1.5)
 
 
@@ -337,20 +339,7 @@ def scene_from_json(data: Any, source: str = "scene") -> Scene:
 
 def read_scene(path: str | Path) -> Scene:
     """Scene from a JSON file; SceneError (one line) for anything unusable."""
-    path = Path(path)
-    if not path.exists():
-        raise SceneError(f"no such scene file: {path}")
-    if path.is_dir():
-        raise SceneError(f"{path} is a directory, not a scene file")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise SceneError(f"{path}: cannot read ({type(e).__name__})") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise SceneError(f"{path}: not valid JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
-    return scene_from_json(data, str(path))
+    return scene_from_json(read_json(path, "scene file", SceneError), str(path))
 
 
 def write_scene(scene: Scene, path: str | Path) -> Path:

@@ -27,15 +27,15 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from lorentz.files import read_json
+
+from .scenes import SceneError  # one error type for every scene file
+
 WORKSPACE_BOX = (-0.75, 0.75)
 VOXELS = 32
 LINK_RADIUS = 0.08
 BASE_SEGMENT = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.5))
 RADIUS_RANGE = (0.08, 0.18)
-
-
-class SceneError(ValueError):
-    """A scene that cannot be used; the message is one line for the user."""
 
 
 @dataclass(frozen=True)
@@ -119,15 +119,7 @@ def scene_from_dict(data, source: str = "scene") -> SphereScene:
 def load_scene(path: str | os.PathLike) -> SphereScene:
     """Read a scene JSON file (SceneError on anything unusable)."""
     path = Path(path)
-    if not path.exists():
-        raise SceneError(f"no such scene file: {path}")
-    if path.is_dir():
-        raise SceneError(f"{path} is a directory, not a scene file")
-    try:
-        data = json.loads(path.read_text())
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise SceneError(f"{path} is not valid JSON ({str(e).splitlines()[0]})") from None
-    scene = scene_from_dict(data, str(path))
+    scene = scene_from_dict(read_json(path, "scene file", SceneError), str(path))
     return SphereScene(scene.spheres, name=scene.name or path.stem)
 
 

@@ -1,0 +1,63 @@
+"""Files a user names or keeps: atomic writes, and one clear error for an unusable path.
+
+``atomic_write`` writes to a temporary file beside the target and renames it into place, so
+a killed process never leaves half a file (checkpoints, sampled fields, reports, results).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, BinaryIO, Callable
+
+
+def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> Path:
+    """Call ``write(binary file)`` on a temporary file beside ``path``, then rename it onto path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes 0600; these are ordinary files
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
+    return atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
+
+
+def write_json(path: str | os.PathLike, obj: Any) -> Path:
+    """JSON, indented, NaN kept as the JSON extension NaN (``default=float`` for numpy scalars)."""
+    return write_text_atomic(path, json.dumps(obj, indent=2, default=float))
+
+
+def require_file(path: str | os.PathLike, what: str, error: type[Exception] = FileNotFoundError) -> Path:
+    """``path`` as a Path if it is an existing file; otherwise ``error`` with one line."""
+    path = Path(path)
+    if not path.exists():
+        raise error(f"no such {what}: {path}")
+    if path.is_dir():
+        raise error(f"{path} is a directory, not a {what}")
+    return path
+
+
+def read_json(path: str | os.PathLike, what: str, error: type[Exception] = ValueError) -> Any:
+    """The parsed JSON of an existing file; ``error`` with one line for a missing or bad file."""
+    path = require_file(path, what, error)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise error(f"{path}: cannot read ({type(e).__name__})") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise error(f"{path}: not valid JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
