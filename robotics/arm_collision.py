@@ -7,7 +7,9 @@ is a ball).  The signed clearance of a configuration is
 
     clr(q) = min over links k, spheres s of  dist(c_s, [o_k(q), o_{k+1}(q)]) − r_s − ρ,
 
-ρ = 0.08 the link radius; q collides iff clr(q) < 0.  This is exact for capsules and
+ρ = 0.08 the link radius; q collides iff clr(q) < 0.  ``inflated(c)`` gives the checker of
+the same arm with the moving links' radius ρ + c (the fixed base link keeps ρ), used to plan
+paths that keep a clearance c.  This is exact for capsules and
 spheres (no sampling along a link).
 
 Along a path two checks exist and they are kept apart:
@@ -74,16 +76,27 @@ def joint_path_length(path: torch.Tensor) -> float:
 class ArmCollision:
     """The collision checker of one scene for one arm."""
 
-    def __init__(self, scene: SphereScene, arm: DHArm = PAPER_ARM, link_radius: float = LINK_RADIUS):
-        self.scene, self.arm, self.link_radius = scene, arm, float(link_radius)
+    def __init__(self, scene: SphereScene, arm: DHArm = PAPER_ARM, link_radius: float = LINK_RADIUS,
+                 margin: float = 0.0):
+        self.scene, self.arm, self.link_radius, self.margin = scene, arm, float(link_radius), float(margin)
+        fixed = arm.fixed_link_count()
+        # per-link capsule radius (dof,): ρ for the fixed base link(s), ρ + margin for the moving ones
+        self.link_radii = torch.tensor([self.link_radius + (self.margin if k >= fixed else 0.0)
+                                        for k in range(arm.dof)], dtype=torch.float64)
         self.centers = torch.from_numpy(scene.centers)  # (S, 3)
         self.radii = torch.from_numpy(scene.radii)  # (S,)
+
+    def inflated(self, margin: float) -> "ArmCollision":
+        """The same scene and arm with the moving links' radius ρ + margin (the fixed base link,
+        which no configuration can move, keeps ρ): q collides iff a moving link comes closer than
+        margin to a sphere or the base link touches one."""
+        return ArmCollision(self.scene, self.arm, self.link_radius, self.margin + float(margin))
 
     def link_sphere_clearance(self, q: torch.Tensor) -> torch.Tensor:
         """Signed clearance of every link against every sphere: q (..., 6) → (..., 6, S)."""
         o = self.arm.origins(q.to(torch.float64))
         dist = segment_point_distance(o[..., :-1, :], o[..., 1:, :], self.centers)
-        return dist - self.radii - self.link_radius
+        return dist - self.radii - self.link_radii[:, None]
 
     def clearance(self, q: torch.Tensor) -> torch.Tensor:
         """clr(q): (...) float64; +inf in a scene without spheres."""

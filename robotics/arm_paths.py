@@ -11,6 +11,14 @@ so that their straight segment collides, forcing a detour), resampled to ``point
 *keeping its vertices* (so the polyline, and its collision-freedom at joint steps ≤ 0.01 rad,
 is unchanged).  Queries RRTConnect cannot solve within ``plan_seconds`` are redrawn.
 
+With a ``clearance`` c > 0 the positives are planned with the moving links inflated to
+capsules of radius ρ + c (ρ = 0.08; the fixed base link keeps ρ, no path can move it, and in T1
+it sits 0.04 from a sphere): their endpoints are drawn collision-free for the inflated arm and
+RRTConnect checks states and motions against it, so every positive keeps each moving link ≥ c from
+every sphere at joint steps ≤ 0.01 rad.  Which queries are "hard" (straight segment colliding)
+is still decided by the true arm, and negatives and labels are untouched.  c = 0 is the
+paper's construction.
+
 Pools are cached as ``.npz`` (no pickles) under a directory, keyed by a hash of everything
 that determines them; the generation times go into a ``.json`` beside the arrays.
 """
@@ -118,17 +126,21 @@ class PositiveStats:
 
 def rrt_positives(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20,
                   hard_fraction: float = 0.5, plan_seconds: float = 0.5, simplify_seconds: float = 0.2,
-                  seed: int = 0, progress=None) -> tuple[np.ndarray, PositiveStats]:
-    """count RRTConnect + simplification paths (count, points, 6) and the planning statistics."""
+                  seed: int = 0, progress=None, clearance: float = 0.0) -> tuple[np.ndarray, PositiveStats]:
+    """count RRTConnect + simplification paths (count, points, 6) and the planning statistics;
+    with clearance > 0 planned for the arm with links inflated by it (module docstring)."""
     from .ompl_planner import RRTConnectPlanner
 
-    planner = RRTConnectPlanner(checker, seed=seed)
+    if clearance < 0:
+        raise ValueError("clearance must be >= 0")
+    plan_checker = checker.inflated(clearance) if clearance > 0 else checker
+    planner = RRTConnectPlanner(plan_checker, seed=seed)
     st = PositiveStats()
     out: list[np.ndarray] = []
     t0 = time.perf_counter()
     while len(out) < count:
         want_hard = rng.random() < hard_fraction
-        a, b = random_free(checker, rng, 64), random_free(checker, rng, 64)
+        a, b = random_free(plan_checker, rng, 64), random_free(plan_checker, rng, 64)
         lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1))).numpy()
         idx = np.nonzero(lab == want_hard)[0]
         if len(idx) == 0:

@@ -21,7 +21,9 @@ the scene lives in 3D.  FK is exact and differentiable, so ∂G/∂q exists for 
 refinement.
 
 Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``arm_paths``),
-cached under ``paths.pool_dir``; 80 and 160 drawn per epoch without replacement;
+cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect paths are
+planned for moving links inflated by c, so they keep a distance ≥ c from the spheres (negatives and
+labels unchanged; c = 0, the default, is the paper); 80 and 160 drawn per epoch without replacement;
 ``evaluate`` reports held-out costs and ``separation`` (mean negative / mean positive cost).
 """
 
@@ -96,6 +98,9 @@ class ArmPathConfig:
     hard_fraction: float = 0.25  # share of positive queries whose straight segment collides
     plan_seconds: float = 0.25  # RRTConnect budget per positive query (unsolved: redrawn)
     simplify_seconds: float = 0.05
+    # positives are planned with the moving links inflated by this margin (capsule radius 0.08 +
+    # clearance), so they keep at least this distance from every sphere; 0 = the paper (arm_paths docstring)
+    clearance: float = 0.0
     eval_pos: int = 200
     eval_neg: int = 400
     pool_seed: int = 0
@@ -112,6 +117,8 @@ class ArmPathConfig:
             raise ValueError("hard_fraction must be in [0, 1]")
         if self.plan_seconds <= 0 or self.simplify_seconds < 0:
             raise ValueError("plan_seconds must be > 0 and simplify_seconds >= 0")
+        if not 0.0 <= self.clearance < 1.0:
+            raise ValueError("clearance must be in [0, 1)")
 
 
 @dataclass(frozen=True)
@@ -161,15 +168,24 @@ def make_field(cfg: Manipulator6DRun) -> MetricField:
     return MetricField(cfg.field, scene=scene_grid(run_scene(cfg), cfg.field))
 
 
+def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> dict:
+    """Everything that determines a pool, hashed into its cache key (``arm_paths.cache_key``)."""
+    pc = cfg.paths
+    seed = pc.pool_seed * 7919 + (1 if which == "train" else 2)
+    payload = {"scene": run_scene(cfg).to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg,
+               "points": pc.points, "hard_fraction": pc.hard_fraction, "plan_seconds": pc.plan_seconds,
+               "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}
+    if pc.clearance > 0:  # only then, so the paper's pools (clearance 0) keep their cache key
+        payload["clearance"] = pc.clearance
+    return payload
+
+
 def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, progress=None):
     """(positives (n_pos, K+1, 6), negatives (n_neg, K+1, 6), info) of the run's scene, cached."""
     pc = cfg.paths
-    scene = run_scene(cfg)
-    checker = ArmCollision(scene)
-    seed = pc.pool_seed * 7919 + (1 if which == "train" else 2)
-    payload = {"scene": scene.to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg, "points": pc.points,
-               "hard_fraction": pc.hard_fraction, "plan_seconds": pc.plan_seconds,
-               "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}
+    checker = ArmCollision(run_scene(cfg))
+    payload = pool_payload(cfg, which, n_pos, n_neg)
+    seed = payload["seed"]
 
     def build():
         import time
@@ -179,7 +195,8 @@ def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, progr
         neg = colliding_lines(checker, rng, n_neg, pc.points)
         t_neg = time.perf_counter() - t0
         pos, st = rrt_positives(checker, rng, n_pos, pc.points, pc.hard_fraction, pc.plan_seconds,
-                                pc.simplify_seconds, seed=seed % (2**31), progress=progress)
+                                pc.simplify_seconds, seed=seed % (2**31), progress=progress,
+                                clearance=pc.clearance)
         return {"pos": pos, "neg": neg}, {"neg_seconds": t_neg, "pos_seconds": st.seconds,
                                           "pos_queries": st.queries, "pos_unsolved": st.unsolved}
 

@@ -1,0 +1,66 @@
+"""paths.clearance of the manipulator6d regime: the inflated checker (closed form against the
+plain one), positives that keep the clearance under the dense check, hard queries still
+decided by the true arm, and the pool cache key (the paper's pools keep theirs)."""
+
+import numpy as np
+import pytest
+import torch
+
+from lorentz.config import apply_overrides
+from robotics.arm_collision import ArmCollision
+from robotics.arm_paths import cache_key, random_free
+from robotics.manipulator import manipulator6d, pool_payload
+from robotics.workspace import Sphere, SphereScene, t1
+
+torch.set_num_threads(1)
+
+
+def test_inflated_checker_shifts_the_moving_links_only():
+    chk = ArmCollision(t1())
+    q = torch.from_numpy(np.random.default_rng(0).uniform(-np.pi, np.pi, (64, 6)))
+    base, infl = chk.link_sphere_clearance(q), chk.inflated(0.05).link_sphere_clearance(q)
+    # link 0 (base → shoulder) is fixed and keeps ρ; links 1..5 lose exactly the margin (float64)
+    assert torch.equal(infl[..., 0, :], base[..., 0, :])
+    assert torch.allclose(infl[..., 1:, :], base[..., 1:, :] - 0.05, rtol=0, atol=1e-15)
+    assert torch.equal(chk.inflated(0.02).inflated(0.03).link_radii, chk.inflated(0.05).link_radii)
+    assert torch.equal(chk.inflated(0.0).clearance(q), chk.clearance(q))
+
+
+def test_positives_keep_the_clearance_and_hard_queries_stay_hard():
+    pytest.importorskip("ompl")
+    from robotics.arm_paths import rrt_positives
+
+    c = 0.1
+    sc = SphereScene((Sphere((0.4, 0.3, 0.5), 0.15),))
+    chk = ArmCollision(sc)
+    pos, st = rrt_positives(chk, np.random.default_rng(4), 4, points=20, hard_fraction=1.0, plan_seconds=1.0,
+                            simplify_seconds=0.05, seed=3, clearance=c)
+    assert pos.shape == (4, 20, 6) and st.queries >= 4
+    # every straight segment between the endpoints collides for the true arm (hard queries) ...
+    assert bool(chk.label(torch.from_numpy(pos[:, [0, -1]])).all())
+    # ... yet the paths keep every moving link ≥ c from the sphere under the dense check.  OMPL
+    # checked its own edges at joint steps ≤ 0.01 rad and the dense check subdivides the
+    # resampled polyline differently, so between two states OMPL checked a link may dip a little
+    # below c: 0.02 is allowed.  (With the option ignored these queries give minimum moving-link
+    # clearances 0.0001, 0.02, 0.04; with it, ≥ 0.106.)
+    assert all(chk.inflated(c - 0.02).dense_free(torch.from_numpy(p)) for p in pos)
+    ends = torch.from_numpy(pos[:, [0, -1]].reshape(-1, 6))
+    assert bool((chk.link_sphere_clearance(ends)[..., 1:, :] >= c).all())
+
+
+def test_cache_key_includes_the_clearance_and_keeps_the_papers():
+    paper = manipulator6d()
+    clear = apply_overrides(paper, ["paths.clearance=0.05"])
+    assert "clearance" not in pool_payload(paper, "train", 4800, 14400)
+    # the key of the paper's cached training pool (runs/m6d_paper/pools/pools-train-<key>.npz)
+    assert cache_key(pool_payload(paper, "train", 4800, 14400)) == "0e19ac8d549088af"
+    assert cache_key(pool_payload(clear, "train", 4800, 14400)) != cache_key(pool_payload(paper, "train", 4800, 14400))
+    assert pool_payload(clear, "eval", 200, 400)["clearance"] == 0.05
+    with pytest.raises(ValueError, match="clearance"):
+        apply_overrides(paper, ["paths.clearance=-0.1"])
+
+
+def test_random_free_of_the_inflated_arm_is_free_with_margin():
+    chk = ArmCollision(t1())
+    q = random_free(chk.inflated(0.05), np.random.default_rng(1), 200)
+    assert bool((chk.link_sphere_clearance(torch.from_numpy(q))[..., 1:, :] >= 0.05).all())
