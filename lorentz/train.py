@@ -85,6 +85,28 @@ def held_out_separation(field: MetricField, fmap: torch.Tensor, pos: torch.Tenso
             "separation": float(cn.mean() / cp.mean())}
 
 
+class PooledTask:
+    """A task over fixed path pools and a scene grid: the robotics regimes.  A subclass sets
+    ``pool_pos``, ``pool_neg`` (training pools), ``eval_pos``, ``eval_neg`` (held-out paths),
+    ``grid`` (the scene, or None for the field's own) and ``batch_sizes`` (n_pos, n_neg)."""
+
+    pool_pos: torch.Tensor
+    pool_neg: torch.Tensor
+    eval_pos: torch.Tensor
+    eval_neg: torch.Tensor
+    grid: torch.Tensor | None = None
+    batch_sizes: tuple[int, int]
+
+    def scene(self) -> torch.Tensor | None:
+        return self.grid
+
+    def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+        return draw_from_pools(self.pool_pos, self.pool_neg, *self.batch_sizes, gen)
+
+    def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]:
+        return held_out_separation(field, fmap, self.eval_pos, self.eval_neg)
+
+
 def epoch_generator(seed: int, epoch: int) -> torch.Generator:
     return torch.Generator().manual_seed(int(seed) * 1_000_003 + int(epoch))
 

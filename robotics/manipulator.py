@@ -41,7 +41,7 @@ from lorentz.clamp import ClampConfig
 from lorentz.encoders import FourierEncoding, multilinear_interpolate
 from lorentz.field import FieldConfig, MetricField, register_readout
 from lorentz.regimes import Regime, register_regime
-from lorentz.train import TrainConfig, draw_from_pools, held_out_separation
+from lorentz.train import PooledTask, TrainConfig
 
 from .arm_collision import ArmCollision
 from .arm_paths import cached_arrays, colliding_lines, rrt_positives
@@ -204,24 +204,15 @@ def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, progr
     return torch.from_numpy(arrays["pos"]), torch.from_numpy(arrays["neg"]), info
 
 
-class Manipulator6DTask:
+class Manipulator6DTask(PooledTask):
     def __init__(self, cfg: Manipulator6DRun, progress=None):
         self.cfg = cfg
         pc = cfg.paths
         self.scene_obj = run_scene(cfg)
         self.pool_pos, self.pool_neg, self.pool_info = build_pools(cfg, "train", pc.n_pos, pc.n_neg, progress)
         self.eval_pos, self.eval_neg, self.eval_info = build_pools(cfg, "eval", pc.eval_pos, pc.eval_neg)
-        self._grid = scene_grid(self.scene_obj, cfg.field)
-
-    def scene(self) -> torch.Tensor:
-        return self._grid
-
-    def batch(self, gen: torch.Generator):
-        pc = self.cfg.paths
-        return draw_from_pools(self.pool_pos, self.pool_neg, pc.batch_pos, pc.batch_neg, gen)
-
-    def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]:
-        return held_out_separation(field, fmap, self.eval_pos, self.eval_neg)
+        self.grid = scene_grid(self.scene_obj, cfg.field)
+        self.batch_sizes = (pc.batch_pos, pc.batch_neg)
 
 
 register_regime(Regime("manipulator6d", Manipulator6DRun, manipulator6d, Manipulator6DTask, make_field,

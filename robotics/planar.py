@@ -28,7 +28,7 @@ import torch
 from lorentz.clamp import ClampConfig
 from lorentz.field import FieldConfig, MetricField
 from lorentz.regimes import Regime, register_regime
-from lorentz.train import TrainConfig, draw_from_pools, held_out_separation
+from lorentz.train import PooledTask, TrainConfig
 
 from .paths2d import Roadmap, free_paths, occupancy_costs, penetrating_lines
 from .raster import scene_tensor
@@ -107,7 +107,7 @@ def build_pools(scene, pc: PoolConfig, seed: int, n_pos: int, n_neg: int, roadma
     return torch.from_numpy(pos), torch.from_numpy(neg)
 
 
-class Planar2DTask:
+class Planar2DTask(PooledTask):
     def __init__(self, cfg: Planar2DRun):
         self.cfg = cfg
         pc = cfg.pools
@@ -116,17 +116,8 @@ class Planar2DTask:
         self.pool_pos, self.pool_neg = build_pools(self.scene_obj, pc, pc.pool_seed * 7919 + 1, pc.n_pos, pc.n_neg, rm)
         self.eval_pos, self.eval_neg = build_pools(self.scene_obj, pc, pc.pool_seed * 7919 + 2, pc.eval_pos,
                                                    pc.eval_neg, rm)
-        self._grid = scene_grid(cfg, self.scene_obj)
-
-    def scene(self) -> torch.Tensor:
-        return self._grid
-
-    def batch(self, gen: torch.Generator):
-        pc = self.cfg.pools
-        return draw_from_pools(self.pool_pos, self.pool_neg, pc.batch_pos, pc.batch_neg, gen)
-
-    def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]:
-        return held_out_separation(field, fmap, self.eval_pos, self.eval_neg)
+        self.grid = scene_grid(cfg, self.scene_obj)
+        self.batch_sizes = (pc.batch_pos, pc.batch_neg)
 
 
 register_regime(Regime("planar2d", Planar2DRun, planar2d, Planar2DTask, make_field,
