@@ -45,7 +45,7 @@ def add_commands(sub, add_train_arguments) -> None:
     p.add_argument("--neighbours", default="pairs", choices=["axis", "pairs", "full"])
     p.add_argument("--nodes", type=int, default=9, help="joint grid nodes per axis (default 9)")
     p.add_argument("--no-refine", action="store_true", help="skip the geodesic refinement")
-    p.add_argument("--search", default="via", choices=["via", "astar", "both"], help="initial paths (default via)")
+    p.add_argument("--search", default="via", help=SEARCH_HELP)
     p.add_argument("--json", action="store_true", help="print JSON")
     s = sub.add_parser("suite6d", help="the 6D zero-shot suite L0-L5 with the RRTConnect baseline and Fig. 3")
     s.add_argument("ckpt")
@@ -57,6 +57,10 @@ def add_commands(sub, add_train_arguments) -> None:
     _suite_arguments(r)
 
 
+SEARCH_HELP = ("initial paths: via (via-point candidates), astar (lazy grid A*), lattice (whole grid "
+               "tabulated, exact shortest path), or several joined by '+', e.g. lattice+via (default via)")
+
+
 def _suite_arguments(p) -> None:
     p.add_argument("--levels", default="L0,L1,L2,L3,L4,L5")
     p.add_argument("--counts", default=None, help="scenes per level, default 1,10,10,10,10,50")
@@ -65,8 +69,7 @@ def _suite_arguments(p) -> None:
     p.add_argument("--rrt-seconds", type=float, default=10.0, help="RRTConnect baseline budget per query")
     p.add_argument("--compare", default="", help="other neighbour sets to run A* with, e.g. axis")
     p.add_argument("--max-expansions", type=int, default=5000, help="A* expansion limit per query")
-    p.add_argument("--search", default="via", choices=["via", "astar", "both"],
-                   help="learned planner's initial paths: via-point candidates, grid A*, or both (default via)")
+    p.add_argument("--search", default="via", help=SEARCH_HELP)
     p.add_argument("--no-figures", action="store_true")
 
 

@@ -46,9 +46,11 @@ import torch
 
 from lorentz.metric import MIN_EIGENVALUE
 
+from .lattice import lattice_shortest_path
 from .planning import Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost, refine_geodesic
 
 LIMIT = math.pi
+SEARCHES = ("via", "astar", "lattice")
 
 
 def neighbour_offsets(kind: str, d: int = 6) -> np.ndarray:
@@ -75,8 +77,8 @@ class PlanConfig:
     heuristic_weight: float = 1.5
     max_expansions: int = 5_000
     batch: int = 64  # nodes priced per field call (speculative prefetch; the search is unchanged)
-    search: str = "via"  # via | astar | both (see module doc)
-    via: int = 512  # via-point candidates (search 'via' or 'both')
+    search: str = "via"  # initial paths: via, astar, lattice, or several joined by '+' (see module doc)
+    via: int = 512  # via-point candidates (search 'via')
     via_pieces: int = 8  # pieces per leg when a candidate is priced
     via_refine: int = 1  # cheapest candidates kept (each is refined)
     via_seed: int = 0
@@ -84,12 +86,17 @@ class PlanConfig:
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
 
+    @property
+    def searches(self) -> tuple[str, ...]:
+        return tuple(m for m in self.search.split("+") if m)
+
     def __post_init__(self):
         if self.nodes < 3:
             raise ValueError("the joint grid needs at least 3 nodes per axis")
         neighbour_offsets(self.neighbours)
-        if self.search not in ("astar", "via", "both"):
-            raise ValueError("search must be 'astar', 'via' or 'both'")
+        if not self.searches or any(m not in SEARCHES for m in self.searches):
+            raise ValueError(f"search must be one of {', '.join(SEARCHES)} or several joined by '+', "
+                             f"not {self.search!r}")
         if self.via < 0 or self.via_pieces < 1 or self.via_refine < 1:
             raise ValueError("via >= 0, via_pieces >= 1, via_refine >= 1")
         if self.heuristic not in ("floor", "local"):
@@ -118,11 +125,12 @@ class Plan6D:
     astar_cost: float  # its metric length (midpoint rule)
     refined: bool  # the refined path was kept
     expanded: int
-    seconds: dict = dc_field(default_factory=dict)  # field, search, refine, total
+    seconds: dict = dc_field(default_factory=dict)  # field, search (incl. graph: lattice build), refine, refine_field, total
     reason: str = ""
     priced: int = 0  # grid nodes whose moves were priced (≥ expanded with speculative prefetch)
     field_calls: int = 0
-    source: str = "astar"  # which initial path the final one came from: astar, via, straight
+    source: str = "astar"  # which initial path the final one came from: lattice, astar, via, straight
+    per_search: dict = dc_field(default_factory=dict)  # search → (cost, points) of its best final path
 
 
 class TimedMetric:
@@ -209,17 +217,35 @@ def grid_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
     if nodes is None:
         reason = "expansion limit" if count[0] > cfg.max_expansions else "unreachable"
         return None, count[0], edges.evaluated, edges.calls, reason
+    return grid_points(grid, nodes, start, goal), count[0], edges.evaluated, edges.calls, ""
+
+
+def grid_points(grid: Grid, nodes, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Node coordinates of a grid path (K+1, 6), the first replaced by the exact start (it is
+    a node up to rounding) and the exact goal appended unless it is the last node."""
     pts = grid.coords(np.asarray(nodes))
     if not np.allclose(pts[-1], goal, rtol=0, atol=1e-12):
         pts = np.vstack([pts, goal])
     pts[0] = start
-    return pts, count[0], edges.evaluated, edges.calls, ""
+    return pts
+
+
+def lattice_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
+    """The exact shortest path on the whole query grid (``lattice``: G tabulated at every node,
+    node-averaged edge costs, Dijkstra); (points or None, seconds {field, graph, search}, reason)."""
+    grid = query_grid(start, cfg.nodes)
+    s, g = int(grid.nearest(start)), int(grid.nearest(goal))
+    res = lattice_shortest_path(grid, neighbour_offsets(cfg.neighbours), tm, s, g)
+    if res.nodes is None:
+        return None, res.seconds, "unreachable"
+    return grid_points(grid, res.nodes, start, goal), res.seconds, ""
 
 
 def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
     """Initial paths under ``metric`` (x (..., 6) → G (..., 6, 6)), then refinement; the path of
     least metric length wins.  search 'astar': the grid A* path; 'via': the ``via_refine``
-    cheapest via-point candidates (``via_candidates``); 'both': all of them."""
+    cheapest via-point candidates (``via_candidates``); 'lattice': the exact shortest path of the
+    whole grid (``lattice``); 'a+b': all of them."""
     t_all = time.perf_counter()
     start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
     tm = TimedMetric(metric)
@@ -227,11 +253,17 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
     expanded = priced = calls = 0
     reason = ""
     t0 = time.perf_counter()
-    if cfg.search in ("astar", "both"):
-        pts, expanded, priced, calls, reason = grid_search(tm, start, goal, cfg)
+    lattice_secs: dict = {}
+    if "lattice" in cfg.searches:
+        pts, lattice_secs, reason = lattice_search(tm, start, goal, cfg)
+        if pts is not None:
+            cands.append((polyline_cost(tm, pts), pts, "lattice"))
+    if "astar" in cfg.searches:
+        pts, expanded, priced, calls, why = grid_search(tm, start, goal, cfg)
+        reason = reason or why
         if pts is not None:
             cands.append((polyline_cost(tm, pts), pts, "astar"))
-    if cfg.search in ("via", "both"):
+    if "via" in cfg.searches:
         paths, costs = via_candidates(tm, start, goal, cfg.via, cfg.via_pieces, cfg.via_seed)
         for k in np.argsort(costs, kind="stable")[:cfg.via_refine]:
             cands.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
@@ -255,6 +287,11 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
         t_ref = time.perf_counter() - t1
         field_refine = tm.seconds - f0
     cost, final, init_cost, init_pts, refined, source = min(options, key=lambda o: o[0])
-    secs = {"field": field_search, "search": t_search - field_search, "refine": t_ref,
-            "refine_field": field_refine, "total": time.perf_counter() - t_all}
-    return Plan6D(final, cost, init_pts, init_cost, refined, expanded, secs, "", priced, calls, source)
+    best: dict[str, tuple[float, np.ndarray]] = {}
+    for c, pts, *_, src in options:  # the best final path of each search, for comparing searches
+        key = "via" if src == "straight" else src
+        if key not in best or c < best[key][0]:
+            best[key] = (c, pts)
+    secs = {"field": field_search, "search": t_search - field_search, "graph": lattice_secs.get("graph", 0.0),
+            "refine": t_ref, "refine_field": field_refine, "total": time.perf_counter() - t_all}
+    return Plan6D(final, cost, init_pts, init_cost, refined, expanded, secs, "", priced, calls, source, best)

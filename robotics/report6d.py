@@ -26,7 +26,7 @@ def load_manipulator_field(ckpt):
 
 def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, extra: dict | None = None) -> dict:
     from .figures6d import write_panels
-    from .suite6d import PAPER, STATS, Evaluator6D, compare_stats, figure_cases
+    from .suite6d import PAPER, Evaluator6D, figure_cases, suite_stats
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -47,7 +47,7 @@ def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, ext
     rows = run_suite(levels, ev.case, ev, progress)
     stream.close()
     suite_s = time.perf_counter() - t0
-    stats = STATS + compare_stats(opts.compare)
+    stats = suite_stats(opts.compare, opts.plan.search)
     agg = aggregate(rows, levels, stats)
     result = {"format": "robotics-suite6d", "version": 1, "checkpoint": str(ckpt), "epoch": int(data["epoch"]),
               "train_scene": cfg.scene, "options": dataclasses.asdict(opts),
@@ -80,8 +80,8 @@ def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, ext
 
 
 def print_table(result: dict) -> None:
-    from .suite6d import PAPER, STATS, compare_stats
+    from .suite6d import PAPER, suite_stats
 
-    stats = STATS + compare_stats(tuple(result["options"]["compare"]))
+    stats = suite_stats(tuple(result["options"]["compare"]), result["options"]["plan"]["search"])
     print("\n".join(table_lines(result["table"], stats, PAPER)))
     print("seconds: " + ", ".join(f"{k} {v:.1f}" for k, v in result["seconds"].items()))

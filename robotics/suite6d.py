@@ -20,6 +20,9 @@ redrawn until certified, and the number of draws is recorded.
 Per scene:
   pass            the learned planner's final path (``plan6d``: via-point candidates or A*, then
                   refinement; no collision information) is collision-free at joint steps ≤ 0.01 rad
+  pass_20pt       the final path passes the paper's check: collision-free at 20 configurations
+                  equally spaced in joint arc length (the training label; reported beside the
+                  dense pass, never instead of it)
   pass_astar      the initial path (the via polyline or A* path the final one came from) alone is
   separation      over ``test_paths`` straight joint segments between random free
                   configurations, labelled by the 20-point check: mean learned cost of the
@@ -61,6 +64,7 @@ PAPER = {
 }
 
 STATS = TABLE1 + (
+    Stat("Pass, paper's 20-point check (%)", "pass_20pt", "percent", 0),
     Stat("Initial path pass (%)", "pass_astar", "percent", 0),
     Stat("Refined kept (%)", "refined", "percent", 0),
     Stat("Straight line pass (%)", "straight_pass", "percent", 0),
@@ -180,6 +184,7 @@ class Evaluator6D:
                      "certify_s": case.certify_seconds}
         ok = plan.points is not None
         row["pass"] = bool(ok and checker.dense_free(torch.from_numpy(plan.points)))
+        row["pass_20pt"] = bool(ok and not checker.label(torch.from_numpy(plan.points)[None])[0])
         row["pass_astar"] = bool(ok and checker.dense_free(torch.from_numpy(plan.astar_points)))
         row["refined"] = bool(plan.refined)
         row["learned_cost"], row["astar_cost"] = plan.cost, plan.astar_cost
@@ -187,6 +192,10 @@ class Evaluator6D:
         row["expanded"] = plan.expanded
         row["plan_reason"] = plan.reason
         row["plan_source"] = plan.source
+        for name, (c, pts) in plan.per_search.items():  # each search's own best final path
+            row[f"{name}_only_pass"] = bool(checker.dense_free(torch.from_numpy(pts)))
+            row[f"{name}_only_cost"] = c
+        row["graph_ms"] = 1e3 * plan.seconds.get("graph", 0.0)
         row["priced"], row["field_calls"] = plan.priced, plan.field_calls
         row["field_ms"] = 1e3 * (plan.seconds["field"] + t_enc)
         row["search_ms"] = 1e3 * plan.seconds["search"]
@@ -228,9 +237,17 @@ class Evaluator6D:
         return row
 
 
-def compare_stats(kinds: tuple[str, ...]) -> tuple[Stat, ...]:
-    out = []
-    for k in kinds:
+def suite_stats(compare: tuple[str, ...] = (), search: str = "via") -> tuple[Stat, ...]:
+    """The table's rows: ``STATS``, then each search's own pass rate when several ran (each
+    search's best final path, so the combined pass rate can be read against them), then the
+    neighbour-set comparison."""
+    out = list(STATS)
+    searches = [m for m in search.split("+") if m]
+    if "lattice" in searches:
+        out.append(Stat("Learned: graph build ms (median)", "graph_ms", "median", 0))
+    if len(searches) > 1:
+        out += [Stat(f"{m} alone: pass (%)", f"{m}_only_pass", "percent", 0) for m in searches]
+    for k in compare:
         out += [Stat(f"{k}: pass (%)", f"{k}_pass", "percent", 0),
                 Stat(f"{k}: A* only pass (%)", f"{k}_pass_astar", "percent", 0),
                 Stat(f"{k}: A* cost (median)", f"{k}_astar_cost", "median", 2),
