@@ -1,6 +1,7 @@
 """Time the 6D learned planner's initial-path searches against grid A* priced one node per call.
 
     python benchmarks/bench_plan6d.py CKPT [--queries 4] [--max-expansions 1000] [--batch 64]
+                                           [--rule-edges 20000]
 
 CKPT is a manipulator6d checkpoint.  Queries are drawn on the training scene T1 (free start
 and goal whose straight joint path collides; the collision checker only draws them, the
@@ -10,10 +11,15 @@ planners never see it).  For every query, measured in the same run, without refi
   72 moves per field call (batch 1), at most ``--max-expansions`` expansions;
 * A* batched: the same search with ``--batch`` nodes priced per call (same expansions: the
   prefetch is exact; the script checks that the two node paths agree);
-* via: 512 via-point candidates priced in one call (the default search).
+* via: 512 via-point candidates priced in one call (the default search);
+* lattice: G tabulated on the whole grid, node-averaged edge weights, scipy Dijkstra
+  (``robotics.lattice``; always finishes, the exact shortest path of its graph).
 
-Printed: per query the wall times and expansions, then the median ratio of each to the
+Printed: per query the wall times, expansions and the initial path's metric length (midpoint
+rule, the same pricing for every search), then the median ratio of each time to the
 baseline, and field throughput (µs per metric point) at 72 and 8 208 points per call.
+Then the two edge rules on ``--rule-edges`` random 'pairs' edges of the first query's grid:
+|node-averaged − midpoint| / midpoint, median and 90th percentile.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from robotics.arm_collision import ArmCollision  # noqa: E402
 from robotics.arm_paths import random_free  # noqa: E402
-from robotics.plan6d import PlanConfig, plan_joint_path  # noqa: E402
+from robotics.plan6d import PlanConfig, neighbour_offsets, plan_joint_path, query_grid  # noqa: E402
 from robotics.report6d import load_manipulator_field  # noqa: E402
 from robotics.workspace import t1, voxelize  # noqa: E402
 
@@ -63,6 +69,7 @@ def main(argv=None) -> int:
     ap.add_argument("--queries", type=int, default=4)
     ap.add_argument("--max-expansions", type=int, default=1000)
     ap.add_argument("--batch", type=int, default=64)
+    ap.add_argument("--rule-edges", type=int, default=20000, help="edges for the rule comparison (0: skip)")
     args = ap.parse_args(argv)
     torch.set_num_threads(1)
     try:
@@ -78,9 +85,11 @@ def main(argv=None) -> int:
     confs = {"A* batch 1": base, f"A* batch {args.batch}": PlanConfig(search="astar", refine=False,
                                                                     max_expansions=args.max_expansions,
                                                                     batch=args.batch),
-             "via 512": PlanConfig(search="via", refine=False)}
+             "via 512": PlanConfig(search="via", refine=False),
+             "lattice": PlanConfig(search="lattice", refine=False)}
     ratios: dict[str, list[float]] = {k: [] for k in confs}
-    for qi, (a, b) in enumerate(queries(ArmCollision(scene), args.queries)):
+    qs = queries(ArmCollision(scene), args.queries)
+    for qi, (a, b) in enumerate(qs):
         times, plans = {}, {}
         for name, pc in confs.items():
             t0 = time.perf_counter()
@@ -91,8 +100,8 @@ def main(argv=None) -> int:
         same = (p1.astar_points is None and pk.astar_points is None) or (
             p1.astar_points is not None and pk.astar_points is not None
             and np.array_equal(p1.astar_points, pk.astar_points))
-        parts = [f"{k} {1e3 * t:.0f} ms ({plans[k].expanded} exp, {plans[k].field_calls} A* field calls)"
-                 for k, t in times.items()]
+        parts = [f"{k} {1e3 * t:.0f} ms ({plans[k].expanded} exp, {plans[k].field_calls} A* field calls, "
+                 f"length {plans[k].astar_cost:.4g})" for k, t in times.items()]
         print(f"query {qi}: " + ", ".join(parts) + f"; A* paths agree: {same}")
         for k in confs:
             ratios[k].append(times[k] / times["A* batch 1"])
@@ -100,7 +109,31 @@ def main(argv=None) -> int:
     with torch.no_grad():
         print(f"field: {throughput(metric, 72):.1f} µs/point at 72 points per call, "
               f"{throughput(metric, 513 * 16):.1f} µs/point at 8208")
+    if args.rule_edges:
+        err = rule_difference(metric, qs[0][0], args.rule_edges)
+        print(f"edge rules on {args.rule_edges} pairs edges: |node-averaged - midpoint| / midpoint "
+              f"median {np.median(err):.3f}, 90th percentile {np.quantile(err, 0.9):.3f}")
     return 0
+
+
+def rule_difference(metric, start: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
+    """Relative difference of the node-averaged and the midpoint weight on n random edges."""
+    grid = query_grid(start, 9)
+    offs = neighbour_offsets("pairs")
+    rng = np.random.default_rng(seed)
+    shape = np.asarray(grid.shape)
+    idx = rng.integers(0, shape, size=(4 * n, 6))
+    tgt = idx + offs[rng.integers(0, len(offs), 4 * n)]
+    ok = np.all((tgt >= 0) & (tgt < shape), axis=-1)
+    p = np.asarray(grid.lo) + idx[ok][:n] * grid.spacing
+    q = np.asarray(grid.lo) + tgt[ok][:n] * grid.spacing
+    P, Q = torch.from_numpy(p), torch.from_numpy(q)
+    d = Q - P
+    with torch.no_grad():
+        form = lambda x: torch.einsum("ei,eij,ej->e", d, metric(x).to(torch.float64), d)  # noqa: E731
+        mid = form(0.5 * (P + Q)).sqrt()
+        avg = (0.5 * (form(P) + form(Q))).sqrt()
+    return ((avg - mid).abs() / mid).numpy()
 
 
 if __name__ == "__main__":

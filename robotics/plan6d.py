@@ -10,6 +10,15 @@ cheapest are refined.  Why: on the joint grid (below) the learned metric's cheap
 A* into expanding thousands of nodes (5 000 on 9 of 12 suite queries, ~2 ms each in field
 calls), while one batched call prices 513 whole paths in ~0.13 s.
 
+Lattice search (search 'lattice').  The same grid, tabulated whole: G at every node in
+chunked field calls (9⁶ = 531 441 nodes, ~9 s at ~17 µs a point), edge weights by the
+node-averaged rule sqrt(δᵀ ½(G_p + G_q) δ), and scipy's Dijkstra from the start (the
+graph's exact shortest path, which A* with an admissible heuristic would also return); see
+``lattice``.  It always finishes, where lazy A* (below) hits its expansion limit.
+
+Searches combine: 'lattice+via' keeps the candidates of both and the path of least metric
+length wins (``Plan6D.per_search`` holds each search's own best final path).
+
 Grid.  N nodes per axis at spacing h = 2π/(N − 1), shifted per query so that the start is a
 node (axis a runs from the first node ≥ −π to the last ≤ π); the goal is joined to its
 nearest node.  Edge cost of p → q is the midpoint rule c = sqrt(δᵀ G(m) δ), evaluated lazily
