@@ -46,6 +46,7 @@ def add_commands(sub, add_train_arguments) -> None:
     p.add_argument("--nodes", type=int, default=9, help="joint grid nodes per axis (default 9)")
     p.add_argument("--no-refine", action="store_true", help="skip the geodesic refinement")
     p.add_argument("--search", default="via", help=SEARCH_HELP)
+    p.add_argument("--plan", action="append", default=[], metavar="KEY=VALUE", help=PLAN_HELP)
     p.add_argument("--json", action="store_true", help="print JSON")
     s = sub.add_parser("suite6d", help="the 6D zero-shot suite L0-L5 with the RRTConnect baseline and Fig. 3")
     s.add_argument("ckpt")
@@ -60,6 +61,17 @@ def add_commands(sub, add_train_arguments) -> None:
 SEARCH_HELP = ("initial paths: via (via-point candidates), astar (lazy grid A*), lattice (whole grid "
                "tabulated, exact shortest path), or several joined by '+', e.g. lattice+via (default via)")
 
+PLAN_HELP = "override a planner setting (robotics.plan6d.PlanConfig), e.g. --plan via_pieces=32; repeatable"
+
+
+def plan_config(args, **given):
+    """PlanConfig from the command line: the named options, then each --plan key=value."""
+    from lorentz.config import apply_overrides
+
+    from .plan6d import PlanConfig
+
+    return apply_overrides(PlanConfig(search=args.search, **given), args.plan)
+
 
 def _suite_arguments(p) -> None:
     p.add_argument("--levels", default="L0,L1,L2,L3,L4,L5")
@@ -70,6 +82,7 @@ def _suite_arguments(p) -> None:
     p.add_argument("--compare", default="", help="other neighbour sets to run A* with, e.g. axis")
     p.add_argument("--max-expansions", type=int, default=5000, help="A* expansion limit per query")
     p.add_argument("--search", default="via", help=SEARCH_HELP)
+    p.add_argument("--plan", action="append", default=[], metavar="KEY=VALUE", help=PLAN_HELP)
     p.add_argument("--no-figures", action="store_true")
 
 
@@ -102,11 +115,9 @@ def suite_options(args):
 
     for k in compare:
         neighbour_offsets(k)
-    from .plan6d import PlanConfig
-
     opts = SuiteOptions6D(seed=args.suite_seed, levels=levels, counts=counts, test_paths=args.test_paths,
                           rrt_seconds=args.rrt_seconds, compare=compare,
-                          plan=PlanConfig(max_expansions=args.max_expansions, search=args.search))
+                          plan=plan_config(args, max_expansions=args.max_expansions))
     opts.levels_used()
     return opts
 
@@ -137,7 +148,7 @@ def plan6d(args) -> int:
     import torch
 
     from .arm_collision import ArmCollision, joint_path_length
-    from .plan6d import PlanConfig, plan_joint_path
+    from .plan6d import plan_joint_path
     from .report6d import load_manipulator_field
     from .workspace import resolve_scene, voxelize
 
@@ -151,8 +162,8 @@ def plan6d(args) -> int:
     with torch.no_grad():
         fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
         plan = plan_joint_path(lambda x: field(x, fmap), start, goal,
-                               PlanConfig(nodes=args.nodes, neighbours=args.neighbours, refine=not args.no_refine,
-                                          search=args.search))
+                               plan_config(args, nodes=args.nodes, neighbours=args.neighbours,
+                                           refine=not args.no_refine))
     if plan.points is None:
         raise ValueError(f"no joint path found ({plan.reason})")
     free = checker.dense_free(torch.from_numpy(plan.points))
