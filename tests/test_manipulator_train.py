@@ -53,3 +53,27 @@ def test_short_training_separates_and_round_trips(small_run):
         G2 = field(q, field.encode())
     assert torch.equal(G1, G2)
     assert torch.allclose(G1, G1.transpose(-1, -2)) and bool((torch.linalg.eigvalsh(G1) >= 0.05 - 1e-12).all())
+
+
+def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
+    """suite6d on the short run's checkpoint, L0 only, lattice + via: the table and rows are
+    written, and the final path's pass is that of the search whose path it is (the cheaper)."""
+    import json
+
+    from robotics.cli6d import main
+
+    cfg, task, state, d = small_run
+    ckpt = save_checkpoint(state, d / "ckpt_suite.pt")
+    out = tmp_path / "suite"
+    rc = main(["suite6d", str(ckpt), "--out", str(out), "--levels", "L0", "--test-paths", "40",
+               "--rrt-seconds", "1", "--search", "lattice+via", "--plan", "nodes=4", "--plan", "segments=16",
+               "--no-figures"])
+    assert rc == 0
+    result = json.loads((out / "suite.json").read_text())
+    (row,) = result["rows"]
+    assert result["options"]["plan"]["nodes"] == 4
+    cheaper = min(("lattice", "via"), key=lambda m: row[f"{m}_only_cost"])
+    assert row["learned_cost"] == pytest.approx(row[f"{cheaper}_only_cost"], rel=1e-12)
+    assert row["pass"] == row[f"{cheaper}_only_pass"]
+    assert "lattice alone: pass (%)" in (out / "table.txt").read_text()
+    assert row["test_pos"] + row["test_neg"] == 40
