@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -166,6 +167,7 @@ def _join_negative_points(argv: list[str]) -> list[str]:
 def main(argv=None) -> int:
     argv = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
     args = build_parser().parse_args(argv)
+    args.command_line = "python -m robotics " + shlex.join(argv)  # written into suite reports
     import torch
 
     if args.command == "config":
@@ -186,7 +188,8 @@ def main(argv=None) -> int:
 
     if args.command == "suite":
         opts = suite_options(args)
-        result = suite_report(args.ckpt, args.out, opts, figures=not args.no_figures, quiet=args.quiet)
+        result = suite_report(args.ckpt, args.out, opts, figures=not args.no_figures, quiet=args.quiet,
+                              command=args.command_line)
         _print_table(result)
         print(f"suite {result['seconds']['suite']:.1f} s; wrote {Path(args.out) / 'suite.json'}")
         return 0
@@ -197,7 +200,7 @@ def main(argv=None) -> int:
     train_s = time.perf_counter() - t0
     _print_run(state, ckpt)
     result = suite_report(ckpt, args.out, opts, figures=not args.no_figures, quiet=args.quiet,
-                          extra={"seconds": {"train": train_s}})
+                          extra={"seconds": {"train": train_s}}, command=args.command_line)
     _print_table(result)
     print(f"train {train_s:.1f} s, suite {result['seconds']['suite']:.1f} s; wrote {Path(args.out) / 'suite.json'}")
     return 0

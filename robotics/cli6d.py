@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -128,7 +129,8 @@ def run(args, train_fn) -> int:
     from .report6d import print_table, suite_report
 
     if args.command == "suite6d":
-        result = suite_report(args.ckpt, args.out, suite_options(args), figures=not args.no_figures)
+        result = suite_report(args.ckpt, args.out, suite_options(args), figures=not args.no_figures,
+                              command=args.command_line)
         print_table(result)
         return 0
     opts = suite_options(args)
@@ -139,7 +141,7 @@ def run(args, train_fn) -> int:
     train_s = time.perf_counter() - t0
     print("\n".join(summary_lines(state, ckpt)))
     result = suite_report(ckpt, Path(args.out) / "suite", opts, figures=not args.no_figures,
-                          extra={"train": train_s})
+                          extra={"train": train_s}, command=args.command_line)
     print_table(result)
     return 0
 
@@ -222,7 +224,9 @@ def train(regime: str, args, scene: str | None):
 def _main(argv=None) -> int:
     import torch
 
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    args.command_line = "python -m robotics.cli6d " + shlex.join(argv)  # written into suite reports
     torch.set_num_threads(max(1, getattr(args, "threads", 1)))
     if args.command == "train":
         from lorentz.cli import summary_lines

@@ -1,7 +1,8 @@
 """Wiring for the 6D suite: run it with a trained field and write DIR/suite.json (every row,
 the aggregated table, options, timings), DIR/rows.jsonl (each row as it is finished),
-DIR/table.md / table.txt, DIR/suite.md, DIR/scenes/L?_i.json (each case's scene, for plan6d)
-and the four Fig. 3 panels DIR/fig3_[a-d].png (+ the strip DIR/fig3.png)."""
+DIR/table.md / table.txt, DIR/suite.md, DIR/report.html (one offline page: the table, the
+panels, the failing cases), DIR/scenes/L?_i.json (each case's scene, for plan6d) and the four
+Fig. 3 panels DIR/fig3_[a-d].png (+ the strip DIR/fig3.png)."""
 
 from __future__ import annotations
 
@@ -12,9 +13,8 @@ import time
 from pathlib import Path
 
 from lorentz.checkpoint import load_field
-from lorentz.files import write_json
 
-from .suites import aggregate, markdown_table, run_suite, table_lines
+from .suites import aggregate, run_suite, table_lines, write_suite_files
 
 
 def load_manipulator_field(ckpt):
@@ -24,7 +24,8 @@ def load_manipulator_field(ckpt):
     return field, cfg, data
 
 
-def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, extra: dict | None = None) -> dict:
+def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, extra: dict | None = None,
+                 command: str | None = None) -> dict:
     from .figures6d import write_panels
     from .suite6d import PAPER, Evaluator6D, figure_cases, suite_stats
 
@@ -53,9 +54,6 @@ def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, ext
               "train_scene": cfg.scene, "options": dataclasses.asdict(opts),
               "levels": [dataclasses.asdict(lv) for lv in levels], "table": agg, "paper": PAPER, "rows": rows,
               "seconds": {"suite": suite_s, **(extra or {})}, "figures": []}
-    (out / "table.txt").write_text("\n".join(table_lines(agg, stats, PAPER)) + "\n", encoding="utf-8")
-    md = markdown_table(agg, stats, PAPER)
-    (out / "table.md").write_text(md + "\n", encoding="utf-8")
     if figures and rows:
         items = []
         for level, idx in figure_cases(rows):
@@ -67,15 +65,8 @@ def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, ext
                           "title": f"{level}#{idx}, {row['spheres']} sphere(s): "
                                    f"{'pass' if row['pass'] else 'FAIL'}, sep {row['separation']:.3g}x"})
         result["figures"] = [p.name for p in write_panels(items, out)]
-    scenes = out / "scenes"
-    scenes.mkdir(exist_ok=True)
-    for r in rows:
-        (scenes / f"{r['level']}_{r['index']}.json").write_text(json.dumps(r["scene"], indent=1) + "\n")
-    write_json(out / "suite.json", result)
-    figs = "\n".join(f"![{f}]({f})" for f in result["figures"])
-    secs = "\n".join(f"- {k}: {v:.1f} s" for k, v in result["seconds"].items())
-    (out / "suite.md").write_text(f"# 6D zero-shot suite\n\ncheckpoint `{ckpt}` (epoch {data['epoch']}), suite seed "
-                                  f"{opts.seed}\n\n{md}\n\n{secs}\n\n{figs}\n", encoding="utf-8")
+    write_suite_files(out, result, stats, "6D zero-shot suite",
+                      command or f"python -m robotics suite6d {ckpt} --out {out}")
     return result
 
 

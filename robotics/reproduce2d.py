@@ -1,12 +1,11 @@
 """Wiring for the planar suite: run it with a trained field, write DIR/suite.json (every row,
 the aggregated table, options, timings), DIR/table.md / table.txt, DIR/suite.md (table and
-figures), DIR/scenes/L?_i.json (each case's scene, for plan2d) and the four Fig. 2 panels
+figures), DIR/report.html (one offline page), DIR/scenes/L?_i.json (each case's scene, for plan2d) and the four Fig. 2 panels
 DIR/fig2_[a-d].png (+ the strip DIR/fig2.png)."""
 
 from __future__ import annotations
 
 import dataclasses
-import json
 import sys
 import time
 from pathlib import Path
@@ -14,11 +13,10 @@ from pathlib import Path
 import numpy as np
 
 from lorentz.checkpoint import load_field
-from lorentz.files import write_json
 
 from .figures2d import write_panels
 from .suite2d import PAPER, STATS, Evaluator2D, SuiteOptions, hard_cases
-from .suites import aggregate, markdown_table, run_suite, table_lines
+from .suites import aggregate, run_suite, write_suite_files
 
 
 def load_planar_field(ckpt: str | Path):
@@ -41,7 +39,7 @@ def _progress(quiet: bool):
 
 
 def suite_report(ckpt: str | Path, out: str | Path, opts: SuiteOptions = SuiteOptions(), figures: bool = True,
-                 quiet: bool = False, extra: dict | None = None) -> dict:
+                 quiet: bool = False, extra: dict | None = None, command: str | None = None) -> dict:
     """Run the suite with the field in ``ckpt``; write the outputs into ``out``; return suite.json's dict."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -62,10 +60,6 @@ def suite_report(ckpt: str | Path, out: str | Path, opts: SuiteOptions = SuiteOp
         "seconds": {"suite": suite_seconds, **(extra or {}).get("seconds", {})},
         "figures": [],
     }
-    lines = table_lines(agg, STATS, PAPER)
-    (out / "table.txt").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    md = markdown_table(agg, STATS, PAPER)
-    (out / "table.md").write_text(md + "\n", encoding="utf-8")
     if figures and rows:
         picks = hard_cases(rows)
         items = []
@@ -82,17 +76,8 @@ def suite_report(ckpt: str | Path, out: str | Path, opts: SuiteOptions = SuiteOp
                                    f"separation {row['separation']:.3g}×"})
         result["figures"] = [p.name for p in write_panels(items, out)]
         result["figure_cases"] = [{"level": lv, "index": i} for lv, i in picks]
-    scenes = out / "scenes"
-    scenes.mkdir(exist_ok=True)
-    for r in rows:  # so any case can be replayed with plan2d --scene
-        (scenes / f"{r['level']}_{r['index']}.json").write_text(json.dumps(r["scene"], indent=2) + "\n",
-                                                              encoding="utf-8")
-    write_json(out / "suite.json", result)
-    figs = "\n".join(f"![{f}]({f})" for f in result["figures"])
-    secs = "\n".join(f"- {k}: {v:.1f} s" for k, v in result["seconds"].items())
-    (out / "suite.md").write_text(
-        f"# Planar zero-shot suite\n\ncheckpoint `{ckpt}` (epoch {data['epoch']}), "
-        f"training scene {cfg.scene}, suite seed {opts.seed}\n\n{md}\n\n{secs}\n\n{figs}\n", encoding="utf-8")
+    write_suite_files(out, result, STATS, "Planar zero-shot suite",
+                      command or f"python -m robotics suite {ckpt} --out {out}")
     return result
 
 

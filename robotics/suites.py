@@ -17,9 +17,11 @@ Statistics (``Stat.how``):
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable, Iterable
 
 import numpy as np
@@ -144,3 +146,30 @@ def select_levels(known: Iterable[Level], names: Iterable[str], counts: Iterable
 def level_seed(base: int, level_index: int, case_index: int) -> int:
     """The seed of one case: independent streams per (suite seed, level, case)."""
     return int(np.random.SeedSequence([base, level_index, case_index]).generate_state(1)[0])
+
+
+def write_suite_files(out: Path, result: dict, stats: Iterable[Stat], title: str, command: str) -> None:
+    """A finished suite's outputs in ``out``: table.txt, table.md, scenes/<level>_<index>.json
+    (any case can be replayed with plan2d / plan6d --scene), suite.json (every row), suite.md
+    and report.html (``suite_html``; figures already written into ``out``)."""
+    from lorentz.files import write_json, write_text_atomic
+
+    from .suite_html import suite_html
+
+    stats = list(stats)
+    agg, paper = result["table"], result.get("paper")
+    write_text_atomic(out / "table.txt", "\n".join(table_lines(agg, stats, paper)) + "\n")
+    md = markdown_table(agg, stats, paper)
+    write_text_atomic(out / "table.md", md + "\n")
+    scenes = out / "scenes"
+    scenes.mkdir(exist_ok=True)
+    for r in result["rows"]:
+        write_text_atomic(scenes / f"{r['level']}_{r['index']}.json", json.dumps(r["scene"], indent=1) + "\n")
+    write_json(out / "suite.json", result)
+    figs = "\n".join(f"![{f}]({f})" for f in result["figures"])
+    secs = "\n".join(f"- {k}: {v:.1f} s" for k, v in result["seconds"].items())
+    write_text_atomic(out / "suite.md", f"# {title}\n\ncheckpoint `{result['checkpoint']}` (epoch {result['epoch']}), "
+                                        f"training scene {result['train_scene']}, suite seed "
+                                        f"{result['options']['seed']}\n\n{md}\n\n{secs}\n\n{figs}\n\n"
+                                        f"```\n{command}\n```\n")
+    write_text_atomic(out / "report.html", suite_html(result, stats, title, out, command))

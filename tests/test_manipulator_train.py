@@ -77,3 +77,5 @@ def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
     assert row["pass"] == row[f"{cheaper}_only_pass"]
     assert "lattice alone: pass (%)" in (out / "table.txt").read_text()
     assert row["test_pos"] + row["test_neg"] == 40
+    page = (out / "report.html").read_text()
+    assert "lattice alone: pass (%)" in page and "python -m robotics.cli6d suite6d" in page

@@ -127,6 +127,11 @@ def test_suite_command_writes_json_table_and_figures(ckpt, tmp_path, capsys):
     assert set(res["figures"]) == {"fig2_a.png", "fig2.png"}  # panels come from L4/L5 only
     assert all((out / f).stat().st_size > 1000 for f in res["figures"])
     assert (out / "table.md").exists() and (out / "scenes" / "L4_0.json").exists()
+    page = (out / "report.html").read_text()
+    # one offline page: the figure strip embedded, the failing cases listed, the command that made it
+    assert page.count('src="data:image/png;base64,') == 1 and "<script" not in page
+    assert f"Failing cases ({sum(not r['pass'] for r in res['rows'])} of 2)" in page
+    assert "python -m robotics suite " in page and "--counts 1,1" in page
     printed = capsys.readouterr().out
     assert "Pass rate (%)" in printed and "paper" in printed
 
