@@ -23,6 +23,8 @@ Per scene:
   pass_20pt       the final path passes the paper's check: collision-free at 20 configurations
                   equally spaced in joint arc length (the training label; reported beside the
                   dense pass, never instead of it)
+  min_clearance   the least link–sphere clearance along the final path (dense samples; < 0
+                  exactly when it fails), penetration = −min_clearance on failing paths only
   pass_astar      the initial path (the via polyline or A* path the final one came from) alone is
   separation      over ``test_paths`` straight joint segments between random free
                   configurations, labelled by the 20-point check: mean learned cost of the
@@ -65,6 +67,8 @@ PAPER = {
 
 STATS = TABLE1 + (
     Stat("Pass, paper's 20-point check (%)", "pass_20pt", "percent", 0),
+    Stat("Final path min clearance (median)", "min_clearance", "median", 3),
+    Stat("Failing paths: depth (median)", "penetration", "median", 3),
     Stat("Initial path pass (%)", "pass_astar", "percent", 0),
     Stat("Refined kept (%)", "refined", "percent", 0),
     Stat("Straight line pass (%)", "straight_pass", "percent", 0),
@@ -184,6 +188,9 @@ class Evaluator6D:
                      "certify_s": case.certify_seconds}
         ok = plan.points is not None
         row["pass"] = bool(ok and checker.dense_free(torch.from_numpy(plan.points)))
+        row["min_clearance"] = checker.min_clearance(torch.from_numpy(plan.points)) if ok else math.nan
+        if row["min_clearance"] < 0:
+            row["penetration"] = -row["min_clearance"]
         row["pass_20pt"] = bool(ok and not checker.label(torch.from_numpy(plan.points)[None])[0])
         row["pass_astar"] = bool(ok and checker.dense_free(torch.from_numpy(plan.astar_points)))
         row["refined"] = bool(plan.refined)

@@ -61,6 +61,12 @@ def test_labels_and_dense_check():
     assert torch.equal(d[0], lines[0, 0]) and torch.equal(d[-1], lines[0, 1])
     for i in np.nonzero(lab.numpy())[0][:10]:
         assert not chk.dense_free(lines[i])
+    # the least dense clearance is negative exactly when the dense check fails, and it is the
+    # minimum of the clearance over the densified path
+    for i in range(12):
+        m = chk.min_clearance(lines[i])
+        assert (m < 0) == (not chk.dense_free(lines[i]))
+        assert m == float(chk.clearance(densify(lines[i], 0.01)).min())
 
 
 def test_resampling_keeps_the_polyline():

@@ -75,6 +75,7 @@ def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
     cheaper = min(("lattice", "via"), key=lambda m: row[f"{m}_only_cost"])
     assert row["learned_cost"] == pytest.approx(row[f"{cheaper}_only_cost"], rel=1e-12)
     assert row["pass"] == row[f"{cheaper}_only_pass"]
+    assert row["pass"] == (row["min_clearance"] >= 0) and ("penetration" in row) == (not row["pass"])
     assert "lattice alone: pass (%)" in (out / "table.txt").read_text()
     assert row["test_pos"] + row["test_neg"] == 40
     page = (out / "report.html").read_text()
