@@ -77,6 +77,31 @@ def colliding_lines(checker: ArmCollision, rng: np.random.Generator, count: int,
     raise RuntimeError("could not find colliding straight lines")
 
 
+def perturbed_negatives(checker: ArmCollision, positives: np.ndarray, rng: np.random.Generator, count: int,
+                        sigma: float = 0.3, modes: int = 3, limit: float = math.pi) -> np.ndarray:
+    """count colliding paths (count, K+1, 6) made by bending collision-free ones: a positive p(t)
+    (t = i/K) plus the smooth displacement d(t) = Σ_{k=1..modes} a_k sin(kπt), a_k ~ N(0, σ²/k²)
+    per joint (ends fixed), clipped into [−limit, limit]⁶; kept when its label (the 20-point
+    check) collides.  They run beside a free path and touch an obstacle: negatives close to
+    the positives, where straight lines between random configurations rarely go."""
+    positives = np.asarray(positives, dtype=np.float64)
+    K = positives.shape[1] - 1
+    t = np.arange(K + 1) / K
+    basis = np.stack([np.sin(k * np.pi * t) for k in range(1, modes + 1)])  # (modes, K+1)
+    scale = sigma / np.arange(1, modes + 1)
+    out, have = [], 0
+    for _ in range(10_000):
+        base = positives[rng.integers(0, len(positives), 1024)]
+        a = rng.normal(size=(len(base), modes, 6)) * scale[None, :, None]
+        cand = np.clip(base + np.einsum("mk,pmj->pkj", basis, a), -limit, limit)
+        lab = checker.label(torch.from_numpy(cand)).numpy()
+        out.append(cand[lab])
+        have += int(lab.sum())
+        if have >= count:
+            return np.concatenate(out)[:count]
+    raise RuntimeError("could not bend the positives into colliding paths")
+
+
 def free_lines(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20) -> np.ndarray:
     """count straight paths (count, points, 6) between free configurations that are collision-free
     at joint steps ≤ 0.01 rad (the dense check)."""

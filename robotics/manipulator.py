@@ -23,7 +23,10 @@ refinement.
 Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``arm_paths``),
 cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect paths are
 planned for moving links inflated by c, so they keep a distance ≥ c from the spheres (negatives and
-labels unchanged; c = 0, the default, is the paper); 80 and 160 drawn per epoch without replacement;
+labels unchanged; c = 0, the default, is the paper); with ``paths.perturbed_negatives`` = f > 0 a
+share f of the training negatives are positives bent until they collide (``arm_paths``; the
+held-out pools stay as in the paper, so ``separation`` compares across runs); 80 and 160 drawn
+per epoch without replacement;
 ``evaluate`` reports held-out costs and ``separation`` (mean negative / mean positive cost).
 """
 
@@ -44,7 +47,7 @@ from lorentz.regimes import Regime, register_regime
 from lorentz.train import PooledTask, TrainConfig
 
 from .arm_collision import ArmCollision
-from .arm_paths import cached_arrays, colliding_lines, rrt_positives
+from .arm_paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives
 from .kinematics import PAPER_ARM, link_points
 from .workspace import VOXELS, WORKSPACE_BOX, SphereScene, resolve_scene, scene_from_dict, voxelize
 
@@ -101,6 +104,10 @@ class ArmPathConfig:
     # positives are planned with the moving links inflated by this margin (capsule radius 0.08 +
     # clearance), so they keep at least this distance from every sphere; 0 = the paper (arm_paths docstring)
     clearance: float = 0.0
+    # share of the training negatives replaced by positives bent until they collide
+    # (arm_paths.perturbed_negatives, displacement scale perturb_sigma rad); 0 = the paper
+    perturbed_negatives: float = 0.0
+    perturb_sigma: float = 0.3
     eval_pos: int = 200
     eval_neg: int = 400
     pool_seed: int = 0
@@ -119,6 +126,8 @@ class ArmPathConfig:
             raise ValueError("plan_seconds must be > 0 and simplify_seconds >= 0")
         if not 0.0 <= self.clearance < 1.0:
             raise ValueError("clearance must be in [0, 1)")
+        if not 0.0 <= self.perturbed_negatives <= 1.0 or self.perturb_sigma <= 0:
+            raise ValueError("perturbed_negatives must be in [0, 1] and perturb_sigma > 0")
 
 
 @dataclass(frozen=True)
@@ -210,6 +219,13 @@ class Manipulator6DTask(PooledTask):
         pc = cfg.paths
         self.scene_obj = run_scene(cfg)
         self.pool_pos, self.pool_neg, self.pool_info = build_pools(cfg, "train", pc.n_pos, pc.n_neg, progress)
+        k = round(pc.perturbed_negatives * pc.n_neg)
+        if k:  # made from the (cached) positives on every start: seeded, cheap, not cached
+            rng = np.random.default_rng([pc.pool_seed, 3])
+            bent = perturbed_negatives(ArmCollision(self.scene_obj), self.pool_pos.numpy(), rng, k,
+                                       pc.perturb_sigma)
+            self.pool_neg = torch.cat([self.pool_neg[:pc.n_neg - k], torch.from_numpy(bent)])
+            self.pool_info = {**self.pool_info, "perturbed_negatives": k}
         self.eval_pos, self.eval_neg, self.eval_info = build_pools(cfg, "eval", pc.eval_pos, pc.eval_neg)
         self.grid = scene_grid(self.scene_obj, cfg.field)
         self.batch_sizes = (pc.batch_pos, pc.batch_neg)
