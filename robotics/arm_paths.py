@@ -88,6 +88,7 @@ def perturbed_negatives(checker: ArmCollision, positives: np.ndarray, rng: np.ra
     K = positives.shape[1] - 1
     t = np.arange(K + 1) / K
     basis = np.stack([np.sin(k * np.pi * t) for k in range(1, modes + 1)])  # (modes, K+1)
+    basis[:, [0, -1]] = 0.0  # sin(kπ) is ~1e-16 in floating point: the ends stay exactly fixed
     scale = sigma / np.arange(1, modes + 1)
     out, have = [], 0
     for _ in range(10_000):

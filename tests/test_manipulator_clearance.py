@@ -64,3 +64,32 @@ def test_random_free_of_the_inflated_arm_is_free_with_margin():
     chk = ArmCollision(t1())
     q = random_free(chk.inflated(0.05), np.random.default_rng(1), 200)
     assert bool((chk.link_sphere_clearance(torch.from_numpy(q))[..., 1:, :] >= 0.05).all())
+
+
+def test_bent_negatives_collide_keep_their_ends_and_stay_near_a_positive():
+    """arm_paths.perturbed_negatives: every path collides by the 20-point label, keeps the two
+    ends of the free path it was bent from, stays within the displacement's bound
+    (Σ_k |a_k| over 3 modes, a_k ~ N(0, σ²/k²): under 6σ per joint with overwhelming
+    probability), and is seeded."""
+    from robotics.arm_paths import free_lines, perturbed_negatives
+
+    chk = ArmCollision(t1())
+    free = free_lines(chk, np.random.default_rng(0), 16, 20)
+    assert not bool(chk.label(torch.from_numpy(free)).any())
+    sigma = 0.4
+    bent = perturbed_negatives(chk, free, np.random.default_rng(1), 40, sigma=sigma)
+    assert bent.shape == (40, 20, 6) and bool(chk.label(torch.from_numpy(bent)).all())
+    ends = {(tuple(p[0]), tuple(p[-1])) for p in free}
+    assert all((tuple(b[0]), tuple(b[-1])) in ends for b in bent)
+    src = {e: p for e, p in zip([(tuple(p[0]), tuple(p[-1])) for p in free], free)}
+    dev = max(np.abs(b - src[(tuple(b[0]), tuple(b[-1]))]).max() for b in bent)
+    assert 0 < dev < 6 * sigma
+    again = perturbed_negatives(chk, free, np.random.default_rng(1), 40, sigma=sigma)
+    assert np.array_equal(bent, again)
+
+
+def test_perturbed_negatives_option_is_checked_and_leaves_the_pool_key():
+    cfg = apply_overrides(manipulator6d(), ["paths.perturbed_negatives=0.25"])
+    assert pool_payload(cfg, "train", 10, 10) == pool_payload(manipulator6d(), "train", 10, 10)
+    with pytest.raises(ValueError, match="perturbed_negatives"):
+        apply_overrides(manipulator6d(), ["paths.perturbed_negatives=1.5"])
