@@ -2,7 +2,7 @@
 
 A lazy A* (``planning.astar`` with ``LazyEdgeCosts``) prices only the nodes it expands; on a
 learned metric whose cheap regions lure it sideways it can expand much of the grid one batch
-at a time.  When the grid is small enough to tabulate (9⁶ = 531 441 joint configurations), it
+at a time.  When the grid is small enough to tabulate (at most 9⁶ = 531 441 joint configurations), it
 is cheaper to price it all at once and let a compiled Dijkstra search the whole graph:
 
   forms    a[v, k] = δ_kᵀ G(x_v) δ_k for every node v and every move δ_k = o_k ⊙ h of one half

@@ -11,7 +11,8 @@ A* into expanding thousands of nodes (5 000 on 9 of 12 suite queries, ~2 ms each
 calls), while one batched call prices 513 whole paths in ~0.13 s.
 
 Lattice search (search 'lattice').  The same grid, tabulated whole: G at every node in
-chunked field calls (9⁶ = 531 441 nodes, ~9 s at ~17 µs a point), edge weights by the
+chunked field calls (8⁶ = 262 144 nodes when the start is off the symmetric grid, up to
+9⁶; ~4.5 s at ~17 µs a point), edge weights by the
 node-averaged rule sqrt(δᵀ ½(G_p + G_q) δ), and scipy's Dijkstra from the start (the
 graph's exact shortest path, which A* with an admissible heuristic would also return); see
 ``lattice``.  It always finishes, where lazy A* (below) hits its expansion limit.
@@ -134,7 +135,7 @@ class Plan6D:
     astar_cost: float  # its metric length (midpoint rule)
     refined: bool  # the refined path was kept
     expanded: int
-    seconds: dict = dc_field(default_factory=dict)  # field, search (incl. graph: lattice build), refine, refine_field, total
+    seconds: dict = dc_field(default_factory=dict)  # field, search (incl. graph), graph, refine, refine_field, total
     reason: str = ""
     priced: int = 0  # grid nodes whose moves were priced (≥ expanded with speculative prefetch)
     field_calls: int = 0
