@@ -80,6 +80,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     cli6d.add_commands(sub, add_train_arguments)
 
+    cm = sub.add_parser("compare", help="suite results side by side, with pass rates on the queries they share")
+    cm.add_argument("suites", nargs="+", metavar="SUITE", help="a suite directory (suite.json) or suite.json")
+    cm.add_argument("--json", action="store_true", help="print JSON")
+
     c = sub.add_parser("config", help="print a regime's default configuration")
     c.add_argument("regime")
     return p
@@ -182,6 +186,8 @@ def main(argv=None) -> int:
         return 0
     if args.command == "plan2d":
         return _plan2d(args)
+    if args.command == "compare":
+        return _compare(args)
     if args.command in cli6d.COMMANDS:
         return cli6d.run(args, _train)
     from .reproduce2d import suite_report
@@ -203,6 +209,31 @@ def main(argv=None) -> int:
                           extra={"seconds": {"train": train_s}}, command=args.command_line)
     _print_table(result)
     print(f"train {train_s:.1f} s, suite {result['seconds']['suite']:.1f} s; wrote {Path(args.out) / 'suite.json'}")
+    return 0
+
+
+def _compare(args) -> int:
+    from lorentz.files import read_json
+
+    from .suites import compare_results
+
+    results = {}
+    for s in args.suites:
+        path = Path(s) / "suite.json" if Path(s).is_dir() else Path(s)
+        res = read_json(path, "suite result")
+        if not isinstance(res, dict) or not str(res.get("format", "")).startswith("robotics-suite"):
+            raise ValueError(f"{path} is not a robotics suite result (suite.json)")
+        results[s] = res
+    common, rows = compare_results(results)
+    if args.json:
+        json.dump({"common_queries": common, "suites": rows}, sys.stdout, default=float)
+        sys.stdout.write("\n")
+        return 0
+    w = max(len(r["name"]) for r in rows)
+    print(f"{'suite':<{w}}  queries  pass  pass %  on {common} common  median sep")
+    for r in rows:
+        print(f"{r['name']:<{w}}  {r['queries']:>7}  {r['pass']:>4}  {r['pass_pct']:>6.1f}  "
+              f"{r['common_pass']:>4} ({r['common_pct']:5.1f}%)  {r['median_sep']:>10.2f}")
     return 0
 
 

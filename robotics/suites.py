@@ -173,3 +173,29 @@ def write_suite_files(out: Path, result: dict, stats: Iterable[Stat], title: str
                                         f"{result['options']['seed']}\n\n{md}\n\n{secs}\n\n{figs}\n\n"
                                         f"```\n{command}\n```\n")
     write_text_atomic(out / "report.html", suite_html(result, stats, title, out, command))
+
+
+def query_key(row: dict) -> tuple:
+    """What makes two suite rows the same query: level, index, start, goal."""
+    return row["level"], row["index"], tuple(row["start"]), tuple(row["goal"])
+
+
+def compare_results(results: dict[str, dict]) -> tuple[int, list[dict]]:
+    """Suite results (suite.json dicts) side by side: (number of queries common to all, one
+    summary per result: queries, passes, pass rate, and pass rate on the common queries).
+    Queries are certified by RRTConnect within a wall-clock budget, so a loaded machine can
+    accept a different query for a case; comparisons of variants are fair on the common ones."""
+    if not results:
+        raise ValueError("give at least one suite result")
+    common = set.intersection(*[{query_key(r) for r in res["rows"]} for res in results.values()])
+    out = []
+    for name, res in results.items():
+        rows = res["rows"]
+        on = [r for r in rows if query_key(r) in common]
+        sep = [r["separation"] for r in rows if math.isfinite(r.get("separation", math.nan))]
+        out.append({"name": name, "queries": len(rows), "pass": sum(bool(r["pass"]) for r in rows),
+                    "pass_pct": 100.0 * float(np.mean([bool(r["pass"]) for r in rows])) if rows else math.nan,
+                    "common_pass": sum(bool(r["pass"]) for r in on),
+                    "common_pct": 100.0 * float(np.mean([bool(r["pass"]) for r in on])) if on else math.nan,
+                    "median_sep": float(np.median(sep)) if sep else math.nan})
+    return len(common), out

@@ -145,3 +145,22 @@ def test_aggregate_closed_form():
     assert agg["A"]["Strong sep (≥2×, %)"] == pytest.approx(200 / 3) and agg["All"]["Strong sep (≥2×, %)"] == 75.0
     assert reduce(rows, Stat("s", "separation", "sum")) == 11.0
     assert np.isnan(reduce(rows, Stat("x", "missing", "median")))
+
+
+def test_compare_results_counts_the_common_queries():
+    """Two results share the queries (L1, 0) and (L1, 1); B's (L1, 2) is another query (another
+    start), so the common pass rates are over two queries each."""
+    from robotics.suites import compare_results
+
+    def row(i, start, ok, sep):
+        return {"level": "L1", "index": i, "start": [start, 0.0], "goal": [1.0, 1.0], "pass": ok, "separation": sep}
+
+    a = {"rows": [row(0, 0.0, True, 2.0), row(1, 0.0, False, 4.0), row(2, 0.0, True, 6.0)]}
+    b = {"rows": [row(0, 0.0, True, 1.0), row(1, 0.0, True, 3.0), row(2, 0.5, False, float("nan"))]}
+    common, (ra, rb) = compare_results({"A": a, "B": b})
+    assert common == 2
+    assert (ra["pass"], ra["common_pass"], ra["median_sep"]) == (2, 1, 4.0)
+    assert (rb["pass"], rb["common_pass"], rb["median_sep"]) == (2, 2, 2.0)
+    assert ra["pass_pct"] == pytest.approx(200 / 3) and rb["common_pct"] == 100.0
+    with pytest.raises(ValueError):
+        compare_results({})
