@@ -80,6 +80,8 @@ def _suite_arguments(p) -> None:
     p.add_argument("--suite-seed", type=int, default=0)
     p.add_argument("--test-paths", type=int, default=1000, help="straight test paths per scene (separation)")
     p.add_argument("--rrt-seconds", type=float, default=10.0, help="RRTConnect baseline budget per query")
+    p.add_argument("--certify-checks", type=int, default=250_000,
+                   help="collision checks the certifying RRTConnect may spend per query (0: 2 s of wall time)")
     p.add_argument("--compare", default="", help="other neighbour sets to run A* with, e.g. axis")
     p.add_argument("--max-expansions", type=int, default=5000, help="A* expansion limit per query")
     p.add_argument("--search", default="via", help=SEARCH_HELP)
@@ -116,7 +118,10 @@ def suite_options(args):
 
     for k in compare:
         neighbour_offsets(k)
+    if args.certify_checks < 0:
+        raise ValueError("--certify-checks must be >= 0")
     opts = SuiteOptions6D(seed=args.suite_seed, levels=levels, counts=counts, test_paths=args.test_paths,
+                          certify_checks=args.certify_checks,
                           rrt_seconds=args.rrt_seconds, compare=compare,
                           plan=plan_config(args, max_expansions=args.max_expansions))
     opts.levels_used()

@@ -77,11 +77,14 @@ class RRTConnectPlanner:
         self.setup.setStateValidityChecker(self._state_valid)
         step = self.max_step
 
+        count = self._count = [0]  # a list, not self: the validator must not hold the planner (cycle)
+
         class DenseMotionValidator(ob.MotionValidator):
             def checkMotion(mv, s1, s2):  # noqa: N805 (OMPL's callback)
                 a, b = np.array(s1[0:n]), np.array(s2[0:n])
                 m = max(1, math.ceil(float(np.abs(b - a).max()) / step))
                 t = np.arange(1, m + 1, dtype=np.float64)[:, None] / m
+                count[0] += m
                 return not bool(checker.collides(torch.from_numpy(a + t * (b - a))).any())
 
         self._mv = DenseMotionValidator(si)
@@ -93,7 +96,13 @@ class RRTConnectPlanner:
             ou.RNG.setSeed(int(seed))
         self._ob = ob
 
+    @property
+    def checks(self) -> int:
+        """Configurations collision-checked so far (states and motion samples)."""
+        return self._count[0]
+
     def _state_valid(self, s) -> bool:
+        self._count[0] += 1
         return not bool(self.checker.collides(torch.tensor(s[0:self.n], dtype=torch.float64)))
 
     def _state(self, q: np.ndarray):
@@ -103,12 +112,21 @@ class RRTConnectPlanner:
         return s
 
     def plan(self, start: np.ndarray, goal: np.ndarray, time_limit: float = 10.0,
-             simplify_seconds: float = 1.0) -> PlanResult:
-        """RRTConnect from start to goal (each (6,)) within time_limit seconds, then simplify."""
+             simplify_seconds: float = 1.0, max_checks: int | None = None) -> PlanResult:
+        """RRTConnect from start to goal (each (6,)) within time_limit seconds, then simplify.
+        With ``max_checks`` the search instead stops after that many collision-checked
+        configurations (a budget of work, not of time: the outcome is the same on a fast or a
+        loaded machine, given the seed); time_limit then only caps a runaway search."""
         self.setup.clear()
         self.setup.setStartAndGoalStates(self._state(start), self._state(goal))
         t0 = time.perf_counter()
-        status = self.setup.solve(float(time_limit))
+        if max_checks is None:
+            status = self.setup.solve(float(time_limit))
+        else:
+            c0, deadline = self.checks, t0 + float(time_limit)
+            stop = self._ob.PlannerTerminationCondition(
+                lambda: self.checks - c0 >= max_checks or time.perf_counter() > deadline)
+            status = self.setup.solve(stop)
         t_solve = time.perf_counter() - t0
         text = str(status)
         if not self.setup.haveExactSolutionPath():

@@ -12,7 +12,10 @@ Sphere centers lie in the box with the whole sphere inside it, clear of the base
 
 A query (start, goal): two collision-free configurations whose straight joint path collides
 (dense check), and for which a collision-free path is known to exist: RRTConnect (seed of the
-case, ``certify_seconds``) finds one.  About 12 % of T1's free configurations cannot reach an
+case) finds one within ``certify_checks`` = 250 000 collision-checked configurations, about 2 s
+here (~125 000 checks/s).  A budget of work rather than time makes the suite's queries the same
+on a fast or a loaded machine (a 2 s wall-clock budget, ``certify_checks`` = 0 with
+``certify_seconds``, accepted another query for 1 of 91 cases in 7 of 13 runs on a loaded one).  About 12 % of T1's free configurations cannot reach an
 upright pose at all (joint limits without wrap-around split the free space), so an
 uncertified "hard" query is most often unsolvable by any planner; scene and query are
 redrawn until certified, and the number of draws is recorded.
@@ -56,6 +59,8 @@ from .planning import polyline_cost
 from .suites import Level, Stat, TABLE1, level_seed, select_levels
 from .workspace import SphereScene, perturbed, random_sphere, t1, voxelize
 
+CERTIFY_CAP_SECONDS = 600.0  # only stops a runaway search when certifying by checks
+
 LEVELS = (Level("L0", "baseline", 1), Level("L1", "perturbation", 10), Level("L2", "position", 10),
           Level("L3", "count", 10), Level("L4", "size", 10), Level("L5", "random", 50))
 
@@ -90,7 +95,8 @@ class SuiteOptions6D:
     levels: tuple[str, ...] = ("L0", "L1", "L2", "L3", "L4", "L5")
     counts: tuple[int, ...] = (1, 10, 10, 10, 10, 50)
     test_paths: int = 1000
-    certify_seconds: float = 2.0
+    certify_checks: int = 250_000  # the certifying RRTConnect's budget in collision checks (0: certify_seconds)
+    certify_seconds: float = 2.0  # wall-clock budget, used only with certify_checks = 0
     rrt_seconds: float = 10.0
     plan: PlanConfig = dc_field(default_factory=PlanConfig)
     compare: tuple[str, ...] = ()  # other neighbour sets to run A* with, e.g. ("axis",)
@@ -143,7 +149,10 @@ def make_case(level: Level, index: int, opts: SuiteOptions6D) -> Case6D:
             if checker.dense_free(torch.from_numpy(np.stack([a, b]))):
                 continue
             draws += 1
-            res = planner.plan(a, b, opts.certify_seconds, simplify_seconds=0.0)
+            if opts.certify_checks > 0:  # a budget of work: the same queries on any machine
+                res = planner.plan(a, b, CERTIFY_CAP_SECONDS, simplify_seconds=0.0, max_checks=opts.certify_checks)
+            else:
+                res = planner.plan(a, b, opts.certify_seconds, simplify_seconds=0.0)
             spent += res.seconds
             if res.solved:
                 return Case6D(level.name, index, seed, scene, a, b, draws, spent)

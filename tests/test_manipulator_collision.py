@@ -139,3 +139,28 @@ def test_rrtconnect_paths_pass_the_dense_check():
             assert np.allclose(res.path[0], a) and np.allclose(res.path[-1], b)
             assert chk.dense_free(torch.from_numpy(res.path))
     assert solved >= 3
+
+
+def test_rrtconnect_work_budget():
+    """plan(max_checks=N) stops on its budget of collision-checked configurations, not on time:
+    a query across T1's split free space (straight path blocked) with N = 200 ends unsolved
+    after ≥ 200 and < 200 + one motion's samples (≤ 2π / 0.01 + 1) checks, and the count of
+    checks is the planner's own tally."""
+    pytest.importorskip("ompl")
+    from robotics.ompl_planner import RRTConnectPlanner
+
+    chk = ArmCollision(t1())
+    pl = RRTConnectPlanner(chk, seed=1)
+    rng = np.random.default_rng(7)
+    while True:
+        a, b = random_free(chk, rng, 1)[0], random_free(chk, rng, 1)[0]
+        if not chk.dense_free(torch.from_numpy(np.stack([a, b]))):
+            break
+    c0 = pl.checks
+    res = pl.plan(a, b, time_limit=600.0, simplify_seconds=0.0, max_checks=200)
+    used = pl.checks - c0
+    if not res.solved:
+        assert 200 <= used < 200 + 2 * math.pi / 0.01 + 1
+    assert res.solve_seconds < 60.0  # the time cap did not stop it
+    res = pl.plan(a, b, time_limit=600.0, simplify_seconds=0.0, max_checks=1)
+    assert not res.solved and 1 <= pl.checks - c0 - used < 1 + 2 * math.pi / 0.01 + 1
