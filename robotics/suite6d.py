@@ -13,7 +13,7 @@ Sphere centers lie in the box with the whole sphere inside it, clear of the base
 A query (start, goal): two collision-free configurations whose straight joint path collides
 (dense check), and for which a collision-free path is known to exist: RRTConnect (seed of the
 case) finds one within ``certify_checks`` = 250 000 collision-checked configurations, about 2 s
-here (~125 000 checks/s).  A budget of work rather than time makes the suite's queries the same
+here (115 000–160 000 checks/s measured).  A budget of work rather than time makes the suite's queries the same
 on a fast or a loaded machine (a 2 s wall-clock budget, ``certify_checks`` = 0 with
 ``certify_seconds``, accepted another query for 1 of 91 cases in 7 of 13 runs on a loaded one).  About 12 % of T1's free configurations cannot reach an
 upright pose at all (joint limits without wrap-around split the free space), so an
