@@ -120,16 +120,15 @@ class ArmCollision:
             pts = torch.stack([resample(p, points) for p in paths])
         return self.collides(pts).any(-1)
 
-    def dense_free(self, path: torch.Tensor, max_step: float = DENSE_STEP, chunk: int = 20_000) -> bool:
-        """Pass/fail of a path (K+1, 6): collision-free at joint steps ≤ max_step."""
-        pts = densify(torch.as_tensor(path, dtype=torch.float64), max_step)
-        return all(not bool(self.collides(pts[i:i + chunk]).any()) for i in range(0, len(pts), chunk))
-
     def min_clearance(self, path: torch.Tensor, max_step: float = DENSE_STEP, chunk: int = 20_000) -> float:
-        """The least clearance along a path (K+1, 6) at joint steps ≤ max_step (the samples of
-        ``dense_free``: negative exactly when it fails; −value is the deepest penetration)."""
+        """The least clearance along a path (K+1, 6) at joint steps ≤ max_step (negative exactly
+        when ``dense_free`` fails; −value is the deepest penetration)."""
         pts = densify(torch.as_tensor(path, dtype=torch.float64), max_step)
         return min(float(self.clearance(pts[i:i + chunk]).min()) for i in range(0, len(pts), chunk))
+
+    def dense_free(self, path: torch.Tensor, max_step: float = DENSE_STEP, chunk: int = 20_000) -> bool:
+        """Pass/fail of a path (K+1, 6): collision-free at joint steps ≤ max_step."""
+        return self.min_clearance(path, max_step, chunk) >= 0
 
     def first_collision(self, path: torch.Tensor, max_step: float = DENSE_STEP) -> float | None:
         """Fraction of the dense samples at the first colliding configuration, None if free."""

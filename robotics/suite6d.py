@@ -196,8 +196,8 @@ class Evaluator6D:
                      "start": case.start.tolist(), "goal": case.goal.tolist(), "draws": case.draws,
                      "certify_s": case.certify_seconds}
         ok = plan.points is not None
-        row["pass"] = bool(ok and checker.dense_free(torch.from_numpy(plan.points)))
         row["min_clearance"] = checker.min_clearance(torch.from_numpy(plan.points)) if ok else math.nan
+        row["pass"] = bool(row["min_clearance"] >= 0)  # the dense check (nan, no path: False)
         if row["min_clearance"] < 0:
             row["penetration"] = -row["min_clearance"]
         row["pass_20pt"] = bool(ok and not checker.label(torch.from_numpy(plan.points)[None])[0])
@@ -209,7 +209,8 @@ class Evaluator6D:
         row["plan_reason"] = plan.reason
         row["plan_source"] = plan.source
         for name, (c, pts) in plan.per_search.items():  # each search's own best final path
-            row[f"{name}_only_pass"] = bool(checker.dense_free(torch.from_numpy(pts)))
+            row[f"{name}_only_pass"] = row["pass"] if pts is plan.points else bool(
+                checker.dense_free(torch.from_numpy(pts)))
             row[f"{name}_only_cost"] = c
         row["graph_ms"] = 1e3 * plan.seconds.get("graph", 0.0)
         row["priced"], row["field_calls"] = plan.priced, plan.field_calls
