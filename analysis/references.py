@@ -1,7 +1,8 @@
-"""Analytic reference spacetimes in sympy, in several coordinate forms, and their sampling.
+"""Analytic reference spacetimes: the static spherically symmetric (A, B, C) forms in sympy here,
+the others (Kerr, rotating BTZ, Vaidya, boosted and isotropic Schwarzschild) in ``spacetimes``;
+``parse_reference`` reads the names of both, ``FORMS`` lists both.
 
-Every reference here is static and spherically symmetric, written in coordinates
-(t, r, angles) as
+The forms here are written in coordinates (t, r, angles) as
 
     ds² = A(r) dt² + 2 B(r) dt dr + C(r) dr² + r² dΩ²_{d−2},
 
@@ -9,23 +10,35 @@ and on the Cartesian grid (t, x¹, …, x^{d−1}) of the toolkit, with r = |x| 
 
     G_tt = A,   G_ti = B x̂_i,   G_ij = C x̂_i x̂_j + (δ_ij − x̂_i x̂_j)
 
-(since dr = x̂·dx and r² dΩ² = |dx|² − dr²).  The forms:
+(since dr = x̂·dx and r² dΩ² = |dx|² − dr²).  The forms (H: the Kerr–Schild profile, where
+A = −1 + H, B = H, C = 1 + H, i.e. G = η + H l⊗l with l = (1, x̂)):
 
-  name                  d  A               B              C                 parameters
-  btz                   3  −(r²/ℓ² − M)    0              1/(r²/ℓ² − M)     M, l
-  btz-ef                3  −(r²/ℓ² − M)    1              0                 M, l   (ingoing Eddington–Finkelstein)
-  schwarzschild         4  −(1 − 2M/r)     0              1/(1 − 2M/r)      M
-  schwarzschild-pg      4  −(1 − 2M/r)     √(2M/r)        1                 M      (Painlevé–Gullstrand)
-  schwarzschild-ks      4  −(1 − 2M/r)     2M/r           1 + 2M/r          M      (Kerr–Schild, ingoing)
-  reissner-nordstrom    4  −f, f = 1 − 2M/r + Q²/r²   0   1/f               M, Q
-  minkowski             n  −1              0              1                 n (dimension, default 4)
+  name                        d  A               B              C                 parameters
+  btz                         3  −(r²/ℓ² − M)    0              1/(r²/ℓ² − M)     M, l
+  btz-ef                      3  −(r²/ℓ² − M)    1              0                 M, l  (ingoing Eddington–Finkelstein)
+  schwarzschild               4  −(1 − 2M/r)     0              1/(1 − 2M/r)      M
+  schwarzschild-pg            4  −(1 − 2M/r)     √(2M/r)        1                 M     (Painlevé–Gullstrand)
+  schwarzschild-ks            4  H = 2M/r (Kerr–Schild, ingoing)                  M
+  reissner-nordstrom          4  −f, f = 1 − 2M/r + Q²/r²   0   1/f               M, Q
+  reissner-nordstrom-ks       4  H = 2M/r − Q²/r²                                 M, Q
+  de-sitter                   n  −f, f = 1 − r²/ℓ²          0   1/f               l, n ∈ {3, 4}
+  de-sitter-pg                n  −(1 − r²/ℓ²)    −r/ℓ           1                 l, n  (flat slicing, expanding)
+  schwarzschild-de-sitter     4  −f, f = 1 − 2M/r − r²/ℓ²   0   1/f               M, l
+  schwarzschild-de-sitter-ks  4  H = 2M/r + r²/ℓ²                                 M, l
+  minkowski                   n  −1              0              1                 n (dimension, default 4)
 
-From the (t, r, angles) form sympy derives, once per form (``functools.lru_cache``): the
-horizon radii (positive roots of g^{rr} = A/(AC − B²), checked against the roots of G_tt),
-G_tt at the centre (the limit r → 0⁺, None where it is not finite), the Ricci scalar R and
-the Kretschmann scalar K = R_abcd R^abcd.  Known values: BTZ r_h = ℓ√M, g_tt(0) = M,
-R = −6/ℓ², K = 12/ℓ⁴; Schwarzschild r_s = 2M, R = 0, K = 48M²/r⁶ in every form;
-Reissner–Nordström r± = M ± √(M² − Q²).
+From the (t, r, angles) form sympy derives, once per form: the horizon radii (positive roots of
+g^{rr} = A/(AC − B²)), the roots of G_tt, G_tt at the centre (the limit r → 0⁺, None where it is
+not finite), the Ricci scalar R and the Kretschmann scalar K = R_abcd R^abcd.  Known values:
+BTZ r_h = ℓ√M, g_tt(0) = M, R = −6/ℓ², K = 12/ℓ⁴; Schwarzschild r_s = 2M, R = 0, K = 48M²/r⁶
+in every form; Reissner–Nordström r± = M ± √(M² − Q²), K = 48M²/r⁶ − 96MQ²/r⁷ + 56Q⁴/r⁸;
+de Sitter r = ℓ, R = 12/ℓ², K = 24/ℓ⁴ (d = 4; 6/ℓ², 12/ℓ⁴ for d = 3); Schwarzschild–de Sitter
+R = 12/ℓ², K = 48M²/r⁶ + 24/ℓ⁴.
+
+Truth (``Reference.truth``, format in ``reference_common``): the g^{rr} roots read with the sign
+of g^{rr} outwards (− → + black_hole, or white_hole where B < 0; + → − inner when a − → + root
+lies outside, else cosmological), the static limit at the roots of A across which A changes
+sign, and the verdict from the kinds (``reference_common.verdict_of``).
 
 A reference is named ``form:key=value,…``, e.g. ``schwarzschild-ks:M=0.15`` or
 ``btz-ef:M=0.5,l=1``; omitted parameters take the defaults below.
@@ -33,7 +46,6 @@ A reference is named ``form:key=value,…``, e.g. ``schwarzschild-ks:M=0.15`` or
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -42,24 +54,22 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
-r_sym = sp.Symbol("r", positive=True)
-t_sym = sp.Symbol("t", real=True)
+from .reference_common import (FormSpec, ReferenceError, radial_kinds, read_values, reference_name,
+                               sign_change_roots, sphere, truth_facts, verdict_of)
+from .spacetimes import SPACETIME_FORMS, SPACETIMES, Spacetime, make_spacetime
+from .symbolic import curvature_scalars, r_sym, spherical_metric, t_sym
+
+__all__ = ["FORMS", "PARAM_SYMBOLS", "Reference", "ReferenceError", "SPHERICAL_FORMS", "cartesian_metric",
+           "curvature_scalars", "derive", "looks_like_reference", "parse_reference", "r_sym", "spherical_metric",
+           "t_sym"]
+
 PARAM_SYMBOLS = {"M": sp.Symbol("M", positive=True), "l": sp.Symbol("l", positive=True),
                  "Q": sp.Symbol("Q", positive=True)}
 
 
-class ReferenceError(ValueError):
-    """An unknown reference name or parameter; the message is one line for the user."""
-
-
 @dataclass(frozen=True)
-class Form:
-    name: str
-    dimension: int | None  # None: taken from the parameter n
-    params: tuple[str, ...]
-    defaults: tuple[tuple[str, float], ...]
+class Form(FormSpec):
     radial: Callable[[dict], tuple[sp.Expr, sp.Expr, sp.Expr]]  # symbols -> (A, B, C)
-    description: str
 
 
 def _btz_f(s):
@@ -74,85 +84,57 @@ def _rn_f(s):
     return 1 - 2 * s["M"] / r_sym + s["Q"] ** 2 / r_sym**2
 
 
-FORMS: dict[str, Form] = {f.name: f for f in [
-    Form("btz", 3, ("M", "l"), (("M", 0.25), ("l", 1.0)),
-         lambda s: (-_btz_f(s), sp.Integer(0), 1 / _btz_f(s)), "BTZ, static (Schwarzschild-like) coordinates"),
-    Form("btz-ef", 3, ("M", "l"), (("M", 0.25), ("l", 1.0)),
-         lambda s: (-_btz_f(s), sp.Integer(1), sp.Integer(0)), "BTZ, ingoing Eddington–Finkelstein coordinates"),
-    Form("schwarzschild", 4, ("M",), (("M", 0.15),),
-         lambda s: (-_sch_f(s), sp.Integer(0), 1 / _sch_f(s)), "Schwarzschild, static coordinates"),
-    Form("schwarzschild-pg", 4, ("M",), (("M", 0.15),),
-         lambda s: (-_sch_f(s), sp.sqrt(2 * s["M"] / r_sym), sp.Integer(1)),
-         "Schwarzschild, Painlevé–Gullstrand coordinates"),
-    Form("schwarzschild-ks", 4, ("M",), (("M", 0.15),),
-         lambda s: (-_sch_f(s), 2 * s["M"] / r_sym, 1 + 2 * s["M"] / r_sym),
-         "Schwarzschild, ingoing Kerr–Schild coordinates"),
-    Form("reissner-nordstrom", 4, ("M", "Q"), (("M", 0.25), ("Q", 0.2)),
-         lambda s: (-_rn_f(s), sp.Integer(0), 1 / _rn_f(s)), "Reissner–Nordström, static coordinates"),
-    Form("minkowski", None, ("n",), (("n", 4.0),),
-         lambda s: (sp.Integer(-1), sp.Integer(0), sp.Integer(1)), "Minkowski, inertial coordinates"),
+def _ds_f(s):
+    return 1 - r_sym**2 / s["l"] ** 2
+
+
+def _sds_f(s):
+    return 1 - 2 * s["M"] / r_sym - r_sym**2 / s["l"] ** 2
+
+
+def _ks(H):
+    """(A, B, C) of G = η + H l⊗l, l = (1, x̂)."""
+    return -1 + H, H, 1 + H
+
+
+def _static(f):
+    return -f, sp.Integer(0), 1 / f
+
+
+SPHERICAL_FORMS: dict[str, Form] = {f.name: f for f in [
+    Form("btz", 3, ("M", "l"), (("M", 0.25), ("l", 1.0)), "BTZ, static (Schwarzschild-like) coordinates",
+         lambda s: _static(_btz_f(s))),
+    Form("btz-ef", 3, ("M", "l"), (("M", 0.25), ("l", 1.0)), "BTZ, ingoing Eddington–Finkelstein coordinates",
+         lambda s: (-_btz_f(s), sp.Integer(1), sp.Integer(0))),
+    Form("schwarzschild", 4, ("M",), (("M", 0.15),), "Schwarzschild, static coordinates",
+         lambda s: _static(_sch_f(s))),
+    Form("schwarzschild-pg", 4, ("M",), (("M", 0.15),), "Schwarzschild, Painlevé–Gullstrand coordinates",
+         lambda s: (-_sch_f(s), sp.sqrt(2 * s["M"] / r_sym), sp.Integer(1))),
+    Form("schwarzschild-ks", 4, ("M",), (("M", 0.15),), "Schwarzschild, ingoing Kerr–Schild coordinates",
+         lambda s: _ks(2 * s["M"] / r_sym)),
+    Form("reissner-nordstrom", 4, ("M", "Q"), (("M", 0.25), ("Q", 0.2)), "Reissner–Nordström, static coordinates",
+         lambda s: _static(_rn_f(s))),
+    Form("reissner-nordstrom-ks", 4, ("M", "Q"), (("M", 0.25), ("Q", 0.2)),
+         "Reissner–Nordström, ingoing Kerr–Schild coordinates", lambda s: _ks(2 * s["M"] / r_sym - s["Q"] ** 2 / r_sym**2)),
+    Form("de-sitter", None, ("l", "n"), (("l", 0.8), ("n", 4.0)), "de Sitter, static coordinates",
+         lambda s: _static(_ds_f(s))),
+    Form("de-sitter-pg", None, ("l", "n"), (("l", 0.8), ("n", 4.0)),
+         "de Sitter, flat (Painlevé–Gullstrand) slicing, expanding", lambda s: (-_ds_f(s), -r_sym / s["l"], sp.Integer(1))),
+    Form("schwarzschild-de-sitter", 4, ("M", "l"), (("M", 0.1), ("l", 0.9)), "Schwarzschild–de Sitter, static coordinates",
+         lambda s: _static(_sds_f(s))),
+    Form("schwarzschild-de-sitter-ks", 4, ("M", "l"), (("M", 0.1), ("l", 0.9)),
+         "Schwarzschild–de Sitter, Kerr–Schild coordinates", lambda s: _ks(2 * s["M"] / r_sym + r_sym**2 / s["l"] ** 2)),
+    Form("minkowski", None, ("n",), (("n", 4.0),), "Minkowski, inertial coordinates",
+         lambda s: (sp.Integer(-1), sp.Integer(0), sp.Integer(1))),
 ]}
+FORMS: dict[str, FormSpec] = dict(sorted({**SPHERICAL_FORMS, **SPACETIME_FORMS}.items()))
 ALIASES = {"btz-static": "btz", "schwarzschild-static": "schwarzschild", "rn": "reissner-nordstrom",
            "reissner-nordstrom-static": "reissner-nordstrom", "kerr-schild": "schwarzschild-ks",
-           "painleve-gullstrand": "schwarzschild-pg"}
+           "painleve-gullstrand": "schwarzschild-pg", "rn-ks": "reissner-nordstrom-ks", "sds": "schwarzschild-de-sitter",
+           "sds-ks": "schwarzschild-de-sitter-ks", "kerr-bl": "kerr"}
 
 
 # ---------------------------------------------------------------- symbolic derivations
-
-def spherical_metric(A: sp.Expr, B: sp.Expr, C: sp.Expr, d: int) -> tuple[sp.Matrix, list[sp.Symbol]]:
-    """The (t, r, angles) metric: (d, d) sympy Matrix and its coordinates."""
-    angles = list(sp.symbols(f"theta1:{d - 1}", real=True))
-    coords = [t_sym, r_sym] + angles
-    g = sp.zeros(d, d)
-    g[0, 0], g[0, 1], g[1, 0], g[1, 1] = A, B, B, C
-    factor = r_sym**2
-    for k, th in enumerate(angles):  # r² dΩ²: dθ₁² + sin²θ₁ dθ₂² + …
-        g[2 + k, 2 + k] = factor
-        factor = factor * sp.sin(th) ** 2
-    return g, coords
-
-
-def curvature_scalars(g: sp.Matrix, coords: list[sp.Symbol]) -> tuple[sp.Expr, sp.Expr]:
-    """(Ricci scalar R, Kretschmann scalar K) of the metric g: (n, n) in the given coordinates.
-
-    Γ^a_bc = ½ g^{ad}(∂_b g_dc + ∂_c g_db − ∂_d g_bc),
-    R^a_bcd = ∂_c Γ^a_db − ∂_d Γ^a_cb + Γ^a_ce Γ^e_db − Γ^a_de Γ^e_cb,
-    R = g^{bd} R^a_bad,   K = R_abcd R^abcd.
-    """
-    n = len(coords)
-    simp = sp.cancel
-    gi = g.inv().applyfunc(simp)
-    dg = [[[sp.diff(g[b, c], coords[a]) for c in range(n)] for b in range(n)] for a in range(n)]
-    gam = [[[simp(sum(gi[a, e] * (dg[c][e][b] + dg[b][e][c] - dg[e][b][c]) for e in range(n) if gi[a, e] != 0) / 2)
-             for c in range(n)] for b in range(n)] for a in range(n)]
-    riem: dict[tuple[int, int, int, int], sp.Expr] = {}
-    for a, b, c, d in itertools.product(range(n), repeat=4):
-        if c >= d:
-            continue
-        v = (sp.diff(gam[a][d][b], coords[c]) - sp.diff(gam[a][c][b], coords[d])
-             + sum(gam[a][c][e] * gam[e][d][b] - gam[a][d][e] * gam[e][c][b] for e in range(n)))
-        v = simp(v)
-        if v != 0:
-            riem[(a, b, c, d)], riem[(a, b, d, c)] = v, -v
-    ricci = sp.zeros(n, n)
-    for (a, b, c, d), v in riem.items():
-        if a == c:
-            ricci[b, d] += v
-    R = sp.simplify(sum(gi[b, d] * ricci[b, d] for b in range(n) for d in range(n)))
-    low: dict = {}
-    for (e, b, c, d), v in riem.items():
-        for a in range(n):
-            if g[a, e] != 0:
-                low[(a, b, c, d)] = low.get((a, b, c, d), 0) + g[a, e] * v
-    up: dict = {}
-    for (a, f, h, k), v in riem.items():
-        for b, c, d in itertools.product(range(n), repeat=3):
-            w = gi[b, f] * gi[c, h] * gi[d, k]
-            if w != 0:
-                up[(a, b, c, d)] = up.get((a, b, c, d), 0) + w * v
-    K = sp.simplify(sum(v * up.get(key, 0) for key, v in low.items()))
-    return R, K
-
 
 @dataclass(frozen=True)
 class Derivation:
@@ -178,26 +160,33 @@ def _positive_roots(expr: sp.Expr) -> tuple[sp.Expr, ...]:
 
 
 @lru_cache(maxsize=None)
-def derive(form_name: str, dimension: int) -> Derivation:
-    form = FORMS[form_name]
-    A, B, C = (sp.sympify(e) for e in form.radial(PARAM_SYMBOLS))
-    g, coords = spherical_metric(A, B, C, dimension)
-    R, K = curvature_scalars(g, coords)
+def radial_derivation(form_name: str) -> tuple:
+    """(A, B, C, g^{rr}, its positive roots, G_tt's positive roots, G_tt(0⁺) or None, regular at r = 0):
+    everything but the curvature, which needs the dimension and takes longer."""
+    A, B, C = (sp.sympify(e) for e in SPHERICAL_FORMS[form_name].radial(PARAM_SYMBOLS))
     grr = sp.simplify(A / (A * C - B**2))
     lim = sp.limit(A, r_sym, 0, "+")
     center = lim if lim.is_finite else None
     regular = bool(center is not None and sp.limit(B, r_sym, 0, "+") == 0 and sp.limit(C, r_sym, 0, "+") == 1)
-    return Derivation(A, B, C, grr, _positive_roots(grr), _positive_roots(A), center, R, K, regular)
+    return A, B, C, grr, _positive_roots(grr), _positive_roots(A), center, regular
+
+
+@lru_cache(maxsize=None)
+def derive(form_name: str, dimension: int) -> Derivation:
+    A, B, C, grr, horizons, tt_roots, center, regular = radial_derivation(form_name)
+    g, coords = spherical_metric(A, B, C, dimension)
+    R, K = curvature_scalars(g, coords)
+    return Derivation(A, B, C, grr, horizons, tt_roots, center, R, K, regular)
 
 
 @lru_cache(maxsize=None)
 def cartesian_metric(form_name: str, dimension: int) -> tuple[sp.Matrix, list[sp.Symbol]]:
     """The Cartesian G as a sympy Matrix in (t, x1, …) (for checks against the spherical form)."""
-    der = derive(form_name, dimension)
+    A, B, C = radial_derivation(form_name)[:3]
     xs = list(sp.symbols(f"x1:{dimension}", real=True))
     rr = sp.sqrt(sum(x**2 for x in xs))
     sub = {r_sym: rr}
-    A, B, C = (e.subs(sub) for e in (der.A, der.B, der.C))
+    A, B, C = (e.subs(sub) for e in (A, B, C))
     G = sp.zeros(dimension, dimension)
     G[0, 0] = A
     for i, xi in enumerate(xs, start=1):
@@ -207,25 +196,43 @@ def cartesian_metric(form_name: str, dimension: int) -> tuple[sp.Matrix, list[sp
     return G, [t_sym] + xs
 
 
+def _param_names(form_name: str) -> list[str]:
+    return [p for p in SPHERICAL_FORMS[form_name].params if p in PARAM_SYMBOLS]
+
+
 @lru_cache(maxsize=None)
 def _lambdified(form_name: str, dimension: int, what: str) -> Callable:
-    der = derive(form_name, dimension)
-    names = [p for p in FORMS[form_name].params if p in PARAM_SYMBOLS]
-    args = [r_sym] + [PARAM_SYMBOLS[p] for p in names]
-    exprs = {"A": der.A, "B": der.B, "C": der.C, "ricci": der.ricci, "kretschmann": der.kretschmann}
-    return sp.lambdify(args, exprs[what], modules="numpy")
+    args = [r_sym] + [PARAM_SYMBOLS[p] for p in _param_names(form_name)]
+    if what in ("ricci", "kretschmann"):
+        der = derive(form_name, dimension)
+        expr = der.ricci if what == "ricci" else der.kretschmann
+    else:
+        expr = dict(zip(("A", "B", "C", "grr"), radial_derivation(form_name)[:4]))[what]
+    return sp.lambdify(args, expr, modules="numpy")
+
+
+def _distinct(values: list[float], rtol: float = 1e-12) -> list[float]:
+    out: list[float] = []
+    for v in sorted(values):
+        if not out or v - out[-1] > rtol * max(1.0, abs(v)):
+            out.append(v)
+    return out
 
 
 # ---------------------------------------------------------------- a reference with values
 
 @dataclass(frozen=True)
 class Reference:
+    """A static spherical (A, B, C) form at parameter values; the metric is the same on every slice."""
+
     form: str
     params: tuple[tuple[str, float], ...]
 
+    time_dependent = False
+
     @property
     def name(self) -> str:
-        return self.form + ":" + ",".join(f"{k}={v:g}" for k, v in self.params)
+        return reference_name(self.form, self.params)
 
     @property
     def values(self) -> dict[str, float]:
@@ -233,12 +240,17 @@ class Reference:
 
     @property
     def dimension(self) -> int:
-        f = FORMS[self.form]
+        f = SPHERICAL_FORMS[self.form]
         return f.dimension if f.dimension is not None else int(self.values["n"])
 
     @property
     def derivation(self) -> Derivation:
         return derive(self.form, self.dimension)
+
+    @property
+    def regular_at_origin(self) -> bool:
+        """The Cartesian G has a limit at r = 0, so a grid may put a node there."""
+        return radial_derivation(self.form)[7]
 
     def _subs(self) -> dict:
         return {PARAM_SYMBOLS[k]: sp.nsimplify(v) if float(v).is_integer() else sp.Float(v, 17)
@@ -248,34 +260,73 @@ class Reference:
         v = complex(sp.N(e.subs(self._subs()), 17))
         return v.real if abs(v.imag) <= 1e-12 * max(1.0, abs(v.real)) and math.isfinite(v.real) else None
 
+    def _positive(self, exprs, what: str) -> list[float]:
+        """The real positive values of the root expressions that are roots of ``what`` itself: a
+        root of the numerator that a cancelled factor of r put there (r → 0 of r·f, e.g. SdS at
+        M = 0) leaves |what| at the scale of its neighbours, not 1e-8 of it."""
+        vals = [v for v in (self._num(h) for h in exprs) if v is not None and v > 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = lambda r: np.abs(self._radial(what, np.asarray([r, r / 2, 2 * r])))  # noqa: E731
+            return _distinct([v for v in vals if (a := f(v))[0] <= 1e-8 * max(1.0, a[1], a[2])])
+
     def horizons(self) -> list[float]:
-        """Horizon radii, ascending (real positive roots of g^{rr} at these parameters)."""
-        vals = [self._num(h) for h in self.derivation.horizons]
-        return sorted(v for v in vals if v is not None and v > 0)
+        """The distinct real positive roots of g^{rr} at these parameters, ascending."""
+        return self._positive(radial_derivation(self.form)[4], "grr")
+
+    def g_tt_roots(self) -> list[float]:
+        """The distinct real positive roots of G_tt = A at these parameters, ascending."""
+        return self._positive(radial_derivation(self.form)[5], "A")
 
     def g_tt_center(self) -> float | None:
-        c = self.derivation.g_tt_center
+        c = radial_derivation(self.form)[6]
         return None if c is None else self._num(c)
 
     def _radial(self, what: str, r: np.ndarray, **override) -> np.ndarray:
         fn = _lambdified(self.form, self.dimension, what)
         vals = {**self.values, **override}
-        names = [p for p in FORMS[self.form].params if p in PARAM_SYMBOLS]
+        names = _param_names(self.form)
         out = fn(r, *[vals[p] for p in names])
         return np.broadcast_to(np.asarray(out, dtype=np.float64), np.broadcast(r, *[vals[p] for p in names]).shape)
 
     def ricci(self, r: np.ndarray, **override) -> np.ndarray:
+        """R at radii r (any shape)."""
         return self._radial("ricci", np.asarray(r, dtype=np.float64), **override)
 
     def kretschmann(self, r: np.ndarray, **override) -> np.ndarray:
+        """K at radii r (any shape)."""
         return self._radial("kretschmann", np.asarray(r, dtype=np.float64), **override)
+
+    def invariants(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(R, K): (...) at Cartesian points x: (..., d) (the interface of ``spacetimes``)."""
+        r = np.linalg.norm(np.asarray(x, dtype=np.float64)[..., 1:], axis=-1)
+        return self.ricci(r), self.kretschmann(r)
+
+    def truth(self, t: float = 0.0) -> dict:
+        """Horizons, static limit and verdict (the same on every slice t); spheres about the origin."""
+        D = self.dimension - 1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kinds = radial_kinds(self.horizons(), lambda r: self._radial("grr", r),
+                                 lambda r: float(self._radial("B", np.asarray(r))))
+            static = sign_change_roots(self.g_tt_roots(), lambda r: self._radial("A", r))
+        return {"horizons": [sphere(r, D, kind=k, **({"degenerate": True} if deg else {})) for r, k, deg in kinds],
+                "static_limit": [sphere(r, D) for r in static],
+                "verdict": verdict_of([k for _, k, _ in kinds])}
+
+    def facts(self) -> dict:
+        """JSON-ready: name, description, dimension, time_dependent, regular_at_origin, horizons
+        [{kind, r_median, r_min, r_max, centre}], static_limit [{r_median, r_min, r_max, centre}],
+        verdict, horizons_exact, g_tt_center (+ _exact), ricci, kretschmann (sympy strings)."""
+        der = self.derivation
+        return truth_facts(self, SPHERICAL_FORMS[self.form].description, str(der.ricci), str(der.kretschmann),
+                           [str(h) for h in der.horizons], self.g_tt_center(),
+                           None if der.g_tt_center is None else str(der.g_tt_center))
 
     def metric(self, x: np.ndarray, **override) -> np.ndarray:
         """G: (..., d, d) float64 at Cartesian points x: (..., d), time first.
 
         Parameters may be overridden by arrays broadcastable to x[..., 0] (e.g. M(t) for a
         deliberately time-dependent field).  At r = 0 the value is the limit where one
-        exists (Minkowski) and NaN otherwise."""
+        exists (Minkowski, de Sitter) and NaN otherwise."""
         x = np.asarray(x, dtype=np.float64)
         d = self.dimension
         if x.shape[-1] != d:
@@ -285,7 +336,7 @@ class Reference:
         with np.errstate(divide="ignore", invalid="ignore"):
             A, B, C = (self._radial(k, r, **override) for k in "ABC")
             n = xs / r[..., None]
-        if self.derivation.regular_at_origin:
+        if self.regular_at_origin:
             n = np.where(r[..., None] > 0, n, 0.0)
         G = np.empty(x.shape[:-1] + (d, d))
         G[..., 0, 0] = A
@@ -296,36 +347,29 @@ class Reference:
         return G
 
 
-def parse_reference(text: str) -> Reference:
-    """'schwarzschild-ks:M=0.15' → Reference; ReferenceError for unknown names or parameters."""
-    name, _, rest = text.strip().partition(":")
-    name = ALIASES.get(name.lower(), name.lower())
-    if name not in FORMS:
-        raise ReferenceError(f"unknown reference {text.split(':')[0]!r}; known: {', '.join(sorted(FORMS))}")
-    form = FORMS[name]
-    values = dict(form.defaults)
-    for item in filter(None, (s.strip() for s in rest.split(","))):
-        key, eq, val = item.partition("=")
-        key = key.strip()
-        if not eq:
-            raise ReferenceError(f"reference parameter {item!r} is not key=value")
-        if key not in form.params:
-            raise ReferenceError(f"{name} has no parameter {key!r}; it takes {', '.join(form.params)}")
-        try:
-            values[key] = float(val)
-        except ValueError:
-            raise ReferenceError(f"cannot read {val.strip()!r} as a number for {name} parameter {key}") from None
-        if not math.isfinite(values[key]):
-            raise ReferenceError(f"{name} parameter {key} must be finite")
+def parse_reference(text: str) -> Reference | Spacetime:
+    """'schwarzschild-ks:M=0.15' → Reference, 'kerr-ks:a=0.1' → spacetimes.Spacetime;
+    ReferenceError (one line) for unknown names or bad parameters."""
+    head, _, rest = text.strip().partition(":")
+    name = ALIASES.get(head.strip().lower(), head.strip().lower())
+    if name in SPACETIMES:
+        return make_spacetime(name, rest)
+    if name not in SPHERICAL_FORMS:
+        raise ReferenceError(f"unknown reference {head.strip()!r}; known: {', '.join(FORMS)}")
+    form = SPHERICAL_FORMS[name]
+    values = read_values(form, rest)
     if "l" in values and not values["l"] > 0:
         raise ReferenceError(f"{name} needs l > 0")
-    if name.startswith("schwarzschild") and values["M"] < 0:
+    if name.startswith(("schwarzschild", "reissner-nordstrom")) and values["M"] < 0:
         raise ReferenceError(f"{name} needs M >= 0")
     if "n" in values and not (values["n"].is_integer() and values["n"] >= 2):
         raise ReferenceError(f"{name} needs an integer dimension n >= 2")
+    if name.startswith("de-sitter") and values["n"] not in (3.0, 4.0):
+        raise ReferenceError(f"{name} needs n = 3 or 4")
     return Reference(name, tuple((k, values[k]) for k in form.params))
 
 
 def looks_like_reference(text: str) -> bool:
-    name = text.strip().partition(":")[0].lower()
+    """Whether the text before ':' names a form (or an alias) of either module."""
+    name = text.strip().partition(":")[0].strip().lower()
     return ALIASES.get(name, name) in FORMS

@@ -1,7 +1,9 @@
 """Symbolic references: closed-form horizons, centre values and curvature scalars in every
 coordinate form; the Cartesian embedding against the (t, r, angles) form; the lambdified
-sampler against the sympy Cartesian matrix; bad names and parameters."""
+sampler against the sympy Cartesian matrix; limits between forms; the truth (horizon kinds,
+static limits, verdicts) against closed-form radii; bad names and parameters."""
 
+import json
 import math
 
 import numpy as np
@@ -9,8 +11,9 @@ import pytest
 import sympy as sp
 import torch
 
-from analysis.references import (PARAM_SYMBOLS, ReferenceError, cartesian_metric, derive, parse_reference,
-                                 r_sym, spherical_metric)
+from analysis.reference_common import radial_kinds, verdict_of
+from analysis.references import (FORMS, PARAM_SYMBOLS, ReferenceError, cartesian_metric, derive, looks_like_reference,
+                                 parse_reference, r_sym, spherical_metric)
 
 torch.set_num_threads(1)
 M, L, Q = PARAM_SYMBOLS["M"], PARAM_SYMBOLS["l"], PARAM_SYMBOLS["Q"]
@@ -24,7 +27,6 @@ def zero(e) -> bool:
 def test_btz_closed_forms(form):
     der = derive(form, 3)
     assert len(der.horizons) == 1 and zero(der.horizons[0] - L * sp.sqrt(M))
-    assert der.g_tt_roots == der.horizons
     assert zero(der.g_tt_center - M)
     assert zero(der.ricci + 6 / L**2)
     assert zero(der.kretschmann - 12 / L**4)
@@ -34,7 +36,6 @@ def test_btz_closed_forms(form):
 def test_schwarzschild_closed_forms(form):
     der = derive(form, 4)
     assert len(der.horizons) == 1 and zero(der.horizons[0] - 2 * M)
-    assert der.g_tt_roots == der.horizons
     assert der.g_tt_center is None  # G_tt → +∞ at r → 0
     assert zero(der.ricci)
     assert zero(der.kretschmann - 48 * M**2 / r_sym**6)
@@ -75,7 +76,9 @@ def _embedding(d: int):
 
 @pytest.mark.parametrize("form,d,params", [("btz", 3, {M: 0.25, L: 1.0}), ("btz-ef", 3, {M: 0.5, L: 0.8}),
                                            ("schwarzschild-pg", 4, {M: 0.15}), ("schwarzschild-ks", 4, {M: 0.15}),
-                                           ("reissner-nordstrom", 4, {M: 0.3, Q: 0.28})])
+                                           ("reissner-nordstrom", 4, {M: 0.3, Q: 0.28}),
+                                           ("reissner-nordstrom-ks", 4, {M: 0.3, Q: 0.28}), ("de-sitter-pg", 3, {L: 0.8}),
+                                           ("schwarzschild-de-sitter-ks", 4, {M: 0.1, L: 0.9})])
 def test_cartesian_metric_is_the_pullback_of_the_spherical_form(form, d, params):
     der = derive(form, d)
     g_sph, _ = spherical_metric(der.A, der.B, der.C, d)
@@ -92,7 +95,9 @@ def test_cartesian_metric_is_the_pullback_of_the_spherical_form(form, d, params)
 
 
 @pytest.mark.parametrize("name", ["btz:M=0.25,l=1", "btz-ef:M=0.5,l=0.8", "schwarzschild:M=0.15",
-                                  "schwarzschild-pg:M=0.15", "schwarzschild-ks:M=0.15", "rn:M=0.3,Q=0.28"])
+                                  "schwarzschild-pg:M=0.15", "schwarzschild-ks:M=0.15", "rn:M=0.3,Q=0.28",
+                                  "rn-ks:M=0.3,Q=0.28", "de-sitter:l=0.8", "de-sitter-pg:l=0.8,n=3", "sds:M=0.1,l=0.9",
+                                  "sds-ks:M=0.1,l=0.9"])
 def test_lambdified_metric_matches_sympy_cartesian(name):
     ref = parse_reference(name)
     d = ref.dimension
@@ -100,7 +105,7 @@ def test_lambdified_metric_matches_sympy_cartesian(name):
     x = rng.uniform(-0.9, 0.9, (5, d))
     G = ref.metric(x)
     Gc, cc = cartesian_metric(ref.form, d)
-    subs = {PARAM_SYMBOLS[k]: v for k, v in ref.params}
+    subs = {PARAM_SYMBOLS[k]: v for k, v in ref.params if k in PARAM_SYMBOLS}
     f = sp.lambdify(cc, Gc.subs(subs), "numpy")
     for xi, Gi in zip(x, G):
         np.testing.assert_allclose(Gi, np.array(f(*xi), dtype=float), rtol=1e-13, atol=1e-13)
@@ -121,6 +126,15 @@ def test_numbers_from_parameters():
 
 
 def test_names_aliases_and_defaults():
+    assert set(FORMS) == {"btz", "btz-ef", "btz-rotating", "de-sitter", "de-sitter-pg", "kerr", "kerr-ks", "minkowski",
+                          "reissner-nordstrom", "reissner-nordstrom-ks", "schwarzschild", "schwarzschild-boosted",
+                          "schwarzschild-de-sitter", "schwarzschild-de-sitter-ks", "schwarzschild-isotropic",
+                          "schwarzschild-ks", "schwarzschild-pg", "vaidya", "vaidya-ks"}
+    assert all(FORMS[k].description for k in FORMS)
+    assert looks_like_reference("kerr-ks:a=0.05") and looks_like_reference(" sds-ks") and looks_like_reference("rn-ks:Q=0")
+    assert not looks_like_reference("runs/field.npz") and not looks_like_reference("kerr-newman")
+    assert parse_reference("de-sitter").values == {"l": 0.8, "n": 4.0} and parse_reference("de-sitter:n=3").dimension == 3
+    assert parse_reference("sds").values == {"M": 0.1, "l": 0.9} and parse_reference("rn-ks").values == {"M": 0.25, "Q": 0.2}
     assert parse_reference("schwarzschild-ks:M=0.15").name == "schwarzschild-ks:M=0.15"
     assert parse_reference("rn").form == "reissner-nordstrom"
     assert parse_reference("kerr-schild").form == "schwarzschild-ks"
@@ -129,16 +143,133 @@ def test_names_aliases_and_defaults():
 
 
 @pytest.mark.parametrize("text,fragment", [
-    ("kerr:M=1", "unknown reference"), ("btz:Z=1", "no parameter 'Z'"), ("btz:M=abc", "cannot read 'abc'"),
+    ("kerr-newman:M=1", "unknown reference"), ("btz:Z=1", "no parameter 'Z'"), ("btz:M=abc", "cannot read 'abc'"),
     ("btz:M", "not key=value"), ("btz:l=0", "l > 0"), ("schwarzschild:M=-0.1", "M >= 0"),
-    ("minkowski:n=2.5", "integer dimension"), ("btz:M=inf", "finite")])
+    ("minkowski:n=2.5", "integer dimension"), ("btz:M=inf", "finite"), ("de-sitter:n=5", "n = 3 or 4"),
+    ("de-sitter-pg:l=-1", "l > 0"), ("rn-ks:M=-0.2", "M >= 0"), ("sds:M=-0.1", "M >= 0"), ("sds-ks:Q=1", "no parameter 'Q'")])
 def test_bad_reference_names(text, fragment):
-    with pytest.raises(ReferenceError, match=fragment.replace("(", r"\(")):
+    with pytest.raises(ReferenceError, match=fragment.replace("(", r"\(")) as e:
         parse_reference(text)
+    assert "\n" not in str(e.value)
 
 
-def test_derivations_are_cached():
-    derive("btz", 3)
-    hits = derive.cache_info().hits
-    derive("btz", 3)
-    assert derive.cache_info().hits == hits + 1
+# ---------------------------------------------------------------- the new (A, B, C) forms
+
+@pytest.mark.parametrize("form,n", [("de-sitter", 4), ("de-sitter-pg", 4), ("de-sitter", 3), ("de-sitter-pg", 3)])
+def test_de_sitter_closed_forms(form, n):
+    """Maximally symmetric: R_abcd = (g_ac g_bd − g_ad g_bc)/ℓ², so R = n(n − 1)/ℓ² (12/ℓ² in 4D)
+    and K = 2n(n − 1)/ℓ⁴ (24/ℓ⁴ in 4D); the horizon r = ℓ; regular at the origin with G_tt(0) = −1."""
+    der = derive(form, n)
+    assert len(der.horizons) == 1 and zero(der.horizons[0] - L)
+    assert zero(der.ricci - n * (n - 1) / L**2)
+    assert zero(der.kretschmann - 2 * n * (n - 1) / L**4)
+    assert der.regular_at_origin and zero(der.g_tt_center + 1)
+    ref = parse_reference(f"{form}:l=0.8,n={n}")
+    np.testing.assert_array_equal(ref.metric(np.zeros((1, n)))[0], np.diag([-1.0] + [1.0] * (n - 1)))
+
+
+def _sds_roots(m: float, l: float) -> tuple[float, float]:
+    """(r_b, r_c): the positive roots of r³ − ℓ²r + 2Mℓ² = 0 (f = 0 times −rℓ²) by the trigonometric
+    formula r_k = (2ℓ/√3) cos(⅓ arccos(−3√3 M/ℓ) − 2πk/3), k = 1 (black hole), 0 (cosmological)."""
+    phi = math.acos(-3 * math.sqrt(3) * m / l) / 3
+    return tuple(2 * l / math.sqrt(3) * math.cos(phi - 2 * math.pi * k / 3) for k in (1, 0))
+
+
+@pytest.mark.parametrize("form", ["schwarzschild-de-sitter", "schwarzschild-de-sitter-ks"])
+def test_schwarzschild_de_sitter_closed_forms(form):
+    der = derive(form, 4)
+    assert zero(der.ricci - 12 / L**2)
+    assert zero(der.kretschmann - (48 * M**2 / r_sym**6 + 24 / L**4))
+    ref = parse_reference(f"{form}:M=0.1,l=0.9")
+    assert ref.horizons() == pytest.approx(list(_sds_roots(0.1, 0.9)), rel=1e-13)
+
+
+def test_reissner_nordstrom_kerr_schild_closed_forms():
+    der = derive("reissner-nordstrom-ks", 4)
+    assert zero(der.ricci)
+    assert zero(der.kretschmann - (48 * M**2 / r_sym**6 - 96 * M * Q**2 / r_sym**7 + 56 * Q**4 / r_sym**8))
+    s = math.sqrt(0.09 - 0.28**2)
+    assert parse_reference("rn-ks:M=0.3,Q=0.28").horizons() == pytest.approx([0.3 - s, 0.3 + s], rel=1e-14)
+
+
+@pytest.mark.parametrize("a,b", [("rn-ks:M=0.2,Q=0", "schwarzschild-ks:M=0.2"), ("rn:M=0.2,Q=0", "schwarzschild:M=0.2"),
+                                 ("sds:M=0,l=0.9", "de-sitter:l=0.9"), ("sds-ks:M=0.15,l=1e8", "schwarzschild-ks:M=0.15")])
+def test_limits_between_forms(a, b):
+    """Q = 0 is Schwarzschild, M = 0 is de Sitter, ℓ → ∞ (1e8: r²/ℓ² ≤ 1e-16) is Schwarzschild."""
+    x = np.random.default_rng(3).uniform(-0.9, 0.9, (64, 4))
+    np.testing.assert_allclose(parse_reference(a).metric(x), parse_reference(b).metric(x), rtol=1e-12, atol=1e-12)
+
+
+SQ = math.sqrt(0.09 - 0.28**2)
+SDS = _sds_roots(0.1, 0.9)
+
+
+@pytest.mark.parametrize("name,kinds,radii,static,verdict", [
+    ("btz:M=0.25,l=2", ["black_hole"], [1.0], [1.0], "black_hole"),
+    ("btz-ef:M=0.5,l=1", ["black_hole"], [math.sqrt(0.5)], [math.sqrt(0.5)], "black_hole"),
+    ("btz:M=-1", [], [], [], "no_horizon"),
+    ("schwarzschild:M=0.15", ["black_hole"], [0.3], [0.3], "black_hole"),
+    ("schwarzschild-pg:M=0.15", ["black_hole"], [0.3], [0.3], "black_hole"),
+    ("schwarzschild-ks:M=0.2", ["black_hole"], [0.4], [0.4], "black_hole"),
+    ("rn:M=0.3,Q=0.28", ["inner", "black_hole"], [0.3 - SQ, 0.3 + SQ], [0.3 - SQ, 0.3 + SQ], "charged_black_hole"),
+    ("rn-ks:M=0.3,Q=0.28", ["inner", "black_hole"], [0.3 - SQ, 0.3 + SQ], [0.3 - SQ, 0.3 + SQ], "charged_black_hole"),
+    ("rn:M=0.2,Q=0.2", ["black_hole"], [0.2], [], "black_hole"),  # extremal: G_tt = −(1 − M/r)² only touches 0
+    ("rn-ks:M=0.2,Q=0.3", [], [], [], "no_horizon"),
+    ("de-sitter:l=0.8", ["cosmological"], [0.8], [0.8], "cosmological_horizon"),
+    ("de-sitter-pg:l=0.7,n=3", ["cosmological"], [0.7], [0.7], "cosmological_horizon"),
+    ("sds:M=0.1,l=0.9", ["black_hole", "cosmological"], list(SDS), list(SDS), "black_hole_and_cosmological_horizon"),
+    ("sds-ks:M=0.1,l=0.9", ["black_hole", "cosmological"], list(SDS), list(SDS), "black_hole_and_cosmological_horizon"),
+    ("sds:M=0,l=0.9", ["cosmological"], [0.9], [0.9], "cosmological_horizon"),
+    ("sds:M=0.2,l=0.9", [], [], [], "no_horizon"),  # 27M² > ℓ²: f < 0 for every r > 0
+    ("minkowski:n=3", [], [], [], "no_horizon"),
+])
+def test_truth_of_the_spherical_forms(name, kinds, radii, static, verdict):
+    ref = parse_reference(name)
+    D = ref.dimension - 1
+    n = np.random.default_rng(0).normal(size=(50, D))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    for t in (0.0, 0.7):  # static: the same on every slice
+        tr = ref.truth(t)
+        assert [h["kind"] for h in tr["horizons"]] == kinds and tr["verdict"] == verdict
+        for surf, want in [*zip(tr["horizons"], radii), *zip(tr["static_limit"], static)]:
+            np.testing.assert_array_equal(surf["centre"], np.zeros(D))
+            np.testing.assert_allclose(surf["radius"](n), np.full(50, want), rtol=1e-13)
+        assert len(tr["static_limit"]) == len(static)
+    assert ref.time_dependent is False
+    facts = json.loads(json.dumps(ref.facts()))
+    assert facts["verdict"] == verdict and facts["dimension"] == D + 1 and facts["time_dependent"] is False
+    assert [h["kind"] for h in facts["horizons"]] == kinds
+    assert [h["r_median"] for h in facts["horizons"]] == pytest.approx(radii, rel=1e-13)
+    assert [s["r_max"] for s in facts["static_limit"]] == pytest.approx(static, rel=1e-13)
+
+
+def test_extremal_horizon_is_marked_degenerate():
+    (h,) = parse_reference("rn:M=0.2,Q=0.2").truth()["horizons"]
+    assert h["degenerate"] is True
+    assert "degenerate" not in parse_reference("rn:M=0.3,Q=0.28").truth()["horizons"][1]
+
+
+def test_facts_curvature_strings_are_the_closed_forms():
+    facts = parse_reference("sds-ks:M=0.1,l=0.9").facts()
+    names = {"M": M, "l": L, "r": r_sym, "Q": Q}
+    assert zero(sp.sympify(facts["kretschmann"], locals=names) - (48 * M**2 / r_sym**6 + 24 / L**4))
+    assert zero(sp.sympify(facts["ricci"], locals=names) - 12 / L**2)
+    assert facts["g_tt_center"] is None and facts["regular_at_origin"] is False
+    ds = parse_reference("de-sitter-pg").facts()
+    assert ds["g_tt_center"] == -1.0 and ds["regular_at_origin"] is True
+
+
+def test_radial_kinds_reads_the_sign_of_g_rr_outwards():
+    """Outgoing Painlevé–Gullstrand Schwarzschild (B = −√(2M/r) < 0): g^{rr} = 1 − 2M/r goes − → +
+    at 2M, a white hole; a + → − root with a − → + root outside it is inner, without one cosmological."""
+    m = 0.15
+    grr = lambda r: 1 - 2 * m / r  # noqa: E731
+    assert radial_kinds([0.3], grr, lambda r: -math.sqrt(2 * m / r)) == [(0.3, "white_hole", False)]
+    assert radial_kinds([0.3], grr, lambda r: math.sqrt(2 * m / r)) == [(0.3, "black_hole", False)]
+    rn = lambda r: (1 - 0.1 / r) * (1 - 0.4 / r)  # noqa: E731  (+ inside 0.1, − between, + outside 0.4)
+    assert radial_kinds([0.1, 0.4], rn, lambda r: 0.0) == [(0.1, "inner", False), (0.4, "black_hole", False)]
+    ds = lambda r: 1 - r**2  # noqa: E731
+    assert radial_kinds([1.0], ds, lambda r: 0.0) == [(1.0, "cosmological", False)]
+    assert verdict_of(["white_hole"]) == "white_hole" and verdict_of([]) == "no_horizon"
+    assert verdict_of(["black_hole", "cosmological"]) == "black_hole_and_cosmological_horizon"
+    assert verdict_of(["inner", "black_hole"]) == "charged_black_hole" and verdict_of(["cosmological"]) == "cosmological_horizon"
