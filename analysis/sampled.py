@@ -13,7 +13,8 @@ The spatial origin is the centre: every spatial axis must contain 0 strictly ins
 range, and r is the Euclidean radius of the spatial coordinates.  Files are read with
 ``np.load(..., allow_pickle=False)``; anything unusable raises ``FieldError`` with one line.
 
-Sampling: ``sample_reference`` evaluates a sympy reference (lambdified) on the grid,
+Sampling: ``sample_reference`` evaluates an analytic reference on the grid (every slice when
+it is time dependent, otherwise one slice repeated),
 ``load_live`` + ``sample_live`` evaluate a checkpoint's MetricField in float64, in chunks.
 """
 
@@ -239,22 +240,31 @@ def sample_function(metric: Callable[[np.ndarray], np.ndarray], axes: tuple[np.n
 
 
 def sample_reference(ref, axes: tuple[np.ndarray, ...], chunk: int = 65536) -> SampledField:
-    """A references.Reference sampled on the grid.  The metric does not depend on t."""
+    """A reference (``references.Reference`` or ``spacetimes.Spacetime``) sampled on the grid.
+
+    When ``ref.time_dependent`` every node (t_k, x) is evaluated, ``chunk`` points at a time;
+    otherwise one slice is evaluated and repeated over the times.  A node where G is not finite
+    raises FieldError (one line)."""
     d = ref.dimension
     if len(axes) != d:
         raise FieldError(f"{ref.name} is {d}-dimensional, the grid has {len(axes)} axes")
-    space = tuple(axes[1:])
-    x = grid_points((np.zeros(1),) + space)[0]  # (N_1, …, d)
+    timed = bool(ref.time_dependent)
+    x = grid_points(tuple(axes) if timed else (np.zeros(1),) + tuple(axes[1:]))  # (T or 1, N_1, …, d)
+    flat = x.reshape(-1, d)
+    G1 = np.empty((len(flat), d, d))
     with np.errstate(all="ignore"):
-        G1 = ref.metric(x)
+        for s in range(0, len(flat), chunk):
+            G1[s:s + chunk] = ref.metric(flat[s:s + chunk])
+    G1 = G1.reshape(x.shape[:-1] + (d, d))
     bad = ~np.isfinite(G1).all(axis=(-1, -2))
     if bad.any():
-        idx = np.argwhere(bad)[0]
-        r = float(np.linalg.norm(x[tuple(idx)][1:]))
+        idx = tuple(np.argwhere(bad)[0])
+        r = float(np.linalg.norm(x[idx][1:]))
+        when = f", t = {x[idx][0]:.4g}" if timed else ""
         hint = " (use an even --resolution so that no node sits at r = 0)" if r == 0 else ""
-        raise FieldError(f"{ref.name} is singular at {int(bad.sum())} grid node(s), first at r = {r:.4g}{hint}")
-    G = np.broadcast_to(G1, (len(axes[0]),) + G1.shape).copy()
-    meta = {"source": "reference", "reference": ref.name, "parameters": dict(ref.params)}
+        raise FieldError(f"{ref.name} is singular at {int(bad.sum())} grid node(s), first at r = {r:.4g}{when}{hint}")
+    G = G1 if timed else np.broadcast_to(G1, (len(axes[0]),) + G1.shape[1:]).copy()
+    meta = {"source": "reference", "reference": ref.name, "parameters": dict(ref.params), "time_dependent": timed}
     return SampledField(G, axes, (-1,) + (1,) * (d - 1), meta)
 
 
