@@ -1,0 +1,298 @@
+"""Horizon surfaces on one time slice: marginally trapped surfaces and null (Killing) surfaces.
+
+Both finders work as AHFinderDirect does — a star-shaped surface r = h(n) about a centre, the
+horizon equation at collocation points on it, solved for the coefficients of h — with the
+equation of ``analysis.expansions``:
+
+* ``trapped_surfaces``: θ_out = 0 (marginally outer trapped, MOTS) and θ_in = 0 (marginally
+  past-trapped) surfaces of S = {t = t_k, F = 0}, from the metric and its first derivatives on
+  the slice (∂_t g included).  Valid on spacelike and null slices; where t is not a time function
+  or S is not spacelike the equation is undefined and no surface is accepted there.
+* ``null_surfaces``: time-independent surfaces with g^{μν}∂_μF∂_νF = 0, the Killing horizons of a
+  stationary field, in any chart (static charts included).
+
+Search: the equation's mean over directions on spheres of radius ρ about the centre (ρ from 1.5 h
+to the largest ball inside the box, step h/2) brackets each root; from the bracketing sphere the
+full surface is solved by Levenberg–Marquardt on the harmonic
+coefficients of h (degree 8 on the circle, 6 on the sphere), with a Jacobian built from
+finite differences in the local values (h, ∇h, ∇∇h) at each point.  The residual is scaled by the
+equation's radial slope times h, so a residual of 1 is the value the equation takes one grid
+spacing off the root; a surface is accepted when its largest residual on a second, denser set of
+directions is below ``ACCEPT`` and it lies inside the box.
+
+Kinds, from the signs of the equation just inside and just outside the surface (the surface
+scaled about its centre by ∓ one grid spacing) and of the other expansion on it:
+
+  θ_out = 0, θ_in < 0, θ_out < 0 inside, > 0 outside     black_hole   (future, outer)
+  θ_out = 0, θ_in < 0, θ_out > 0 inside, < 0 outside     inner        (inner horizon)
+  θ_in = 0, θ_out > 0, θ_in > 0 inside, < 0 outside      white_hole   (past, anti-trapped inside)
+  θ_in = 0, θ_out > 0, θ_in < 0 inside, > 0 outside      cosmological (anti-trapped outside)
+  θ_out = θ_in = 0 on one surface                        bifurcate: the time-symmetric slice of
+                                                         a static hole (its kind from θ_out)
+  null, g^{FF} < 0 inside, > 0 outside                   black_hole (orientation < 0 or
+                                                         time-symmetric chart) / white_hole (> 0)
+  null, g^{FF} > 0 inside, < 0 outside                   inner when a black-hole null surface
+                                                         lies outside it, else cosmological
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .expansions import expansions, null_condition
+from .slicing import SliceGeometry
+from .surfaces import StarSurface, centroid, directions, induced_area, radius_stats
+
+ACCEPT = 0.5  # largest scaled residual (in grid spacings of radial displacement) of an accepted surface
+SAME = 1.0  # surfaces closer than this many grid spacings (median radius and centre) are one
+
+
+@dataclass(frozen=True)
+class FinderOptions:
+    degree: int | None = None  # harmonic degree of h: 8 (D = 2), 6 (D = 3)
+    directions: int | None = None  # collocation directions: 64 (D = 2), 240 (D = 3)
+    scan_directions: int | None = None  # directions on the scanning spheres: 32 / 64
+    max_candidates: int = 6  # roots tried per equation, outermost first
+
+    def resolved(self, D: int) -> "FinderOptions":
+        return FinderOptions(self.degree or (8 if D == 2 else 6), self.directions or (64 if D == 2 else 240),
+                             self.scan_directions or (32 if D == 2 else 64), self.max_candidates)
+
+
+# ---------------------------------------------------------------- the equations
+
+def _theta(geom: SliceGeometry, which: int):
+    def eq(sp):
+        out, inn, valid = expansions(geom.at(sp.y), sp)
+        return (out, inn)[which], valid
+    return eq
+
+
+def _null(geom: SliceGeometry):
+    def eq(sp):
+        phi, _, valid = null_condition(geom.inverse_at(sp.y), sp.dF)
+        return phi, valid
+    return eq
+
+
+def ball_radius(geom: SliceGeometry, centre: np.ndarray) -> float:
+    """Radius of the largest ball about centre inside the grid, less one spacing."""
+    lo = np.array([a[0] for a in geom.axes])
+    hi = np.array([a[-1] for a in geom.axes])
+    return float(min((centre - lo).min(), (hi - centre).min()) - geom.h)
+
+
+def sphere_scan(geom: SliceGeometry, centre: np.ndarray, eq, radii: np.ndarray, count: int) -> np.ndarray:
+    """Mean of the equation over ``count`` directions on each sphere about centre: (R,);
+    NaN where any point is invalid."""
+    D = geom.D
+    n = directions(D, count)
+    surf = StarSurface(centre, D, 0, n)
+    out = np.full(len(radii), np.nan)
+    for k, rho in enumerate(radii):
+        sp = surf.points(np.array([rho * surf.basis.constant]))
+        v, valid = eq(sp)
+        if valid.all() and geom.inside(sp.y).all():
+            out[k] = float(v.mean())
+    return out
+
+
+def _brackets(radii: np.ndarray, f: np.ndarray) -> list[tuple[int, int]]:
+    """Index pairs (i, i+1) of consecutive valid scan values of opposite sign, outermost first."""
+    out = []
+    for i in range(len(f) - 1):
+        a, b = f[i], f[i + 1]
+        if not (np.isfinite(a) and np.isfinite(b) and a != 0 and np.sign(a) != np.sign(b)):
+            continue
+        # a clean crossing: the neighbours (where valid) keep the signs of the bracket
+        if i > 0 and not (np.isfinite(f[i - 1]) and np.sign(f[i - 1]) == np.sign(a)):
+            continue
+        if i + 2 < len(f) and not (np.isfinite(f[i + 2]) and np.sign(f[i + 2]) == np.sign(b)):
+            continue
+        out.append((i, i + 1))
+    return out[::-1]
+
+
+def solve_surface(geom: SliceGeometry, centre: np.ndarray, eq, rho0: float, slope: float,
+                  opts: FinderOptions) -> dict | None:
+    """The star-shaped surface about centre on which eq = 0, started from the sphere rho0;
+    None if it does not converge inside the box within ``ACCEPT``."""
+    D, h = geom.D, geom.h
+    scale = max(abs(slope) * h, 1e-300)
+    surf = StarSurface(centre, D, opts.degree, directions(D, opts.directions))
+    big = 10.0
+
+    def residual(sp):
+        if not (sp.h > 0.5 * h).all():
+            return np.full(len(sp.h), big)
+        v, valid = eq(sp)
+        r = v / scale
+        r[~valid | ~geom.inside(sp.y)] = big
+        return np.clip(r, -big, big)
+
+    a = levenberg_marquardt(surf, residual, surf.basis.sphere(rho0), step=1e-6 * max(rho0, h))
+    if a is None:
+        return None
+    check = StarSurface(centre, D, opts.degree, directions(D, 2 * opts.directions + 1))
+    sp = check.points(a)
+    if not (sp.h > 0.5 * h).all() or not geom.inside(sp.y).all():
+        return None
+    v, valid = eq(sp)
+    if not valid.all():
+        return None
+    res = float(np.abs(v / scale).max())
+    if not np.isfinite(res) or res > ACCEPT:
+        return None
+    return {"a": a, "check": check, "points": sp, "residual_max": res, "scale": scale}
+
+
+def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float, iterations: int = 40,
+                        tol: float = 1e-10) -> np.ndarray | None:
+    """Minimise |r(a)|² (r: pointwise residuals on the surface) by Levenberg–Marquardt with the
+    local-structure Jacobian of ``StarSurface.jacobian``; None if it breaks down."""
+    r = residual(surf.points(a))
+    cost, lam = float(r @ r), 1e-3
+    for _ in range(iterations):
+        J = surf.jacobian(residual, a, r, step)
+        A, g = J.T @ J, J.T @ r
+        improved = False
+        while lam < 1e8:
+            try:
+                da = -np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-12), g)
+            except np.linalg.LinAlgError:
+                return None
+            r_new = residual(surf.points(a + da))
+            c_new = float(r_new @ r_new)
+            if np.isfinite(c_new) and c_new < cost:
+                a, r, lam, improved = a + da, r_new, max(lam / 3, 1e-9), True
+                done = cost - c_new <= tol * max(cost, 1e-300) or np.abs(da).max() <= tol * np.abs(a).max()
+                cost = c_new
+                break
+            lam *= 4
+        if not improved or done or cost < 1e-24:
+            break
+    return a if np.all(np.isfinite(a)) else None
+
+
+def _signs_off(geom: SliceGeometry, check: StarSurface, a: np.ndarray, eq, eps: float) -> tuple[int, int]:
+    """Median sign of eq on the surface scaled by (1 − eps) and (1 + eps) about its centre."""
+    out = []
+    for f in (1 - eps, 1 + eps):
+        sp = check.points(a * f)
+        v, valid = eq(sp)
+        ok = valid & geom.inside(sp.y)
+        out.append(int(np.sign(np.median(v[ok]))) if ok.any() else 0)
+    return out[0], out[1]
+
+
+def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> dict:
+    sp, check = found["points"], found["check"]
+    c = centroid(check.centre, sp.n, sp.h)
+    spatial = lambda y: geom.at(y).g[:, 1:, 1:]  # noqa: E731
+    fine = StarSurface(check.centre, geom.D, check.basis.degree, directions(geom.D, 512 if geom.D == 2 else 1500))
+    fp = fine.points(found["a"])
+    return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c,
+            "area": induced_area(fp.y, fp.n, spatial), "residual_max": found["residual_max"],
+            "_n": sp.n, "_y": sp.y}
+
+
+def _dedupe(surfaces: list[dict], h: float) -> list[dict]:
+    out: list[dict] = []
+    for s in surfaces:
+        same = [o for o in out if abs(o["r_median"] - s["r_median"]) <= SAME * h
+                and np.linalg.norm(o["centre"] - s["centre"]) <= SAME * h]
+        if same:
+            o = same[0]
+            if s["condition"] != o["condition"] and "expansion" in s["condition"] + o["condition"]:
+                o["bifurcate"] = True
+                o.setdefault("conditions", [o["condition"]]).append(s["condition"])
+            continue
+        out.append(s)
+    return sorted(out, key=lambda s: -s["r_median"])
+
+
+def _candidates(geom, centre, eq, opts):
+    h = geom.h
+    rmax = ball_radius(geom, centre)
+    radii = np.arange(1.5 * h, rmax + 1e-12, 0.5 * h)
+    if len(radii) < 2:
+        return []
+    f = sphere_scan(geom, centre, eq, radii, opts.scan_directions)
+    out = []
+    for i, j in _brackets(radii, f)[: opts.max_candidates]:
+        a, b = f[i], f[j]
+        rho0 = radii[i] if a == 0 else radii[i] - a * (radii[j] - radii[i]) / (b - a)
+        out.append((float(rho0), (b - a) / (radii[j] - radii[i])))
+    return out
+
+
+def trapped_surfaces(geom: SliceGeometry, centre: np.ndarray, opts: FinderOptions = FinderOptions()) -> list[dict]:
+    """Marginally trapped surfaces (θ_out = 0 or θ_in = 0) on the slice, outermost first."""
+    opts = opts.resolved(geom.D)
+    found = []
+    eqs = {"expansion_out": _theta(geom, 0), "expansion_in": _theta(geom, 1)}
+    for cond, eq in eqs.items():
+        for rho0, slope in _candidates(geom, centre, eq, opts):
+            sol = solve_surface(geom, centre, eq, rho0, slope, opts)
+            if sol is None:
+                continue
+            s = _describe(geom, sol, "trapped_surface", cond)
+            eps = float(np.clip(geom.h / s["r_median"], 0.02, 0.3))
+            s["inside_sign"], s["outside_sign"] = _signs_off(geom, sol["check"], sol["a"], eq, eps)
+            other = eqs["expansion_in" if cond == "expansion_out" else "expansion_out"]
+            v, valid = other(sol["points"])
+            s["other_expansion"] = float(np.median(v[valid])) / sol["scale"] if valid.any() else None
+            found.append(s)
+    surfaces = _dedupe(found, geom.h)
+    for s in surfaces:
+        s["kind"] = _trapped_kind(s)
+        s.setdefault("bifurcate", False)
+    return surfaces
+
+
+def _trapped_kind(s: dict) -> str:
+    inside, outside = s["inside_sign"], s["outside_sign"]
+    other = s.get("other_expansion")
+    if s["condition"] == "expansion_out" or s.get("bifurcate"):
+        if s.get("bifurcate") or (other is not None and other < 0):
+            if inside < 0 < outside:
+                return "black_hole"
+            if inside > 0 > outside:
+                return "inner"
+    if s["condition"] == "expansion_in" and other is not None and other > 0:
+        if inside > 0 > outside:
+            return "white_hole"
+        if inside < 0 < outside:
+            return "cosmological"
+    return "marginal"
+
+
+def null_surfaces(geom: SliceGeometry, centre: np.ndarray, opts: FinderOptions = FinderOptions()) -> list[dict]:
+    """Null (Killing-horizon) surfaces g^{FF} = 0 of a stationary field, outermost first."""
+    opts = opts.resolved(geom.D)
+    eq = _null(geom)
+    found = []
+    for rho0, slope in _candidates(geom, centre, eq, opts):
+        sol = solve_surface(geom, centre, eq, rho0, slope, opts)
+        if sol is None:
+            continue
+        s = _describe(geom, sol, "null_surface", "null")
+        eps = float(np.clip(geom.h / s["r_median"], 0.02, 0.3))
+        s["inside_sign"], s["outside_sign"] = _signs_off(geom, sol["check"], sol["a"], eq, eps)
+        _, orient, valid = null_condition(geom.inverse_at(sol["points"].y), sol["points"].dF)
+        o = float(np.median(orient[valid])) if valid.any() else 0.0
+        s["orientation"] = "future" if o < -1e-6 else "past" if o > 1e-6 else "time_symmetric"
+        s["bifurcate"] = s["orientation"] == "time_symmetric"
+        found.append(s)
+    surfaces = _dedupe(found, geom.h)
+    for k, s in enumerate(surfaces):
+        if s["inside_sign"] < 0 < s["outside_sign"]:
+            s["kind"] = "white_hole" if s["orientation"] == "past" else "black_hole"
+        elif s["inside_sign"] > 0 > s["outside_sign"]:
+            outer_bh = any(o["inside_sign"] < 0 < o["outside_sign"] for o in surfaces[:k])
+            s["kind"] = "inner" if outer_bh else "cosmological"
+        else:
+            s["kind"] = "marginal"
+    return surfaces

@@ -1,0 +1,160 @@
+"""One time slice of a sampled spacetime: the metric, its first derivatives and their interpolation.
+
+On the slice t = t_k of a field sampled on a grid (t, x¹, …, x^D), D = d − 1, this module holds
+
+    g_μν        (N_1, …, N_D, d, d)      the metric at the nodes
+    ∂_α g_μν    (d, N_1, …, N_D, d, d)   α = 0: the time derivative (given by the caller: finite
+                                          differences between slices, the live field at t ± δ,
+                                          or zero for a stationary field); α ≥ 1: spatial,
+                                          fourth-order central differences (second order at the
+                                          two nodes nearest each face)
+
+and interpolates both at arbitrary spatial points with cubic B-splines (``scipy.ndimage``).
+Every horizon finder reads the geometry through ``SliceGeometry.at(y)``.  The inverse metric
+is interpolated separately (``inverse_at``): where a chart is singular on a horizon (static
+coordinates, g_rr → ∞) the inverse g^{ij} stays smooth, and null surfaces are read from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+SPLINE_ORDER = 3
+
+
+def derivative(a: np.ndarray, coords: np.ndarray, axis: int) -> np.ndarray:
+    """∂a/∂x along ``axis``: fourth-order central differences on a uniform axis (second order at
+    the two outermost nodes on each side), ``np.gradient`` (second order) on a non-uniform one."""
+    n = len(coords)
+    if n < 2:
+        return np.zeros_like(a)
+    step = np.diff(coords)
+    if n < 5 or not np.allclose(step, step[0], rtol=1e-9, atol=0):
+        return np.gradient(a, coords, axis=axis, edge_order=2 if n >= 3 else 1)
+    h = float(step[0])
+    out = np.gradient(a, h, axis=axis, edge_order=2)
+    a = np.moveaxis(a, axis, 0)
+    o = np.moveaxis(out, axis, 0)
+    o[2:-2] = (a[:-4] - 8.0 * a[1:-3] + 8.0 * a[3:-1] - a[4:]) / (12.0 * h)
+    return out
+
+
+def spatial_derivatives(G: np.ndarray, axes: tuple[np.ndarray, ...]) -> np.ndarray:
+    """∂_i G for i = 1 … D on one slice: G (N_1, …, N_D, d, d) → (D, N_1, …, N_D, d, d)."""
+    return np.stack([derivative(G, a, i) for i, a in enumerate(axes)])
+
+
+def _unique(d: int) -> tuple[np.ndarray, np.ndarray]:
+    iu = np.triu_indices(d)
+    return iu[0], iu[1]
+
+
+def _symmetric(flat: np.ndarray, d: int) -> np.ndarray:
+    """(..., d(d+1)/2) upper-triangle values → (..., d, d) symmetric."""
+    i, j = _unique(d)
+    out = np.empty(flat.shape[:-1] + (d, d))
+    out[..., i, j] = flat
+    out[..., j, i] = flat
+    return out
+
+
+class Interpolant:
+    """Channels c on a spatial grid, cubic-spline interpolated at points.
+
+    values: (C, N_1, …, N_D); axes: D increasing coordinate arrays.  ``__call__(y: (P, D))``
+    returns (P, C); points outside the grid are clamped to its faces (``valid`` says which
+    points are inside)."""
+
+    def __init__(self, values: np.ndarray, axes: tuple[np.ndarray, ...], order: int = SPLINE_ORDER):
+        self.axes = tuple(np.asarray(a, dtype=np.float64) for a in axes)
+        self.order = order if min(len(a) for a in self.axes) > order else 1
+        if self.order > 1:
+            self.coeffs = np.stack([ndimage.spline_filter(c, order=self.order, mode="nearest") for c in values])
+        else:
+            self.coeffs = np.asarray(values, dtype=np.float64)
+        self.lo = np.array([a[0] for a in self.axes])
+        self.hi = np.array([a[-1] for a in self.axes])
+
+    def index(self, y: np.ndarray) -> np.ndarray:
+        """Fractional node indices (D, P) of points y: (P, D)."""
+        return np.stack([np.interp(y[:, k], a, np.arange(len(a), dtype=np.float64)) for k, a in enumerate(self.axes)])
+
+    def valid(self, y: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        return np.all((y >= self.lo + margin) & (y <= self.hi - margin), axis=-1)
+
+    def __call__(self, y: np.ndarray) -> np.ndarray:
+        idx = self.index(np.asarray(y, dtype=np.float64).reshape(-1, len(self.axes)))
+        return np.stack([ndimage.map_coordinates(c, idx, order=self.order, mode="nearest", prefilter=False)
+                         for c in self.coeffs], axis=-1)
+
+
+@dataclass
+class PointGeometry:
+    """The geometry at P points: g (P, d, d), g⁻¹ (P, d, d), ∂_α g_μν (P, d, d, d) [α first],
+    Γ^λ_μν (P, d, d, d) [λ first]."""
+
+    g: np.ndarray
+    ginv: np.ndarray
+    dg: np.ndarray
+    christoffel: np.ndarray
+
+
+def christoffel(ginv: np.ndarray, dg: np.ndarray) -> np.ndarray:
+    """Γ^λ_μν = ½ g^{λκ}(∂_μ g_κν + ∂_ν g_κμ − ∂_κ g_μν): ginv (P, d, d), dg (P, d, d, d) [α, μ, ν]
+    → (P, d, d, d) [λ, μ, ν]."""
+    low = 0.5 * (np.einsum("pmkn->pkmn", dg) + np.einsum("pnkm->pkmn", dg) - dg)  # Γ_{κ μν}
+    return np.einsum("plk,pkmn->plmn", ginv, low)
+
+
+class SliceGeometry:
+    """The slice t = t_k: interpolated g_μν and ∂_α g_μν, and the interpolated inverse metric.
+
+    G: (N_1, …, N_D, d, d) on the spatial ``axes``; dG_dt: same shape (∂_t G on the slice)."""
+
+    def __init__(self, G: np.ndarray, dG_dt: np.ndarray, axes: tuple[np.ndarray, ...], t: float = 0.0):
+        d = G.shape[-1]
+        self.d, self.D, self.t = d, d - 1, float(t)
+        self.axes = tuple(np.asarray(a, dtype=np.float64) for a in axes)
+        self.h = float(max(np.diff(a).max() for a in self.axes))
+        i, j = _unique(d)
+        self._m = len(i)
+        dG = np.concatenate([dG_dt[None], spatial_derivatives(G, self.axes)])  # (d, N…, d, d)
+        ch = [np.moveaxis(G[..., i, j], -1, 0)] + [np.moveaxis(dG[a][..., i, j], -1, 0) for a in range(d)]
+        self._interp = Interpolant(np.concatenate(ch), self.axes)
+        self._G = G
+        self._inverse: Interpolant | None = None
+
+    @property
+    def grid_G(self) -> np.ndarray:
+        return self._G
+
+    def inside(self, y: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        return self._interp.valid(y, margin)
+
+    def at(self, y: np.ndarray) -> PointGeometry:
+        """The geometry at spatial points y: (P, D)."""
+        v = self._interp(y)
+        d, m = self.d, self._m
+        g = _symmetric(v[:, :m], d)
+        dg = np.stack([_symmetric(v[:, m * (a + 1): m * (a + 2)], d) for a in range(d)], axis=1)
+        with np.errstate(all="ignore"):
+            ginv = np.linalg.inv(g)
+        return PointGeometry(g, ginv, dg, christoffel(ginv, dg))
+
+    def inverse_at(self, y: np.ndarray) -> np.ndarray:
+        """g^{μν}: (P, d, d) interpolated from its node values (smooth where G has a pole)."""
+        if self._inverse is None:
+            d = self.d
+            i, j = _unique(d)
+            with np.errstate(all="ignore"):
+                inv = np.linalg.inv(self._G)
+            inv = np.where(np.isfinite(inv), inv, 0.0)
+            self._inverse = Interpolant(np.moveaxis(inv[..., i, j], -1, 0), self.axes)
+        return _symmetric(self._inverse(y), self.d)
+
+    def g_tt_at(self, y: np.ndarray) -> np.ndarray:
+        """G_tt: (P,) at spatial points y: (P, D)."""
+        return self._interp(y)[:, 0]
