@@ -98,6 +98,43 @@ def expansions(pg: PointGeometry, sp: SurfacePoints) -> tuple[np.ndarray, np.nda
     return theta_out, theta_in, valid
 
 
+def expansions_3p1(pg: PointGeometry, sp: SurfacePoints) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Θ_out, Θ_in, valid): the 3+1 expansions Θ± = ±D_i s^i + K_ij s^i s^j − K on a spacelike slice.
+
+    γ_ij = g_ij, β_i = g_ti, α² = −g_tt + β_i β^i, s_i = ∂_iF/|∂F|_γ, and
+    K_ij = (D_iβ_j + D_jβ_i − ∂_tγ_ij)/(2α) (K > 0 converging; the PG slice of Schwarzschild has
+    Θ_out = (2/r)(1 − √(2M/r))).  D_i s^i = ∂_i s^i + s^i ∂_i ln√γ with ∂_i s^i expanded in
+    γ^{ij}, ∂_kγ_ij and F's first and second derivatives.  The lapse enters only through K, so a
+    time-symmetric slice (β = 0, ∂_tγ = 0: K = 0) is read correctly where α → 0 (the throat of
+    isotropic Schwarzschild).  valid where γ is positive definite."""
+    g, dg = pg.g, pg.dg
+    gam = g[:, 1:, 1:]
+    dgam = dg[:, 1:, 1:, 1:]  # ∂_k γ_ij [k, i, j]
+    with np.errstate(all="ignore"):
+        w = np.linalg.eigvalsh(gam)
+        valid = np.isfinite(w).all(-1) & (w[:, 0] > 1e-12 * np.abs(w).max(-1))
+        gi = np.linalg.inv(np.where(valid[:, None, None], gam, np.eye(gam.shape[-1])))
+        dF, ddF = sp.dF, sp.ddF
+        dgi = -np.einsum("pka,pcab,pbl->pckl", gi, dgam, gi)  # ∂_c γ^{kl}
+        N = np.sqrt(np.einsum("pk,pkl,pl->p", dF, gi, dF))
+        s_up = np.einsum("pij,pj->pi", gi, dF) / N[:, None]
+        dN = (np.einsum("pckl,pk,pl->pc", dgi, dF, dF) + 2 * np.einsum("pkl,pck,pl->pc", gi, ddF, dF)) / (2 * N[:, None])
+        div = (np.einsum("piij,pj->p", dgi, dF) / N + np.einsum("pij,pij->p", gi, ddF) / N
+               - np.einsum("pij,pj,pi->p", gi, dF, dN) / N**2)
+        div = div + 0.5 * np.einsum("pi,pab,piab->p", s_up, gi, dgam)
+        beta = g[:, 0, 1:]
+        alpha = np.sqrt(np.maximum(-g[:, 0, 0] + np.einsum("pi,pij,pj->p", beta, gi, beta), 1e-300))
+        low = 0.5 * (np.einsum("pikj->pkij", dgam) + np.einsum("pjki->pkij", dgam) - np.einsum("pkij->pkij", dgam))
+        Gam = np.einsum("pak,pkij->paij", gi, low)  # Γ^a_ij of γ
+        dbeta = dg[:, 1:, 0, 1:]  # ∂_i β_j
+        Dbeta = dbeta - np.einsum("paij,pa->pij", Gam, beta)
+        K = (Dbeta + np.swapaxes(Dbeta, -1, -2) - dg[:, 0, 1:, 1:]) / (2 * alpha[:, None, None])
+        Kss = np.einsum("pij,pi,pj->p", K, s_up, s_up)
+        trK = np.einsum("pij,pij->p", gi, K)
+    valid = valid & np.isfinite(div) & np.isfinite(Kss) & np.isfinite(trK)
+    return div + Kss - trK, -div + Kss - trK, valid
+
+
 def null_condition(ginv: np.ndarray, dF: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(Φ, orientation, valid): Φ = g^{ij}∂_iF∂_jF / |g^{ij}|_F (P,), orientation = −g^{ti}∂_iF
     divided by the same scale (P,) (see the module docstring)."""

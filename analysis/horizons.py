@@ -6,7 +6,8 @@ equation of ``analysis.expansions``:
 
 * ``trapped_surfaces``: θ_out = 0 (marginally outer trapped, MOTS) and θ_in = 0 (marginally
   past-trapped) surfaces of S = {t = t_k, F = 0}, from the metric and its first derivatives on
-  the slice (∂_t g included).  Valid on spacelike and null slices; where t is not a time function
+  the slice (∂_t g included): the 3+1 expansions where the slice is spacelike on S, the
+  covariant ones (``expansions.expansions``) where it is not (null slices).  Valid on spacelike and null slices; where t is not a time function
   or S is not spacelike the equation is undefined and no surface is accepted there.
 * ``null_surfaces``: time-independent surfaces with g^{μν}∂_μF∂_νF = 0, the Killing horizons of a
   stationary field, in any chart (static charts included).
@@ -18,13 +19,19 @@ coefficients of h (degree 8 on the circle, 6 on the sphere), with a Jacobian bui
 finite differences in the local values (h, ∇h, ∇∇h) at each point.  The residual is scaled by the
 equation's radial slope times h, so a residual of 1 is the value the equation takes one grid
 spacing off the root; a surface is accepted when its largest residual on a second, denser set of
-directions is below ``ACCEPT`` and it lies inside the box.
+directions is below ``ACCEPT`` (3) and it lies inside the box; it is ``converged`` below 0.5.  Each
+surface reports ``resolution`` = max h·|∂g|_F/|g|_F on it (of g^{ij} for null surfaces): above 0.5 (``resolved`` false) the
+metric changes by more than half its size across one cell and the surface is not trusted (it does
+not count towards a verdict).  The area (length in 2+1) is measured with the interpolated spatial
+metric; it is None where that disagrees with the inverse of the interpolated inverse metric by
+more than 5% (a chart singular on the surface, e.g. static coordinates).
 
 Kinds, from the signs of the equation just inside and just outside the surface (the surface
 scaled about its centre by ∓ one grid spacing) and of the other expansion on it:
 
   θ_out = 0, θ_in < 0, θ_out < 0 inside, > 0 outside     black_hole   (future, outer)
-  θ_out = 0, θ_in < 0, θ_out > 0 inside, < 0 outside     inner        (inner horizon)
+  θ_out = 0, θ_in < 0, θ_out > 0 inside, < 0 outside     inner (a black hole outside it) or
+                                                         cosmological (a contracting patch)
   θ_in = 0, θ_out > 0, θ_in > 0 inside, < 0 outside      white_hole   (past, anti-trapped inside)
   θ_in = 0, θ_out > 0, θ_in < 0 inside, > 0 outside      cosmological (anti-trapped outside)
   θ_out = θ_in = 0 on one surface                        bifurcate: the time-symmetric slice of
@@ -41,11 +48,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .expansions import expansions, null_condition
+from .expansions import expansions, expansions_3p1, null_condition
 from .slicing import SliceGeometry
 from .surfaces import StarSurface, centroid, directions, induced_area, radius_stats
 
-ACCEPT = 0.5  # largest scaled residual (in grid spacings of radial displacement) of an accepted surface
+ACCEPT = 3.0  # largest scaled residual (in grid spacings of radial displacement) of an accepted surface
+CONVERGED = 0.5  # … of a converged one (below: ``converged`` false, e.g. a chart singular on the horizon)
+RESOLVED = 0.5  # largest h·|∂g|/|g| on a resolved surface (the metric changes by less than half per cell)
 SAME = 1.0  # surfaces closer than this many grid spacings (median radius and centre) are one
 
 
@@ -64,8 +73,13 @@ class FinderOptions:
 # ---------------------------------------------------------------- the equations
 
 def _theta(geom: SliceGeometry, which: int):
+    """θ_out (which = 0) or θ_in (1): the 3+1 expansions where the slice is spacelike on the whole
+    surface, the covariant ones otherwise (null slices)."""
     def eq(sp):
-        out, inn, valid = expansions(geom.at(sp.y), sp)
+        pg = geom.at(sp.y)
+        out, inn, valid = expansions_3p1(pg, sp)
+        if not valid.all():
+            out, inn, valid = expansions(pg, sp)
         return (out, inn)[which], valid
     return eq
 
@@ -190,12 +204,25 @@ def _signs_off(geom: SliceGeometry, check: StarSurface, a: np.ndarray, eq, eps: 
 def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> dict:
     sp, check = found["points"], found["check"]
     c = centroid(check.centre, sp.n, sp.h)
-    spatial = lambda y: geom.at(y).g[:, 1:, 1:]  # noqa: E731
-    fine = StarSurface(check.centre, geom.D, check.basis.degree, directions(geom.D, 512 if geom.D == 2 else 1500))
-    fp = fine.points(found["a"])
-    return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c,
-            "area": induced_area(fp.y, fp.n, spatial), "residual_max": found["residual_max"],
-            "_n": sp.n, "_y": sp.y}
+    pg = geom.at(sp.y)
+    if method == "trapped_surface":  # h·|∂g|/|g| of the metric the equation reads
+        dgn = np.linalg.norm(pg.dg[:, 1:], axis=(-1, -2)).max(axis=-1)
+        resolution = float((geom.h * dgn / np.linalg.norm(pg.g, axis=(-1, -2))).max())
+    else:  # … of the spatial inverse metric g^{ij}, by differences of half a cell along each axis
+        gi = geom.inverse_at(sp.y)[:, 1:, 1:]
+        steps = [np.linalg.norm((geom.inverse_at(sp.y + 0.5 * geom.h * e) - geom.inverse_at(sp.y - 0.5 * geom.h * e))
+                                [:, 1:, 1:], axis=(-1, -2)) for e in np.eye(geom.D)]
+        resolution = float((np.max(steps, axis=0) / np.linalg.norm(gi, axis=(-1, -2))).max())
+    regular = np.linalg.inv(geom.inverse_at(sp.y))[:, 1:, 1:]
+    chart_ok = bool(np.abs(regular - pg.g[:, 1:, 1:]).max() <= 0.05 * np.abs(pg.g[:, 1:, 1:]).max())
+    area = None
+    if chart_ok:
+        fine = StarSurface(check.centre, geom.D, check.basis.degree, directions(geom.D, 512 if geom.D == 2 else 1500))
+        fp = fine.points(found["a"])
+        area = induced_area(fp.y, fp.n, lambda y: geom.at(y).g[:, 1:, 1:])
+    return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c, "area": area,
+            "residual_max": found["residual_max"], "converged": found["residual_max"] <= CONVERGED,
+            "resolution": resolution, "resolved": resolution <= RESOLVED, "_n": sp.n, "_y": sp.y}
 
 
 def _dedupe(surfaces: list[dict], h: float) -> list[dict]:
@@ -246,21 +273,21 @@ def trapped_surfaces(geom: SliceGeometry, centre: np.ndarray, opts: FinderOption
             s["other_expansion"] = float(np.median(v[valid])) / sol["scale"] if valid.any() else None
             found.append(s)
     surfaces = _dedupe(found, geom.h)
-    for s in surfaces:
-        s["kind"] = _trapped_kind(s)
+    for k, s in enumerate(surfaces):
         s.setdefault("bifurcate", False)
+        s["kind"] = _trapped_kind(s, any(o["kind"] == "black_hole" for o in surfaces[:k]))
     return surfaces
 
 
-def _trapped_kind(s: dict) -> str:
+def _trapped_kind(s: dict, black_hole_outside: bool) -> str:
     inside, outside = s["inside_sign"], s["outside_sign"]
     other = s.get("other_expansion")
     if s["condition"] == "expansion_out" or s.get("bifurcate"):
         if s.get("bifurcate") or (other is not None and other < 0):
             if inside < 0 < outside:
                 return "black_hole"
-            if inside > 0 > outside:
-                return "inner"
+            if inside > 0 > outside:  # trapped outside: inside a black hole, or a contracting cosmology
+                return "inner" if black_hole_outside else "cosmological"
     if s["condition"] == "expansion_in" and other is not None and other > 0:
         if inside > 0 > outside:
             return "white_hole"
