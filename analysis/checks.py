@@ -216,13 +216,17 @@ def _rotations(dim: int, count: int, rng: np.random.Generator) -> np.ndarray:
     return special_ortho_group.rvs(dim, size=count, random_state=rng).reshape(count, dim, dim)
 
 
-def symmetry_check(sf: SampledField, live=None, samples: int = 2000, seed: int = 0) -> dict | None:
-    """Anisotropy under random spatial rotations; None for one spatial dimension."""
+def symmetry_check(sf: SampledField, live=None, samples: int = 2000, seed: int = 0,
+                   centre: np.ndarray | None = None) -> dict | None:
+    """Anisotropy under random spatial rotations about ``centre`` (default the origin); None for
+    one spatial dimension."""
     d = sf.d
     if d < 3:
         return None
     rng = np.random.default_rng(seed)
-    h, rmax = sf.spatial_spacing, sf.r_max
+    c = np.zeros(d - 1) if centre is None else np.asarray(centre, dtype=np.float64)
+    h = sf.spatial_spacing
+    rmax = float(min(min(c[k] - a[0], a[-1] - c[k]) for k, a in enumerate(sf.axes[1:])))
     rmin = 0.0 if live is not None else 2.0 * h
     v = rng.normal(size=(samples, d - 1))
     v /= np.linalg.norm(v, axis=-1, keepdims=True)
@@ -230,7 +234,8 @@ def symmetry_check(sf: SampledField, live=None, samples: int = 2000, seed: int =
     xs = v * rad[:, None]
     t = sf.times[rng.integers(0, len(sf.times), samples)]
     R = _rotations(d - 1, samples, rng)
-    Rx = np.einsum("pij,pj->pi", R, xs)
+    Rx = np.einsum("pij,pj->pi", R, xs) + c
+    xs = xs + c
     X, RX = np.column_stack([t, xs]), np.column_stack([t, Rx])
     if live is not None:
         G1, G2 = live.metric(X), live.metric(RX)
@@ -246,7 +251,7 @@ def symmetry_check(sf: SampledField, live=None, samples: int = 2000, seed: int =
     rel = np.linalg.norm(diff, axis=(-1, -2)) / np.linalg.norm(G1, axis=(-1, -2))
     return {"anisotropy": float(np.median(rel)), "anisotropy_p95": float(np.quantile(rel, 0.95)),
             "anisotropy_max": float(rel.max()), "samples": samples, "method": method,
-            "r_range": [float(rmin), float(0.9 * rmax)],
+            "r_range": [float(rmin), float(0.9 * rmax)], "centre": c,
             "measure": "median over points of |G(Rx) - R G(x) R^T|_F / |G(x)|_F"}
 
 

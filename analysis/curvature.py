@@ -10,7 +10,9 @@ neighbouring slices, zero when the grid has one slice):
     R = g^{ac} g^{bd} R_abcd,    K = R_abcd R^abcd.
 
 This is the convention under which the sympy derivation in ``references`` gives BTZ
-R = −6/ℓ²; the tests hold the two implementations against each other.
+R = −6/ℓ²; the tests hold the two implementations against each other.  Second derivatives
+amplify grid noise σ by 1/h²: σ is estimated from fourth differences (``noise_level``) and the
+invariants are flagged unreliable when σ/h² exceeds a tenth of the curvature scale.
 """
 
 from __future__ import annotations
@@ -89,13 +91,40 @@ def _scalars(g: np.ndarray, dg: np.ndarray, ddg: np.ndarray) -> tuple[np.ndarray
     return R, K
 
 
+NOISE_SHARE = 0.1
+
+
+def noise_level(G: np.ndarray) -> float:
+    """σ of white noise on G (one slice, (N…, d, d)): the fourth difference along each spatial axis
+    annihilates cubics, and of white noise has variance 70σ²; the median absolute value over
+    components and axes, /0.6745 for a Gaussian, /√70."""
+    D = G.ndim - 2
+    vals = []
+    for ax in range(D):
+        a = np.moveaxis(G, ax, 0)
+        if a.shape[0] < 5:
+            continue
+        d4 = a[4:] - 4 * a[3:-1] + 6 * a[2:-2] - 4 * a[1:-3] + a[:-4]
+        vals.append(np.median(np.abs(d4)))
+    return float(np.median(vals) / 0.6745 / np.sqrt(70.0)) if vals else 0.0
+
+
 def field_invariants(sf: SampledField, bins: RadialBins, t: float = 0.0) -> dict:
     """Ricci and Kretschmann scalars on the slice nearest t, with their radial medians."""
     k = int(np.argmin(np.abs(sf.times - t)))
     g, dg, ddg = slice_derivatives(sf, k)
     with np.errstate(all="ignore"):
         R, K = curvature_scalars(g, dg, ddg)
+    sigma = noise_level(sf.G[k])
+    amplified = sigma / sf.spatial_spacing**2
+    scale = max(float(np.nanmedian(np.abs(R[bins.labels >= 0]))), float(np.sqrt(np.nanmedian(np.abs(K[bins.labels >= 0])))),
+                1e-300)
+    flag = None
+    if amplified > NOISE_SHARE * scale:
+        flag = (f"curvature from a noisy field: the grid noise σ = {sigma:.3g} amplified by 1/h² ({amplified:.3g}) exceeds "
+                f"{NOISE_SHARE:g} of the curvature scale ({scale:.3g}); the invariants are not reliable")
     return {"t": float(sf.times[k]), "r": bins.r, "ricci": bins.median(R), "kretschmann": bins.median(K),
+            "noise_sigma": sigma, "noise_amplified": amplified, "noise_flag": flag, "reliable": flag is None,
             "ricci_median": float(np.median(R[bins.labels >= 0])),
             "kretschmann_median": float(np.median(K[bins.labels >= 0])),
             "method": "finite differences on the grid (2nd order)",

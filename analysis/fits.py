@@ -5,9 +5,14 @@
   reissner-nordstrom  (4D)  G_tt = −α(1 − 2M/r + Q²/r²), r ≥ r_core   fitted α, M, Q²;  r± = M ± √(M² − Q²)
 
 α is a rescaling of t (a change of coordinates, so the curvature does not depend on it).
-Each fit reports its parameters, its horizon(s) beside the profile's crossings, the RMS
+Each fit reports its parameters, its horizon(s) beside the validator's horizons, the RMS
 residual (absolute and relative to the RMS of the profile) and the fitted reference's Ricci
 and Kretschmann scalars at the radii where the field's own are reported.
+
+Sanity: a fit whose parameters leave their physical range (α ≤ 0: the far region is not
+timelike; M < 0, r_s < 0, Q² < 0, 1/ℓ² ≤ 0), whose horizon lies outside the box (r > r_max), or
+whose relative residual exceeds 0.5 is flagged (``flags``, ``valid`` false) and its curvature
+is not reported, so that it is not compared with the field's.
 """
 
 from __future__ import annotations
@@ -22,23 +27,44 @@ from .references import parse_reference
 
 
 def _summary(model: str, r: np.ndarray, f: np.ndarray, pred: np.ndarray, params: dict, horizons: list[float],
-             crossings: list[float], reference: str | None, inv_r: np.ndarray | None) -> dict:
+             crossings: list[float], reference: str | None, inv_r: np.ndarray | None, r_max: float | None = None) -> dict:
     res = f - pred
     rms = float(np.sqrt(np.mean(res**2)))
     scale = float(np.sqrt(np.mean(f**2)))
     outer = horizons[-1] if horizons else None
     crossing = crossings[-1] if crossings else None
-    out = {"model": model, "params": params, "horizons": horizons, "crossings": crossings,
+    out = {"model": model, "params": params, "horizons": horizons, "crossings": crossings, "flags": [],
            "horizon_minus_crossing": outer - crossing if outer is not None and crossing is not None else None,
            "residual_rms": rms, "relative_residual": rms / scale if scale > 0 else None,
            "r_range": [float(r.min()), float(r.max())], "points": int(len(r)), "reference": reference,
            "ricci": None, "kretschmann": None}
-    if reference is not None and inv_r is not None:
+    _flags(out, r_max)
+    if reference is not None and inv_r is not None and not out["flags"]:
         ref = parse_reference(reference)
         with np.errstate(all="ignore"):
             out["ricci"] = ref.ricci(inv_r).tolist()
             out["kretschmann"] = ref.kretschmann(inv_r).tolist()
+    out["valid"] = not out["flags"]
     return out
+
+
+RESIDUAL_LIMIT = 0.5
+
+
+def _flags(out: dict, r_max: float | None) -> list[str]:
+    """Fill out["flags"] with what is unphysical about a fit; returns the list."""
+    p, flags = out["params"], out["flags"]
+    if p.get("alpha") is not None and p["alpha"] <= 0:
+        flags.append(f"alpha = {p['alpha']:.4g} <= 0: the far region is not timelike in the fitted form")
+    for key in ("M", "r_s", "Q2", "inv_l2"):
+        v = p.get(key)
+        if v is not None and (v < 0 or (key == "inv_l2" and v == 0)):
+            flags.append(f"{key} = {v:.4g} is outside its physical range")
+    if r_max is not None and any(h > r_max for h in out["horizons"]):
+        flags.append(f"fitted horizon {max(out['horizons']):.4g} lies outside the box (r_max = {r_max:.4g})")
+    if out["relative_residual"] is not None and out["relative_residual"] > RESIDUAL_LIMIT:
+        flags.append(f"relative residual {out['relative_residual']:.3g} > {RESIDUAL_LIMIT:g}: the form does not fit")
+    return flags
 
 
 def _curve_fit(fn, r, f, p0):
@@ -54,7 +80,8 @@ def _curve_fit(fn, r, f, p0):
     return p if np.all(np.isfinite(p)) else None
 
 
-def fit_btz(r: np.ndarray, f: np.ndarray, crossings: list[float], inv_r: np.ndarray | None = None) -> dict | None:
+def fit_btz(r: np.ndarray, f: np.ndarray, crossings: list[float], inv_r: np.ndarray | None = None,
+            r_max: float | None = None) -> dict | None:
     if len(r) < 3:
         return None
     c = np.polyfit(r**2, f, 1)  # start: linear in r²
@@ -65,11 +92,11 @@ def fit_btz(r: np.ndarray, f: np.ndarray, crossings: list[float], inv_r: np.ndar
     ell = 1.0 / math.sqrt(b) if b > 0 else None
     horizons = [ell * math.sqrt(M)] if ell is not None and M > 0 else []
     ref = f"btz:M={M:.17g},l={ell:.17g}" if ell is not None else None
-    return _summary("btz", r, f, M - b * r**2, {"M": M, "l": ell, "inv_l2": b}, horizons, crossings, ref, inv_r)
+    return _summary("btz", r, f, M - b * r**2, {"M": M, "l": ell, "inv_l2": b}, horizons, crossings, ref, inv_r, r_max)
 
 
 def fit_schwarzschild(r: np.ndarray, f: np.ndarray, crossings: list[float], r_core: float,
-                      inv_r: np.ndarray | None = None) -> dict | None:
+                      inv_r: np.ndarray | None = None, r_max: float | None = None) -> dict | None:
     sel = r >= r_core
     rr, ff = r[sel], f[sel]
     if len(rr) < 3:
@@ -84,13 +111,13 @@ def fit_schwarzschild(r: np.ndarray, f: np.ndarray, crossings: list[float], r_co
     horizons = [rs] if rs > 0 else []
     ref = f"schwarzschild:M={rs / 2:.17g}" if rs >= 0 else None
     out = _summary("schwarzschild", rr, ff, -a * (1.0 - rs / rr), {"alpha": a, "r_s": rs, "M": rs / 2}, horizons,
-                   crossings, ref, inv_r)
+                   crossings, ref, inv_r, r_max)
     out["r_core"] = r_core
     return out
 
 
 def fit_reissner_nordstrom(r: np.ndarray, f: np.ndarray, crossings: list[float], r_core: float,
-                           inv_r: np.ndarray | None = None) -> dict | None:
+                           inv_r: np.ndarray | None = None, r_max: float | None = None) -> dict | None:
     sel = r >= r_core
     rr, ff = r[sel], f[sel]
     if len(rr) < 4:
@@ -107,18 +134,18 @@ def fit_reissner_nordstrom(r: np.ndarray, f: np.ndarray, crossings: list[float],
     pred = -a * (1.0 - 2 * M / rr + q2 / rr**2)
     out = _summary("reissner-nordstrom", rr, ff, pred, {"alpha": a, "M": M, "Q2": q2,
                                                          "Q": math.sqrt(q2) if q2 >= 0 else None},
-                   horizons, crossings, ref, inv_r)
+                   horizons, crossings, ref, inv_r, r_max)
     out["r_core"] = r_core
     return out
 
 
 def reference_fits(d: int, r: np.ndarray, f: np.ndarray, crossings: list[float], r_core: float,
-                   inv_r: np.ndarray | None = None) -> list[dict]:
+                   inv_r: np.ndarray | None = None, r_max: float | None = None) -> list[dict]:
     """The fits that apply in dimension d: BTZ in 3D; Schwarzschild and Reissner–Nordström in 4D."""
     fits = []
     if d == 3:
-        fits.append(fit_btz(r, f, crossings, inv_r))
+        fits.append(fit_btz(r, f, crossings, inv_r, r_max))
     elif d == 4:
-        fits.append(fit_schwarzschild(r, f, crossings, r_core, inv_r))
-        fits.append(fit_reissner_nordstrom(r, f, crossings, r_core, inv_r))
+        fits.append(fit_schwarzschild(r, f, crossings, r_core, inv_r, r_max))
+        fits.append(fit_reissner_nordstrom(r, f, crossings, r_core, inv_r, r_max))
     return [x for x in fits if x is not None]

@@ -66,17 +66,20 @@ from typing import Any
 
 import numpy as np
 
-from .checks import (CEILING_TOL, STATIC_TOL, SIGNATURE_MARGIN, apply_separation, clamp_check, cross_terms, genuine_horizon,
-                     separation_check, signature_check, staticity, symmetry_check)
+from .checks import (CEILING_TOL, SIGNATURE_MARGIN, TIME_SHARE, clamp_check, cross_terms, separation_check,
+                     signature_check, symmetry_check)
 from .curvature import field_invariants
 from .fits import reference_fits
-from .profiles import REL_TOL, VERDICTS, g_tt_profiles, radial_bins
+from .profiles import REL_TOL, g_tt_profiles, radial_bins
 from .references import FORMS, ReferenceError, looks_like_reference, parse_reference
 from .sampled import FieldError, LiveField, SampledField, grid_axes, sample_live, sample_reference
+from .stationarity import STATIONARY_TOL
+from .validate import analyse_horizons, genuine_horizon
+from .verdicts import VERDICTS
 
-SCHEMA = "lorentz-horizon/1"
+SCHEMA = "lorentz-horizon/2"
 DEFAULTS = dict(resolution=None, slices=5, times=None, chunk=32768, device="cpu", margin=SIGNATURE_MARGIN,
-                zero_tol=REL_TOL, static_tol=STATIC_TOL, symmetry_samples=2000, paths=256, seed=0, fit_core=None,
+                zero_tol=REL_TOL, static_tol=STATIONARY_TOL, symmetry_samples=2000, paths=256, seed=0, fit_core=None,
                 save_field=None)
 
 
@@ -118,7 +121,7 @@ def load_source(source: Any, opts: dict) -> tuple[SampledField, LiveField | None
         return sample_live(live, axes), live, None, "checkpoint", str(path)
     if looks_like_reference(text):
         ref = parse_reference(text)
-        include_origin = ref.derivation.regular_at_origin
+        include_origin = ref.regular_at_origin
         axes = grid_axes(ref.dimension, (-1.0, 1.0), opts["resolution"], opts["slices"], opts["times"], include_origin)
         return sample_reference(ref, axes, opts["chunk"]), None, ref, "reference", ref.name
     if path.suffix or os.sep in text:
@@ -126,17 +129,36 @@ def load_source(source: Any, opts: dict) -> tuple[SampledField, LiveField | None
     raise ReferenceError(f"{text!r} is neither a file nor a known reference (references: {', '.join(sorted(FORMS))})")
 
 
-def _reference_facts(ref) -> dict:
-    der = ref.derivation
-    return {"name": ref.name, "description": FORMS[ref.form].description, "horizons": ref.horizons(),
-            "horizons_exact": [str(h) for h in der.horizons], "g_tt_center": ref.g_tt_center(),
-            "g_tt_center_exact": None if der.g_tt_center is None else str(der.g_tt_center),
-            "ricci": str(der.ricci), "kretschmann": str(der.kretschmann)}
-
-
 def analyse(source: Any, **options) -> dict:
     """Run every check on SOURCE (path, reference name or SampledField); the JSON-ready result."""
     return analyse_field(source, **options)[0]
+
+
+def _static_section(st: dict, sep: dict | None) -> dict:
+    """The ``static`` key: stationarity and twist (``analysis.stationarity``), the path separation
+    under the field, frozen and reversed in time (checkpoints), and the reason in words."""
+    out = {k: st[k] for k in ("is_stationary", "is_static", "tolerance", "max_local_change", "local_change_p99",
+                              "horizon_spread", "centre_drift", "twist", "twist_tolerance", "twist_per_slice",
+                              "rotating", "rotation_axis", "time_derivative", "geometry")}
+    out.update(separation=sep, separation_from_time=None)
+    reasons = []
+    if st["is_stationary"] is None:
+        reasons.append("stationarity unknown: one slice of a field not known to be time-independent")
+    elif not st["is_stationary"]:
+        reasons.append(f"G changes by up to {st['max_local_change']:.3g} (relative, pointwise) across time slices "
+                       f"(tolerance {st['tolerance']:g})")
+    elif not st["is_static"]:
+        reasons.append(f"stationary but ξ = G_tμ twists (twist {st['twist']:.3g} > {st['twist_tolerance']:g}): rotating")
+    if sep is not None:
+        share = sep["log_share_retained_frozen"]
+        out["separation_from_time"] = bool(share is not None and share < TIME_SHARE)
+        if out["separation_from_time"]:
+            reasons.append(f"the path separation comes from time dependence (fresh {sep['fresh']:.3g}×, frozen at t=0 "
+                           f"{sep['frozen_t0']:.3g}×, t reversed {sep['t_reversed']:.3g}×)")
+            out["is_stationary"] = out["is_static"] = False
+    out["reason"] = "; ".join(reasons) if reasons else (
+        "static: G is time-independent pointwise and ξ = G_tμ is hypersurface-orthogonal")
+    return out
 
 
 def analyse_field(source: Any, **options) -> tuple[dict, SampledField]:
@@ -151,16 +173,19 @@ def analyse_field(source: Any, **options) -> tuple[dict, SampledField]:
     bins = radial_bins(sf)
     prof = g_tt_profiles(sf, opts["zero_tol"], bins)
     sig = signature_check(sf, opts["margin"])
-    static = staticity(sf, prof, opts["static_tol"])
-    if live is not None:
-        static = apply_separation(static, separation_check(live, opts["paths"], opts["seed"]))
+    sep = separation_check(live, opts["paths"], opts["seed"]) if live is not None else None
+    metric = live.metric if live is not None else ref.metric if ref is not None else None
+    known = None if ref is None else not ref.time_dependent
+    hz = analyse_horizons(sf, metric, live=live is not None, stationary_tol=opts["static_tol"], known_stationary=known,
+                          symmetry=lambda c: symmetry_check(sf, live, opts["symmetry_samples"], opts["seed"], centre=c))
+    sym = hz.pop("symmetry")
+    static = _static_section(hz["stationarity"], sep)
     clamp = clamp_check(sf, prof["g_tt_center"], prof["g_tt_center_r"], [p["g_tt_center"] for p in prof["per_slice"]])
     cross = cross_terms(sf, bins, tuple(prof["far_range"]))
-    sym = symmetry_check(sf, live, opts["symmetry_samples"], opts["seed"])
     inv = field_invariants(sf, bins)
     core = opts["fit_core"] if opts["fit_core"] is not None else max(0.1 * sf.r_max, 2.0 * sf.spatial_spacing)
-    fits = reference_fits(sf.d, prof["r"], prof["g_tt_over_time"], prof["horizons"], core, prof["r"])
-    genuine, why = genuine_horizon(prof["verdict"], sig, static)
+    fits = reference_fits(sf.d, prof["r"], prof["g_tt_over_time"], hz["horizons"], core, prof["r"], sf.r_max)
+    genuine, why = genuine_horizon(hz, sig["violations"])
 
     notes = []
     if clamp and clamp.get("center_at_ceiling"):
@@ -169,32 +194,47 @@ def analyse_field(source: Any, **options) -> tuple[dict, SampledField]:
         ts = ", ".join(f"{sf.times[k]:g}" for k in clamp["slices_at_ceiling"])
         notes.append(f"at t = {ts} G_tt at the centre is the clamp ceiling {clamp['ceiling']:.6g} "
                      f"(within {100 * CEILING_TOL:g}%): a saturated clamp, not geometry")
-    if static.get("is_static") is False:
+    if static["is_static"] is False:
         notes.append("the field is not static: " + static["reason"])
     if sig["violations"]:
         notes.append(f"{sig['violations']} of {sig['points']} points have the wrong signature")
     if prof["over_time"]["touches"]:
         notes.append("G_tt touches zero without changing sign at r = " +
                      ", ".join(f"{t:.4g}" for t in prof["over_time"]["touches"]))
-
+    unresolved = [s for p in hz["per_slice"] for s in p["horizon_surfaces"] if not s.get("resolved", True)]
+    if unresolved:
+        notes.append(f"{len(unresolved)} candidate horizon surface(s) are not resolved by the grid (the metric changes "
+                     "by more than half its size across a cell there) and do not count")
+    for f in fits:
+        if f["flags"]:
+            notes.append(f"the {f['model']} fit is flagged: " + "; ".join(f["flags"]))
+    if inv.get("noise_flag"):
+        notes.append(inv["noise_flag"])
+    per_slice = []
+    for p, q in zip(hz["per_slice"], prof["per_slice"]):
+        per_slice.append({**p, "g_tt_center": q["g_tt_center"], "g_tt_far": q["g_tt_far"],
+                          "g_tt_profile": {k: q[k] for k in ("signs", "crossings", "touches", "sign_changes", "tolerance")}})
     result = {
         "schema": SCHEMA,
         "source": {"kind": kind, "name": name, "meta": sf.meta},
         "grid": {"shape": list(sf.shape), "dimension": sf.d, "spacing": sf.spatial_spacing,
                  "times": sf.times, "r_max": sf.r_max, "points": int(np.prod(sf.shape)),
                  "resolution": [len(a) for a in sf.axes[1:]]},
-        "verdict": prof["verdict"], "verdict_over_time": prof["over_time"]["verdict"],
-        "horizons": prof["horizons"], "touches": prof["over_time"]["touches"],
+        "verdict": hz["verdict"], "verdict_over_time": hz["verdict_over_time"],
+        "horizons": hz["horizons"], "horizon_surfaces": hz["horizon_surfaces"],
+        "static_limit": hz["static_limit"], "static_limit_surfaces": hz["static_limit_surfaces"],
+        "g_tt_signs": hz["g_tt_signs"], "centre": hz["centre"], "centre_method": hz["centre_method"],
+        "black_hole_horizon": hz["black_hole_horizon"], "genuine_horizon": genuine, "genuine_reason": why,
+        "touches": prof["over_time"]["touches"],
         "g_tt_center": prof["g_tt_center"], "g_tt_center_r": prof["g_tt_center_r"],
         "g_tt_far": prof["g_tt_far"], "far_range": prof["far_range"],
-        "genuine_horizon": genuine, "genuine_reason": why,
         "signature": sig,
         "profile": {"r": prof["r"], "counts": prof["counts"], "g_tt_over_time": prof["g_tt_over_time"],
                     "g_tt": prof["g_tt"], "g_tt_mean": prof["g_tt_mean"], "bin_width": prof["bin_width"],
-                    **{k: v for k, v in prof["over_time"].items() if k not in ("verdict", "horizons", "touches")}},
-        "per_slice": prof["per_slice"],
+                    **{k: v for k, v in prof["over_time"].items() if k not in ("verdict", "horizons")}},
+        "per_slice": per_slice,
         "static": static, "clamp": clamp, "cross_terms": cross, "symmetry": sym,
-        "references": {"fits": fits, "invariants": inv, "source": _reference_facts(ref) if ref is not None else None},
+        "references": {"fits": fits, "invariants": inv, "source": ref.facts() if ref is not None else None},
         "notes": notes,
         "options": {k: v for k, v in opts.items()},
     }
@@ -205,6 +245,15 @@ def analyse_field(source: Any, **options) -> tuple[dict, SampledField]:
 
 def _f(v, fmt="{:.4g}") -> str:
     return "—" if v is None else fmt.format(v)
+
+
+def _vec(v) -> str:
+    return "(" + ", ".join(f"{x:.3g}" for x in v) + ")"
+
+
+def _surface(x: dict) -> str:
+    flags = ("" if x.get("resolved", True) else ", unresolved") + ("" if x.get("converged", True) else ", not converged")
+    return f"{x['kind']} r {x['r_median']:.4g} [{x['r_min']:.4g}, {x['r_max']:.4g}] ({x['method']}{flags})"
 
 
 def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
@@ -220,10 +269,16 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
          f"r ≤ {g['r_max']:.3g}",
          f"{'verdict':<12} {res['verdict']}   (median over time: {res['verdict_over_time']}; per slice: "
          + ", ".join(p["verdict"] for p in res["per_slice"]) + ")",
-         f"{'horizons':<12} " + (", ".join(f"{h:.5g}" for h in res["horizons"]) or "—")
-         + f"   ({res['profile']['sign_changes']} sign changes of the median-over-time profile, zero band "
-         f"±{res['profile']['tolerance']:.3g})"
+         f"{'horizons':<12} " + (", ".join(_surface(x) for x in res["horizon_surfaces"]) or "—")
+         + f"   centre {_vec(res['centre'])} ({res['centre_method']})",
+         f"{'static limit':<12} " + (", ".join(f"G_tt = 0 at r {x['r_median']:.4g} [{x['r_min']:.4g}, {x['r_max']:.4g}]"
+                                               for x in res["static_limit_surfaces"]) or "—")
+         + f"   G_tt signs from the centre {res['g_tt_signs']}"
          + (f"   touches: {', '.join(f'{t:.4g}' for t in res['touches'])}" if res["touches"] else ""),
+         f"{'per slice':<12} " + "; ".join(f"t = {p['t']:g}: " + (", ".join(_surface(x) for x in p["horizon_surfaces"])
+                                                                   or "no horizon") for p in res["per_slice"]),
+         f"{'black hole':<12} {'yes' if res['black_hole_horizon'] else 'no'} (an outermost future-trapped horizon on "
+         "every slice)",
          f"{'G_tt':<12} centre {_f(res['g_tt_center'], '{:.6g}')} (r = {res['g_tt_center_r']:.3g})   far "
          f"{_f(res['g_tt_far'], '{:.6g}')} (r ∈ [{res['far_range'][0]:.3g}, {res['far_range'][1]:.3g}])",
          f"{'genuine':<12} {'yes' if res['genuine_horizon'] else 'no'}: {res['genuine_reason']}",
@@ -231,10 +286,11 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
          f"(margin {s['margin']:g})" + (f", patterns {s['violation_patterns']}" if s["violations"] else "")]
     if s["det_identity"]:
         L.append(f"{'':<12} log|det G| = 2 tr H~: max error {s['det_identity']['max_abs_log_error']:.3g}")
-    stat = {True: "yes", False: "no", None: "unknown"}[st["is_static"]]
-    L.append(f"{'static':<12} {stat}: max relative variation {st['max_relative_variation']:.4g} (tol {st['tolerance']:g}), "
-             f"G_tt profile variation {st['g_tt_profile_variation']:.4g}, verdicts "
-             f"{'agree' if st['verdicts_agree'] else 'differ'}")
+    yn = {True: "yes", False: "no", None: "unknown"}
+    L.append(f"{'static':<12} {yn[st['is_static']]} (stationary {yn[st['is_stationary']]}: largest local change "
+             f"{_f(st['max_local_change'])}, tol {st['tolerance']:g}; twist {_f(st['twist'])}, tol {st['twist_tolerance']:g}"
+             + (", rotating" if st["rotating"] else "") + f"): {st['reason']}")
+    L.append(f"{'':<12} ∂_t G: {st['time_derivative']}; geometry read from the {st['geometry']}")
     if st["separation"]:
         sp = st["separation"]
         L.append(f"{'separation':<12} fresh paths {sp['fresh']:.4g}×, field frozen at t=0 {sp['frozen_t0']:.4g}×, "
@@ -258,12 +314,13 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
     for fit in res["references"]["fits"]:
         ps = ", ".join(f"{k} = {_f(v)}" for k, v in fit["params"].items())
         L.append(f"{'fit ' + fit['model'][:8]:<12} {ps}; horizons {', '.join(f'{h:.4g}' for h in fit['horizons']) or '—'}"
-                 f" vs crossing {_f(fit['crossings'][-1] if fit['crossings'] else None)}; residual rms "
-                 f"{fit['residual_rms']:.4g} (relative {_f(fit['relative_residual'])})")
+                 f" vs the field's {_f(fit['crossings'][-1] if fit['crossings'] else None)}; residual rms "
+                 f"{fit['residual_rms']:.4g} (relative {_f(fit['relative_residual'])})"
+                 + (f"  FLAGGED: {'; '.join(fit['flags'])}" if fit["flags"] else ""))
     src_ref = res["references"]["source"]
     if src_ref:
-        L.append(f"{'reference':<12} {src_ref['name']}: horizons {src_ref['horizons_exact'] or '—'} = "
-                 f"{[round(h, 6) for h in src_ref['horizons']]}, g_tt(0) = {src_ref['g_tt_center_exact']}, "
+        hs = ", ".join(f"{x['kind']} r {x['r_median']:.6g} [{x['r_min']:.6g}, {x['r_max']:.6g}]" for x in src_ref["horizons"])
+        L.append(f"{'reference':<12} {src_ref['name']}: expected {src_ref['verdict']}, horizons {hs or '—'}, "
                  f"R = {src_ref['ricci']}, K = {src_ref['kretschmann']}")
     for n in res["notes"]:
         L.append(f"{'note':<12} {n}")

@@ -10,7 +10,10 @@ On the slice t = t_k of a field sampled on a grid (t, x¹, …, x^D), D = d − 
                                           two nodes nearest each face)
 
 and interpolates both at arbitrary spatial points with cubic B-splines (``scipy.ndimage``).
-Every horizon finder reads the geometry through ``SliceGeometry.at(y)``.  The inverse metric
+``LiveGeometry`` has the same interface for a field given as a function (a checkpoint): it
+evaluates g and its derivatives (central differences, t included) exactly where asked, so a
+learned field whose features are sharper than any grid is read at its own resolution.  Every
+horizon finder reads the geometry through ``.at(y)``.  The inverse metric
 is interpolated separately (``inverse_at``): where a chart is singular on a horizon (static
 coordinates, g_rr → ∞) the inverse g^{ij} stays smooth, and null surfaces are read from it.
 """
@@ -158,3 +161,51 @@ class SliceGeometry:
     def g_tt_at(self, y: np.ndarray) -> np.ndarray:
         """G_tt: (P,) at spatial points y: (P, D)."""
         return self._interp(y)[:, 0]
+
+
+class LiveGeometry:
+    """The slice t = t_k of a field given as a function (a checkpoint's MetricField, an analytic
+    reference): g and its first derivatives evaluated exactly where asked, derivatives by central
+    differences of step ``delta`` in every coordinate (t included).  Same interface as
+    ``SliceGeometry``; ``axes`` give the box and the grid spacing h the finders scan with.
+
+    metric: (P, d) points (t first) → (P, d, d) float64."""
+
+    def __init__(self, metric, axes: tuple[np.ndarray, ...], t: float, delta: float = 1e-3):
+        self.metric, self.t, self.delta = metric, float(t), float(delta)
+        self.axes = tuple(np.asarray(a, dtype=np.float64) for a in axes)
+        self.D = len(self.axes)
+        self.d = self.D + 1
+        self.h = float(max(np.diff(a).max() for a in self.axes))
+        self.lo = np.array([a[0] for a in self.axes])
+        self.hi = np.array([a[-1] for a in self.axes])
+
+    def _points(self, y: np.ndarray) -> np.ndarray:
+        y = np.asarray(y, dtype=np.float64).reshape(-1, self.D)
+        return np.column_stack([np.full(len(y), self.t), y])
+
+    def inside(self, y: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        return np.all((y >= self.lo + margin) & (y <= self.hi - margin), axis=-1)
+
+    def at(self, y: np.ndarray) -> PointGeometry:
+        X = self._points(y)
+        P, d, dl = len(X), self.d, self.delta
+        shifted = [X]
+        for a in range(d):
+            for s in (1.0, -1.0):
+                Xa = X.copy()
+                Xa[:, a] += s * dl
+                shifted.append(Xa)
+        G = self.metric(np.concatenate(shifted)).reshape(2 * d + 1, P, d, d)
+        dg = np.stack([(G[1 + 2 * a] - G[2 + 2 * a]) / (2 * dl) for a in range(d)], axis=1)
+        g = G[0]
+        with np.errstate(all="ignore"):
+            ginv = np.linalg.inv(g)
+        return PointGeometry(g, ginv, dg, christoffel(ginv, dg))
+
+    def inverse_at(self, y: np.ndarray) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            return np.linalg.inv(self.metric(self._points(y)))
+
+    def g_tt_at(self, y: np.ndarray) -> np.ndarray:
+        return self.metric(self._points(y))[:, 0, 0]

@@ -1,0 +1,90 @@
+"""Where a slice's structure is and where ∂_t stops being timelike: the centre and the static limit.
+
+* ``structure_centre``: the centroid of the largest connected region where G_tt > τ (the
+  ergoregion or trapped interior, τ the zero band of ``profiles.zero_tolerance``) that does not
+  touch the box; the grid origin when there is none (say so: ``method``).  The horizon finders
+  start from it, and a slice's reported centre is then the volume centroid of its outermost
+  black-hole horizon where one is found.
+* ``static_limit_surfaces``: G_tt along rays from the centre (cubic-spline interpolation, steps of
+  h/4), its sign changes located by linear interpolation between samples (values within ±τ
+  count as zero, so a double root that only touches zero is no surface).  The k-th sign change
+  of every ray (on the rays whose count is the most common one) is one closed surface G_tt = 0:
+  the static limit (the ergosurface of Kerr, not its horizon).  Also returns the sign pattern of
+  G_tt from the centre outwards along those rays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from .profiles import zero_tolerance
+from .slicing import Interpolant
+from .surfaces import directions
+
+
+def structure_centre(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], tol: float | None = None) -> tuple[np.ndarray, str]:
+    """(centre (D,), method) of one slice's G_tt: (N_1, …, N_D) on the spatial axes."""
+    tol = zero_tolerance(g_tt) if tol is None else tol
+    labels, count = ndimage.label(g_tt > tol)
+    if count:
+        edge = np.zeros(g_tt.shape, dtype=bool)
+        for k in range(g_tt.ndim):
+            sl = [slice(None)] * g_tt.ndim
+            sl[k] = 0
+            edge[tuple(sl)] = True
+            sl[k] = -1
+            edge[tuple(sl)] = True
+        touching = set(np.unique(labels[edge & (labels > 0)]))
+        sizes = ndimage.sum_labels(np.ones_like(g_tt), labels, index=np.arange(1, count + 1))
+        inner = [(s, k + 1) for k, s in enumerate(sizes) if k + 1 not in touching]
+        if inner:
+            _, lab = max(inner)
+            idx = np.argwhere(labels == lab)
+            c = np.array([np.interp(idx[:, k].mean(), np.arange(len(a)), a) for k, a in enumerate(axes)])
+            return c, "centroid of the region G_tt > 0"
+    return np.zeros(len(axes)), "grid origin (no closed region with G_tt > 0)"
+
+
+def ball_radius(axes: tuple[np.ndarray, ...], centre: np.ndarray) -> float:
+    lo = np.array([a[0] for a in axes])
+    hi = np.array([a[-1] for a in axes])
+    return float(min((centre - lo).min(), (hi - centre).min()))
+
+
+def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre: np.ndarray,
+                          count: int | None = None, tol: float | None = None) -> dict:
+    """{surfaces [{r_median, r_min, r_max, inside_sign}], signs (centre outwards), rays_agreeing}."""
+    D = len(axes)
+    tol = zero_tolerance(g_tt) if tol is None else tol
+    h = float(max(np.diff(a).max() for a in axes))
+    n = directions(D, count or (64 if D == 2 else 200))
+    rmax = ball_radius(axes, centre) - 0.5 * h
+    radii = np.arange(0.0, max(rmax, 0.0) + 1e-12, 0.25 * h)
+    if len(radii) < 2:
+        return {"surfaces": [], "signs": [], "rays_agreeing": 0.0}
+    interp = Interpolant(g_tt[None], axes)
+    f = interp((centre[None, None] + radii[None, :, None] * n[:, None]).reshape(-1, D))[:, 0].reshape(len(n), len(radii))
+    cls = np.where(f > tol, 1, np.where(f < -tol, -1, 0))
+    rays = []
+    for k in range(len(n)):
+        nz = np.flatnonzero(cls[k])
+        cross, signs = [], []
+        for a, b in zip(nz[:-1], nz[1:]):
+            if cls[k, a] != cls[k, b]:
+                fa, fb = f[k, a], f[k, b]
+                cross.append(float(radii[a] - fa * (radii[b] - radii[a]) / (fb - fa)))
+        for j in nz:
+            if not signs or signs[-1] != cls[k, j]:
+                signs.append(int(cls[k, j]))
+        rays.append((cross, tuple(signs)))
+    counts = np.array([len(c) for c, _ in rays])
+    mode = int(np.bincount(counts).argmax())
+    agree = [r for r in rays if len(r[0]) == mode]
+    pattern = max({s for _, s in agree}, key=lambda s: sum(1 for _, t in agree if t == s))
+    surfaces = []
+    for j in range(mode):
+        rs = np.array([c[j] for c, s in agree])
+        surfaces.append({"r_median": float(np.median(rs)), "r_min": float(rs.min()), "r_max": float(rs.max()),
+                         "inside_sign": pattern[j] if j < len(pattern) else 0})
+    return {"surfaces": surfaces, "signs": list(pattern), "rays_agreeing": float(len(agree) / len(rays))}

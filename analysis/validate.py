@@ -1,0 +1,207 @@
+"""The horizon analysis of a sampled field: per slice, then for the field.
+
+For every slice t_k:
+  1. ∂_t G on the slice: from the field itself at t_k ± δ (a checkpoint or an analytic
+     reference), else central differences between neighbouring slices (a sampled ``.npz``), else
+     zero when there is one slice (K from stationarity: said so in ``time_derivative``);
+  2. the structure centre (``structure.structure_centre``);
+  3. the trapped surfaces (``horizons.trapped_surfaces``) about it, read from the grid
+     (cubic splines) or, for a checkpoint, from the live field itself; where an outermost
+     black-hole horizon is found away from the starting centre the search is repeated about its
+     centroid, which becomes the slice's centre;
+  4. the static limit G_tt = 0 and the sign pattern of G_tt about the centre;
+  5. the twist of ξ = G_tμ.
+Then the field: stationary (pointwise change), null surfaces on the median-over-time field when
+it is stationary (in any chart: static charts are read this way), static (stationary and
+twist-free), verdicts per slice and for the field (``verdicts``), and the horizons of the
+median-over-time field.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .horizons import FinderOptions, null_surfaces, trapped_surfaces
+from .sampled import SampledField, grid_points
+from .slicing import LiveGeometry, SliceGeometry
+from .stationarity import STATIONARY_TOL, TWIST_TOL, local_change, twist
+from .structure import static_limit_surfaces, structure_centre
+from .verdicts import counted, field_verdict, genuine, has_black_hole, slice_verdict
+
+SPHERICAL_TOL = 0.05  # median anisotropy of a spherically symmetric field
+TIME_STEP = 1e-3  # δ of the live time derivative, in units of the box
+
+
+def time_derivatives(sf: SampledField, metric=None, delta: float = TIME_STEP):
+    """(k → ∂_t G on slice k: (N…, d, d), description)."""
+    if metric is not None:
+        spatial = grid_points((np.zeros(1),) + tuple(sf.axes[1:]))[0]
+        shape = spatial.shape[:-1]
+        d = sf.d
+
+        def at(k):
+            X = spatial.reshape(-1, d).copy()
+            X[:, 0] = sf.times[k] + delta
+            Gp = metric(X)
+            X[:, 0] = sf.times[k] - delta
+            return ((Gp - metric(X)) / (2 * delta)).reshape(shape + (d, d))
+        return at, f"the field itself at t ± {delta:g}"
+    if len(sf.times) >= 2:
+        t = sf.times
+
+        def between(k):  # second order inside (non-uniform spacing allowed), first order at the ends
+            if k == 0:
+                return (sf.G[1] - sf.G[0]) / (t[1] - t[0])
+            if k == len(t) - 1:
+                return (sf.G[k] - sf.G[k - 1]) / (t[k] - t[k - 1])
+            a, b = t[k] - t[k - 1], t[k + 1] - t[k]
+            return (a * a * sf.G[k + 1] - b * b * sf.G[k - 1] + (b * b - a * a) * sf.G[k]) / (a * b * (a + b))
+        return between, "finite differences between the sampled slices"
+    return (lambda k: np.zeros_like(sf.G[0])), "zero: one slice, K from stationarity (assumed)"
+
+
+def _public(s: dict) -> dict:
+    keep = ("kind", "method", "condition", "r_median", "r_min", "r_max", "area", "centre", "residual_max",
+            "converged", "resolution", "resolved", "bifurcate", "orientation", "inside_sign", "outside_sign")
+    return {k: s[k] for k in keep if k in s} | {"_y": s.get("_y"), "_n": s.get("_n")}
+
+
+def merge(surfaces: list[dict], h: float) -> list[dict]:
+    """Trapped and null surfaces at the same place (median radius and centre within h) are one;
+    kinds re-read with all of them (a surface trapped outside with a black hole outside it is an
+    inner horizon), outermost first."""
+    out: list[dict] = []
+    for s in sorted(surfaces, key=lambda s: -s["r_median"]):
+        same = [o for o in out if abs(o["r_median"] - s["r_median"]) <= h
+                and np.linalg.norm(np.asarray(o["centre"]) - np.asarray(s["centre"])) <= h]
+        if same:
+            o = same[0]
+            if s["method"] not in o["method"]:
+                o["method"] += "+" + s["method"]
+            if o["kind"] == "marginal" and s["kind"] != "marginal":
+                o["kind"] = s["kind"]
+            continue
+        out.append(dict(s))
+    for k, s in enumerate(out):
+        if s["kind"] == "cosmological" and s.get("inside_sign", 0) > 0 > s.get("outside_sign", 0):
+            if any(o["kind"] == "black_hole" for o in counted(out[:k])):
+                s["kind"] = "inner"
+    return out
+
+
+def _geometry(sf, k, G, dG, live_metric):
+    axes = tuple(sf.axes[1:])
+    if live_metric is not None:
+        return LiveGeometry(live_metric, axes, float(sf.times[k]))
+    return SliceGeometry(G, dG, axes, float(sf.times[k]))
+
+
+def _surfaces_about(geom, centre, finder, opts):
+    found = finder(geom, centre, opts)
+    bh = [s for s in counted(found) if s["kind"] == "black_hole"]
+    if bh and np.linalg.norm(bh[0]["centre"] - centre) > 0.25 * geom.h:
+        again = finder(geom, bh[0]["centre"], opts)
+        if any(s["kind"] == "black_hole" for s in counted(again)):
+            return again, bh[0]["centre"], "centroid of the outermost black-hole horizon"
+    if bh:
+        return found, bh[0]["centre"], "centroid of the outermost black-hole horizon"
+    return found, centre, None
+
+
+def _radii(surfaces: list[dict]) -> list[float]:
+    return sorted(s["r_median"] for s in counted(surfaces))
+
+
+def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationary_tol: float = STATIONARY_TOL,
+                     opts: FinderOptions = FinderOptions(), known_stationary: bool | None = None,
+                     symmetry=None) -> dict:
+    """The horizon part of the validator's result (see the README's schema lorentz-horizon/2).
+
+    metric: (P, d) → (P, d, d), the field as a function (time derivatives from it; with ``live``
+    the finders read it directly instead of the grid).  ``known_stationary``: an analytic
+    reference that does not depend on t (True) — used when there is one slice.  ``symmetry``:
+    centre → the symmetry check about it (``checks.symmetry_check``) or None; its median
+    anisotropy ≤ SPHERICAL_TOL makes the field spherically symmetric about its centre."""
+    T, h = len(sf.times), sf.spatial_spacing
+    dt_of, dt_how = time_derivatives(sf, metric)
+    change = local_change(sf.G)
+    stationary = known_stationary if T < 2 else change["max_local_change"] <= stationary_tol
+    if T >= 2 and known_stationary is False:
+        stationary = False
+    live_metric = metric if live else None
+    slices, dGs = [], []
+    for k in range(T):
+        dG = dt_of(k)
+        dGs.append(dG)
+        geom = _geometry(sf, k, sf.G[k], dG, live_metric)
+        c0, cmethod = structure_centre(sf.G[k, ..., 0, 0], sf.axes[1:])
+        trapped, centre, how = _surfaces_about(geom, c0, trapped_surfaces, opts)
+        sl = static_limit_surfaces(sf.G[k, ..., 0, 0], sf.axes[1:], centre)
+        slices.append({"t": float(sf.times[k]), "centre": centre, "centre_method": how or cmethod,
+                       "trapped": [_public(s) for s in trapped], "static_limit_reading": sl,
+                       "twist": twist(sf.G[k], dG, sf.axes[1:], centre)})
+    # the median-over-time field
+    Gm = np.median(sf.G, axis=0)
+    dGm = np.median(np.stack(dGs), axis=0) if T > 1 else dGs[0]
+    del dGs
+    k0 = int(np.argmin(np.abs(sf.times)))
+    geom_m = _geometry(sf, k0, Gm, dGm, live_metric if stationary else None)
+    c0, cmethod = structure_centre(Gm[..., 0, 0], sf.axes[1:])
+    trapped_m, centre_m, how = _surfaces_about(geom_m, c0, trapped_surfaces, opts)
+    null_m = []
+    if stationary:
+        null_m, centre_n, how_n = _surfaces_about(geom_m, centre_m, null_surfaces, opts)
+        if how_n:
+            centre_m, how = centre_n, how_n
+    null_m = [_public(s) for s in null_m]
+    twists = [s["twist"]["twist"] for s in slices]
+    tw = float(np.median(twists))
+    static = None if stationary is None else bool(stationary and tw <= TWIST_TOL)
+    rotating = bool(stationary) and tw > TWIST_TOL
+    sym = symmetry(centre_m) if symmetry is not None else None
+    spherical = None if sym is None else sym["anisotropy"] <= SPHERICAL_TOL
+    per_slice = []
+    for s in slices:
+        surfaces = merge(s["trapped"] + null_m, h)
+        sl = s.pop("static_limit_reading")
+        verdict = slice_verdict(surfaces, sl["signs"], rotating, spherical)
+        per_slice.append({**{k: v for k, v in s.items() if k != "trapped"}, "verdict": verdict,
+                          "horizons": _radii(surfaces), "horizon_surfaces": surfaces,
+                          "black_hole_horizon": has_black_hole(surfaces),
+                          "static_limit": [x["r_median"] for x in sl["surfaces"]],
+                          "static_limit_surfaces": sl["surfaces"], "g_tt_signs": sl["signs"]})
+    median_surfaces = merge([_public(s) for s in trapped_m] + null_m, h)
+    sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m)
+    verdicts = [p["verdict"] for p in per_slice]
+    bhs = [p["black_hole_horizon"] for p in per_slice]
+    verdict = field_verdict(verdicts, bhs, stationary, static)
+    centres = np.array([p["centre"] for p in per_slice])
+    radii = [p["horizons"] for p in per_slice]
+    spread = None
+    if all(len(r) == len(radii[0]) for r in radii) and radii[0]:
+        arr = np.array(radii)
+        spread = (arr.max(0) - arr.min(0)).tolist()
+    return {
+        "verdict": verdict, "verdict_over_time": slice_verdict(median_surfaces, sl_m["signs"], rotating, spherical),
+        "horizons": _radii(median_surfaces), "horizon_surfaces": median_surfaces,
+        "static_limit": [x["r_median"] for x in sl_m["surfaces"]], "static_limit_surfaces": sl_m["surfaces"],
+        "g_tt_signs": sl_m["signs"], "centre": centre_m, "centre_method": how or cmethod,
+        "black_hole_horizon": bool(bhs and all(bhs)), "symmetry": sym, "spherical": spherical,
+        "per_slice": per_slice,
+        "stationarity": {"is_stationary": stationary, "tolerance": stationary_tol, **change,
+                         "horizon_spread": spread, "centre_drift": float(np.linalg.norm(centres - centres[0], axis=-1).max()),
+                         "twist": tw, "twist_tolerance": TWIST_TOL, "twist_per_slice": twists,
+                         "is_static": static, "rotating": rotating,
+                         "rotation_axis": slices[k0]["twist"]["axis"] if rotating else None,
+                         "time_derivative": dt_how, "geometry": "live field" if live else "grid (cubic splines)"},
+    }
+
+
+def genuine_horizon(result: dict, violations: int) -> tuple[bool, str]:
+    st = result["stationarity"]
+    reason = None
+    if st["is_static"] is None:
+        reason = "staticity unknown (one slice of a field that is not known to be stationary)"
+    elif not st["is_static"]:
+        reason = "the field is not static"
+    return genuine(result["verdict"], [p["verdict"] for p in result["per_slice"]], violations, reason)
