@@ -5,10 +5,10 @@
   sign counts; a non-degenerate point whose (negatives, positives) ≠ (1, d−1) is a violation.
   With the clamp's eigenvalues μ of H̃ at hand (checkpoints) also the identity
   log|det G| = 2 tr H̃ = 2 Σ μ_i.
-* ``staticity``: ‖G(t_k) − Ḡ‖_F / ‖Ḡ‖_F per slice (Ḡ the median over slices, norms over the
-  whole slice), the agreement of per-slice verdicts, and for checkpoints the separation of
-  fresh paths under the field, under the field frozen at t = 0 and with t reversed; when
-  less than half of log(separation) survives freezing t, the separation comes from time.
+* ``separation_check``: for checkpoints the separation of fresh paths under the field, under
+  the field frozen at t = 0 and with t reversed; when less than half of log(separation)
+  survives freezing t, the separation comes from time (stationarity and staticity themselves
+  are ``analysis.stationarity``).
 * ``clamp_check``: share of nodes where the spectral radius of H̃ is within 1 % of L(r),
   and whether G_tt at the centre is the clamp's ceiling −exp(2 L(0)) (|G_tt| ≤ ‖E‖² ≤ e^{2L}).
 * ``cross_terms``: c_i = G_ti, split at each node into the radial part c·x̂ and the
@@ -16,7 +16,6 @@
 * ``symmetry_check``: ‖G(Rx) − R̂ G(x) R̂ᵀ‖_F / ‖G(x)‖_F for random rotations R ∈ SO(d−1)
   of the spatial axes (R̂ = 1 ⊕ R), evaluated on the checkpoint directly or interpolated
   (multilinear) on the grid.
-* ``genuine_horizon``: black_hole verdict, zero signature violations and a static field.
 """
 
 from __future__ import annotations
@@ -31,7 +30,6 @@ from .profiles import RadialBins
 from .sampled import SampledField
 
 SIGNATURE_MARGIN = 1e-12
-STATIC_TOL = 0.05
 SATURATION = 0.99
 CEILING_TOL = 0.10
 TIME_SHARE = 0.5
@@ -62,40 +60,6 @@ def signature_check(sf: SampledField, margin: float = SIGNATURE_MARGIN) -> dict:
         err = np.abs(logdet - 2.0 * sf.mu.sum(axis=-1))
         out["det_identity"] = {"max_abs_log_error": float(err.max()), "median_abs_log_error": float(np.median(err)),
                                "formula": "log|det G| = 2 tr H~"}
-    return out
-
-
-def staticity(sf: SampledField, profiles: dict, tol: float = STATIC_TOL) -> dict:
-    G = sf.G
-    T = G.shape[0]
-    verdicts = [p["verdict"] for p in profiles["per_slice"]]
-    agree = len(set(verdicts)) == 1
-    out = {"slices": T, "tolerance": tol, "verdicts_agree": agree, "per_slice_verdicts": verdicts,
-           "max_relative_variation": 0.0, "pointwise_p99": 0.0, "g_tt_profile_variation": 0.0,
-           "horizon_spread": None, "separation": None, "separation_from_time": None}
-    if T < 2:
-        out.update(is_static=None, reason="staticity unknown: only one time slice")
-        return out
-    Gm = np.median(G, axis=0)
-    axes = tuple(range(1, G.ndim))
-    per = np.sqrt(((G - Gm) ** 2).sum(axis=axes)) / max(np.sqrt((Gm**2).sum()), 1e-300)
-    point = np.sqrt(((G - Gm) ** 2).sum(axis=(-1, -2))) / np.maximum(np.sqrt((Gm**2).sum(axis=(-1, -2))), 1e-300)
-    prof, over = profiles["g_tt"], profiles["g_tt_over_time"]
-    out["max_relative_variation"] = float(per.max())
-    out["per_slice_variation"] = [float(v) for v in per]
-    out["pointwise_p99"] = float(np.quantile(point, 0.99))
-    out["g_tt_profile_variation"] = float(np.abs(prof - over).max() / max(np.abs(over).max(), 1e-300))
-    counts = {len(p["horizons"]) for p in profiles["per_slice"]}
-    if len(counts) == 1 and counts != {0}:
-        hs = np.array([p["horizons"] for p in profiles["per_slice"]])
-        out["horizon_spread"] = [float(v) for v in hs.max(0) - hs.min(0)]
-    reasons = []
-    if out["max_relative_variation"] > tol:
-        reasons.append(f"G varies by {out['max_relative_variation']:.3g} across time slices (tolerance {tol:g})")
-    if not agree:
-        reasons.append("per-slice verdicts differ: " + ", ".join(sorted(set(verdicts))))
-    out["is_static"] = not reasons
-    out["reason"] = "; ".join(reasons) if reasons else "G is the same on every time slice within the tolerance"
     return out
 
 
@@ -133,21 +97,6 @@ def separation_check(live, paths: int = 256, seed: int = 0) -> dict:
     retained = math.log(froz) / math.log(fresh) if fresh >= MIN_SEPARATION and froz > 0 else None
     return {"paths": paths, "fresh": fresh, "frozen_t0": froz, "t_reversed": rev,
             "log_share_retained_frozen": retained}
-
-
-def apply_separation(static: dict, sep: dict) -> dict:
-    """Fold the path-separation test into the staticity verdict."""
-    static = dict(static, separation=sep)
-    share = sep["log_share_retained_frozen"]
-    from_time = share is not None and share < TIME_SHARE
-    static["separation_from_time"] = bool(from_time)
-    if from_time:
-        msg = (f"the path separation comes from time dependence (fresh {sep['fresh']:.3g}×, frozen at t=0 "
-               f"{sep['frozen_t0']:.3g}×, t reversed {sep['t_reversed']:.3g}×)")
-        static["is_static"] = False
-        static["reason"] = msg if static["reason"].startswith("G is the same") or static["reason"].startswith(
-            "staticity unknown") else static["reason"] + "; " + msg
-    return static
 
 
 def clamp_check(sf: SampledField, g_tt_center: float, g_tt_center_r: float,
@@ -253,18 +202,3 @@ def symmetry_check(sf: SampledField, live=None, samples: int = 2000, seed: int =
             "anisotropy_max": float(rel.max()), "samples": samples, "method": method,
             "r_range": [float(rmin), float(0.9 * rmax)], "centre": c,
             "measure": "median over points of |G(Rx) - R G(x) R^T|_F / |G(x)|_F"}
-
-
-def genuine_horizon(verdict: str, signature: dict, static: dict) -> tuple[bool, str]:
-    reasons = []
-    if verdict != "black_hole":
-        reasons.append(f"the verdict is {verdict}, not black_hole")
-    if signature["violations"]:
-        reasons.append(f"{signature['violations']} signature violations")
-    if static.get("is_static") is None:
-        reasons.append(static.get("reason", "staticity unknown"))
-    elif not static["is_static"]:
-        reasons.append("the field is not static: " + static["reason"])
-    if reasons:
-        return False, "; ".join(reasons)
-    return True, "one horizon (G_tt > 0 inside, < 0 outside), Lorentzian signature everywhere, static field"

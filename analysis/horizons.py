@@ -22,7 +22,9 @@ spacing off the root; a surface is accepted when its largest residual on a secon
 directions is below ``ACCEPT`` (3) and it lies inside the box; it is ``converged`` below 0.5.  Each
 surface reports ``resolution`` = max h·|∂g|_F/|g|_F on it (of g^{ij} for null surfaces): above 0.5 (``resolved`` false) the
 metric changes by more than half its size across one cell and the surface is not trusted (it does
-not count towards a verdict).  The area (length in 2+1) is measured with the interpolated spatial
+not count towards a verdict) — unless the geometry is read from the live field (a checkpoint),
+which is exact where evaluated.  ``g_tt_min``/``g_tt_max`` on the surface: a time-independent null
+surface has ∂_t tangent to it, so G_tt ≥ 0 there (∂_t cannot be timelike on a null surface).  The area (length in 2+1) is measured with the interpolated spatial
 metric; it is None where that disagrees with the inverse of the interpolated inverse metric by
 more than 5% (a chart singular on the surface, e.g. static coordinates).
 
@@ -220,9 +222,11 @@ def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> 
         fine = StarSurface(check.centre, geom.D, check.basis.degree, directions(geom.D, 512 if geom.D == 2 else 1500))
         fp = fine.points(found["a"])
         area = induced_area(fp.y, fp.n, lambda y: geom.at(y).g[:, 1:, 1:])
+    g_tt = pg.g[:, 0, 0]
     return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c, "area": area,
             "residual_max": found["residual_max"], "converged": found["residual_max"] <= CONVERGED,
-            "resolution": resolution, "resolved": resolution <= RESOLVED, "_n": sp.n, "_y": sp.y}
+            "resolution": resolution, "resolved": bool(getattr(geom, "exact", False) or resolution <= RESOLVED),
+            "g_tt_min": float(g_tt.min()), "g_tt_max": float(g_tt.max()), "_n": sp.n, "_y": sp.y}
 
 
 def _dedupe(surfaces: list[dict], h: float) -> list[dict]:

@@ -171,6 +171,8 @@ class LiveGeometry:
 
     metric: (P, d) points (t first) → (P, d, d) float64."""
 
+    exact = True  # evaluated where asked: no grid resolution limit
+
     def __init__(self, metric, axes: tuple[np.ndarray, ...], t: float, delta: float = 1e-3):
         self.metric, self.t, self.delta = metric, float(t), float(delta)
         self.axes = tuple(np.asarray(a, dtype=np.float64) for a in axes)

@@ -12,7 +12,8 @@
 
   with Euclidean norms over independent components (0 for every static chart, Schwarzschild
   in Kerr–Schild, Painlevé–Gullstrand or Eddington–Finkelstein form included).  Over the nodes
-  between 2h and 0.9 of the largest ball about the centre where |dξ| is not negligible it is
+  between 2h and 0.9 of the largest ball about the centre where |dξ| is not negligible and the grid
+  resolves ξ (h·|∂ξ|/|ξ| ≤ 0.5: near a singular centre differences are not derivatives) it is
   reported as ``twist`` = Σ|ξ ∧ dξ| / Σ|ξ||dξ| (weighted where ξ changes, so that far nodes
   where dξ is rounding or noise do not decide it), with the median and 95th percentile of τ;
   static when ``twist`` is at most ``TWIST_TOL``.
@@ -31,6 +32,7 @@ from .slicing import derivative
 
 STATIONARY_TOL = 0.05
 TWIST_TOL = 0.02
+RESOLVED = 0.5  # nodes where h·|∂ξ|/|ξ| exceeds this are not resolved by the grid and do not count
 
 
 def local_change(G: np.ndarray) -> dict:
@@ -44,11 +46,17 @@ def local_change(G: np.ndarray) -> dict:
     return {"max_local_change": float(rel.max()), "local_change_p99": float(np.quantile(rel, 0.99))}
 
 
-def twist(G: np.ndarray, dG_dt: np.ndarray, axes: tuple[np.ndarray, ...], centre: np.ndarray) -> dict:
-    """Normalised twist of ξ_μ = G_tμ on one slice: G, dG_dt (N…, d, d)."""
+def twist(G: np.ndarray, dG_dt: np.ndarray, axes: tuple[np.ndarray, ...], centre: np.ndarray,
+          dG: np.ndarray | None = None) -> dict:
+    """Normalised twist of ξ_μ = G_tμ on one slice: G, dG_dt (N…, d, d); ``dG`` (d, N…, d, d) the
+    metric's derivatives ∂_α G at the nodes when known exactly (a live field), else the spatial
+    ones are taken by finite differences."""
     d = G.shape[-1]
     xi = G[..., 0, :]  # (N…, d)
-    dxi = [dG_dt[..., 0, :]] + [derivative(xi, a, k) for k, a in enumerate(axes)]  # ∂_μ ξ_ν
+    if dG is not None:
+        dxi = [dG[a][..., 0, :] for a in range(d)]
+    else:
+        dxi = [dG_dt[..., 0, :]] + [derivative(xi, a, k) for k, a in enumerate(axes)]  # ∂_μ ξ_ν
     F = {(m, v): dxi[m][..., v] - dxi[v][..., m] for m in range(d) for v in range(d)}
     omega = np.stack([xi[..., a] * F[b, c] + xi[..., b] * F[c, a] + xi[..., c] * F[a, b]
                       for a, b, c in itertools.combinations(range(d), 3)], -1)
@@ -60,7 +68,10 @@ def twist(G: np.ndarray, dG_dt: np.ndarray, axes: tuple[np.ndarray, ...], centre
     lo = np.array([a[0] for a in axes])
     hi = np.array([a[-1] for a in axes])
     ball = float(min((centre - lo).min(), (hi - centre).min()))
-    sel = (r >= 2 * h) & (r <= 0.9 * ball) & (dnorm > 1e-6 * max(float(dnorm.max()), 1e-300))
+    xn = np.linalg.norm(xi, axis=-1)
+    steep = h * np.sqrt(sum(dxi[m][..., v] ** 2 for m in range(d) for v in range(d))) / np.maximum(xn, 1e-300)
+    sel = ((r >= 2 * h) & (r <= 0.9 * ball) & (dnorm > 1e-6 * max(float(dnorm.max()), 1e-300))
+           & (steep <= RESOLVED))
     if not sel.any():
         return {"twist": 0.0, "twist_median": 0.0, "twist_p95": 0.0, "axis": None}
     c = G[..., 0, 1:]

@@ -1,12 +1,13 @@
 """Where a slice's structure is and where ∂_t stops being timelike: the centre and the static limit.
 
-* ``structure_centre``: the centroid of the largest connected region where G_tt > τ (the
-  ergoregion or trapped interior, τ the zero band of ``profiles.zero_tolerance``) that does not
-  touch the box; the grid origin when there is none (say so: ``method``).  The horizon finders
+* ``structure_centre``: within the largest connected region where G_tt > τ (the ergoregion or
+  trapped interior, τ the zero band of ``profiles.zero_tolerance``) that does not touch the box,
+  the centroid of its nodes in the top decile of G_tt (the extremum: the singular point of a
+  moving hole, the ring of Kerr, a learned core or shell); the grid origin when there is none (say so: ``method``).  The horizon finders
   start from it, and a slice's reported centre is then the volume centroid of its outermost
   black-hole horizon where one is found.
-* ``static_limit_surfaces``: G_tt along rays from the centre (cubic-spline interpolation, steps of
-  h/4), its sign changes located by linear interpolation between samples (values within ±τ
+* ``static_limit_surfaces``: G_tt along rays from the centre (multilinear interpolation or the
+  live field, steps of h/4), its sign changes located by linear interpolation between samples (values within ±τ
   count as zero, so a double root that only touches zero is no surface).  The k-th sign change
   of every ray (on the rays whose count is the most common one) is one closed surface G_tt = 0:
   the static limit (the ergosurface of Kerr, not its horizon).  Also returns the sign pattern of
@@ -41,8 +42,10 @@ def structure_centre(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], tol: float 
         if inner:
             _, lab = max(inner)
             idx = np.argwhere(labels == lab)
-            c = np.array([np.interp(idx[:, k].mean(), np.arange(len(a)), a) for k, a in enumerate(axes)])
-            return c, "centroid of the region G_tt > 0"
+            vals = g_tt[tuple(idx.T)]
+            core = idx[vals >= np.quantile(vals, 0.9)]  # the extremum of G_tt within the region
+            c = np.array([np.interp(core[:, k].mean(), np.arange(len(a)), a) for k, a in enumerate(axes)])
+            return c, "centroid of the G_tt extremum in the region G_tt > 0"
     return np.zeros(len(axes)), "grid origin (no closed region with G_tt > 0)"
 
 
@@ -53,8 +56,12 @@ def ball_radius(axes: tuple[np.ndarray, ...], centre: np.ndarray) -> float:
 
 
 def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre: np.ndarray,
-                          count: int | None = None, tol: float | None = None) -> dict:
-    """{surfaces [{r_median, r_min, r_max, inside_sign}], signs (centre outwards), rays_agreeing}."""
+                          count: int | None = None, tol: float | None = None, g_tt_at=None) -> dict:
+    """{surfaces [{r_median, r_min, r_max, inside_sign}], signs (centre outwards), rays_agreeing}.
+
+    g_tt_at: spatial points (P, D) → G_tt (P,) evaluated exactly (a live field); otherwise G_tt
+    is interpolated multilinearly from the nodes (no spline overshoot: a steep learned G_tt
+    would ring into spurious sign changes)."""
     D = len(axes)
     tol = zero_tolerance(g_tt) if tol is None else tol
     h = float(max(np.diff(a).max() for a in axes))
@@ -63,8 +70,9 @@ def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre
     radii = np.arange(0.0, max(rmax, 0.0) + 1e-12, 0.25 * h)
     if len(radii) < 2:
         return {"surfaces": [], "signs": [], "rays_agreeing": 0.0}
-    interp = Interpolant(g_tt[None], axes)
-    f = interp((centre[None, None] + radii[None, :, None] * n[:, None]).reshape(-1, D))[:, 0].reshape(len(n), len(radii))
+    pts = (centre[None, None] + radii[None, :, None] * n[:, None]).reshape(-1, D)
+    f = (g_tt_at(pts) if g_tt_at is not None else Interpolant(g_tt[None], axes, order=1)(pts)[:, 0]).reshape(
+        len(n), len(radii))
     cls = np.where(f > tol, 1, np.where(f < -tol, -1, 0))
     rays = []
     for k in range(len(n)):

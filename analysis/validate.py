@@ -62,13 +62,14 @@ def time_derivatives(sf: SampledField, metric=None, delta: float = TIME_STEP):
 
 def _public(s: dict) -> dict:
     keep = ("kind", "method", "condition", "r_median", "r_min", "r_max", "area", "centre", "residual_max",
-            "converged", "resolution", "resolved", "bifurcate", "orientation", "inside_sign", "outside_sign")
+            "converged", "resolution", "resolved", "bifurcate", "orientation", "inside_sign", "outside_sign",
+            "g_tt_min", "g_tt_max")
     return {k: s[k] for k in keep if k in s} | {"_y": s.get("_y"), "_n": s.get("_n")}
 
 
 def merge(surfaces: list[dict], h: float) -> list[dict]:
-    """Trapped and null surfaces at the same place (median radius and centre within h) are one;
-    kinds re-read with all of them (a surface trapped outside with a black hole outside it is an
+    """Trapped and null surfaces at the same place (median radius and centre within h) are one
+    (the reading with the smaller residual is kept); kinds re-read with all of them (a surface trapped outside with a black hole outside it is an
     inner horizon), outermost first."""
     out: list[dict] = []
     for s in sorted(surfaces, key=lambda s: -s["r_median"]):
@@ -76,10 +77,11 @@ def merge(surfaces: list[dict], h: float) -> list[dict]:
                 and np.linalg.norm(np.asarray(o["centre"]) - np.asarray(s["centre"])) <= h]
         if same:
             o = same[0]
-            if s["method"] not in o["method"]:
-                o["method"] += "+" + s["method"]
-            if o["kind"] == "marginal" and s["kind"] != "marginal":
-                o["kind"] = s["kind"]
+            method = o["method"] if s["method"] in o["method"] else o["method"] + "+" + s["method"]
+            if s["kind"] != "marginal" and (o["kind"] == "marginal" or s["residual_max"] < o["residual_max"]):
+                o.clear()
+                o.update(s)  # the better converged of the two readings of one surface
+            o["method"] = method
             continue
         out.append(dict(s))
     for k, s in enumerate(out):
@@ -96,8 +98,18 @@ def _geometry(sf, k, G, dG, live_metric):
     return SliceGeometry(G, dG, axes, float(sf.times[k]))
 
 
-def _surfaces_about(geom, centre, finder, opts):
+def _surfaces_about(geom, centre, finder, opts, extra_starts=()):
+    """The finder's surfaces about ``centre``; where it finds no black hole there, the other starts
+    (the grid origin, the node of largest G_tt) are tried; re-centred on the hole it finds."""
     found = finder(geom, centre, opts)
+    for start in extra_starts:
+        if any(s["kind"] == "black_hole" for s in counted(found)):
+            break
+        if np.linalg.norm(start - centre) <= geom.h:
+            continue
+        other = finder(geom, start, opts)
+        if any(s["kind"] == "black_hole" for s in counted(other)):
+            found, centre = other, start
     bh = [s for s in counted(found) if s["kind"] == "black_hole"]
     if bh and np.linalg.norm(bh[0]["centre"] - centre) > 0.25 * geom.h:
         again = finder(geom, bh[0]["centre"], opts)
@@ -106,6 +118,12 @@ def _surfaces_about(geom, centre, finder, opts):
     if bh:
         return found, bh[0]["centre"], "centroid of the outermost black-hole horizon"
     return found, centre, None
+
+
+def _starts(sf, g_tt: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Second and third starts of the search: the grid origin and the node of largest G_tt."""
+    idx = np.unravel_index(int(np.argmax(g_tt)), g_tt.shape)
+    return np.zeros(sf.d - 1), np.array([a[i] for a, i in zip(sf.axes[1:], idx)])
 
 
 def _radii(surfaces: list[dict]) -> list[float]:
@@ -135,11 +153,16 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
         dGs.append(dG)
         geom = _geometry(sf, k, sf.G[k], dG, live_metric)
         c0, cmethod = structure_centre(sf.G[k, ..., 0, 0], sf.axes[1:])
-        trapped, centre, how = _surfaces_about(geom, c0, trapped_surfaces, opts)
-        sl = static_limit_surfaces(sf.G[k, ..., 0, 0], sf.axes[1:], centre)
+        trapped, centre, how = _surfaces_about(geom, c0, trapped_surfaces, opts, _starts(sf, sf.G[k, ..., 0, 0]))
+        exact = getattr(geom, "exact", False)
+        sl = static_limit_surfaces(sf.G[k, ..., 0, 0], sf.axes[1:], centre, g_tt_at=geom.g_tt_at if exact else None)
+        dG_nodes = None
+        if exact:  # the metric's derivatives at the nodes from the live field
+            nodes = grid_points(tuple(sf.axes[1:])).reshape(-1, sf.d - 1)
+            dG_nodes = np.moveaxis(geom.at(nodes).dg, 1, 0).reshape((sf.d,) + sf.G.shape[1:])
         slices.append({"t": float(sf.times[k]), "centre": centre, "centre_method": how or cmethod,
                        "trapped": [_public(s) for s in trapped], "static_limit_reading": sl,
-                       "twist": twist(sf.G[k], dG, sf.axes[1:], centre)})
+                       "twist": twist(sf.G[k], dG, sf.axes[1:], centre, dG_nodes)})
     # the median-over-time field
     Gm = np.median(sf.G, axis=0)
     dGm = np.median(np.stack(dGs), axis=0) if T > 1 else dGs[0]
@@ -171,7 +194,7 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
                           "static_limit": [x["r_median"] for x in sl["surfaces"]],
                           "static_limit_surfaces": sl["surfaces"], "g_tt_signs": sl["signs"]})
     median_surfaces = merge([_public(s) for s in trapped_m] + null_m, h)
-    sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m)
+    sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m)  # the median field exists on the grid only
     verdicts = [p["verdict"] for p in per_slice]
     bhs = [p["black_hole_horizon"] for p in per_slice]
     verdict = field_verdict(verdicts, bhs, stationary, static)

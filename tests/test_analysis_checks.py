@@ -10,8 +10,7 @@ import pytest
 import sympy as sp
 import torch
 
-from analysis.checks import (clamp_check, cross_terms, genuine_horizon, signature_check, staticity,
-                             symmetry_check)
+from analysis.checks import clamp_check, cross_terms, signature_check, symmetry_check
 from analysis.curvature import curvature_scalars, field_invariants
 from analysis.fits import fit_btz, fit_reissner_nordstrom, fit_schwarzschild
 from analysis.profiles import g_tt_profiles, radial_bins
@@ -123,30 +122,33 @@ def test_injected_anisotropy_is_seen():
     assert sym["anisotropy"] > 0.05
 
 
-# ---------------------------------------------------------------- staticity
+# ---------------------------------------------------------------- stationarity
 
-def test_static_reference_is_static():
-    sf = ref_field("btz:M=0.25", 24, slices=3)
-    st = staticity(sf, g_tt_profiles(sf))
-    assert st["is_static"] is True and st["max_relative_variation"] == 0.0 and st["verdicts_agree"]
-    one = ref_field("btz:M=0.25", 24, slices=1)
-    assert staticity(one, g_tt_profiles(one))["is_static"] is None
+def test_static_reference_is_stationary_pointwise():
+    from analysis.stationarity import local_change
+
+    assert local_change(ref_field("btz:M=0.25", 24, slices=3).G)["max_local_change"] == 0.0
+    assert local_change(ref_field("btz:M=0.25", 24, slices=1).G)["max_local_change"] is None
 
 
-def test_time_dependence_is_reported():
+def test_time_dependence_is_a_dynamical_black_hole():
+    """BTZ-EF with M(t) = 0.25(1 + t/2): a horizon r = √M(t) on every slice that grows — read from the
+    sampled slices alone (∂_t G by differences between them)."""
+    from analysis.validate import analyse_horizons
+
     ref = parse_reference("btz-ef:M=0.25,l=1")
     axes = grid_axes(3, resolution=32, slices=3, include_origin=False)
     x = np.stack(np.meshgrid(*axes, indexing="ij"), -1)
-    G = ref.metric(x, M=0.25 * (1.0 + 0.5 * x[..., 0]))  # M(t): still a black hole on every slice
+    G = ref.metric(x, M=0.25 * (1.0 + 0.5 * x[..., 0]))
     sf = SampledField(G, axes, (-1, 1, 1))
-    prof = g_tt_profiles(sf)
-    st = staticity(sf, prof)
-    assert prof["verdict"] == "black_hole" and st["verdicts_agree"]
-    assert st["is_static"] is False and st["max_relative_variation"] > 0.05 and "varies" in st["reason"]
+    hz = analyse_horizons(sf)
     h = sf.spatial_spacing
-    np.testing.assert_allclose(st["horizon_spread"], [math.sqrt(0.375) - math.sqrt(0.125)], atol=1e-3 * h)
-    ok, why = genuine_horizon(prof["verdict"], signature_check(sf), st)
-    assert not ok and "not static" in why
+    assert hz["stationarity"]["is_stationary"] is False and hz["stationarity"]["max_local_change"] > 0.05
+    assert hz["verdict"] == "dynamical_black_hole" and hz["black_hole_horizon"] is True
+    for p, t in zip(hz["per_slice"], axes[0]):
+        assert p["horizons"][-1] == pytest.approx(math.sqrt(0.25 * (1 + 0.5 * t)), abs=0.25 * h)
+    np.testing.assert_allclose(hz["stationarity"]["horizon_spread"], [math.sqrt(0.375) - math.sqrt(0.125)],
+                               atol=0.25 * h)
 
 
 # ---------------------------------------------------------------- clamp
@@ -266,12 +268,14 @@ def test_finite_difference_invariants_match_the_references():
 
 # ---------------------------------------------------------------- judgement
 
-def test_genuine_horizon_needs_all_three():
-    sig_ok, sig_bad = {"violations": 0}, {"violations": 4}
-    static, moving = {"is_static": True, "reason": ""}, {"is_static": False, "reason": "G varies"}
-    assert genuine_horizon("black_hole", sig_ok, static)[0]
-    assert not genuine_horizon("shell_flip", sig_ok, static)[0]
-    ok, why = genuine_horizon("black_hole", sig_bad, moving)
-    assert not ok and "4 signature violations" in why and "G varies" in why
-    ok, why = genuine_horizon("black_hole", sig_ok, {"is_static": None, "reason": "staticity unknown: one slice"})
-    assert not ok and "unknown" in why
+def test_genuine_horizon_names_what_failed():
+    from analysis.verdicts import genuine
+
+    ok, why = genuine("black_hole", ["black_hole"] * 3, 0, None)
+    assert ok
+    ok, why = genuine("rotating_black_hole", ["rotating_black_hole"], 0, None)
+    assert not ok and "rotates" in why
+    ok, why = genuine("black_hole", ["black_hole"], 4, "the field is not static")
+    assert not ok and "4 signature violations" in why and "not static" in why
+    ok, why = genuine("time_dependent", ["g_tt_flip", "no_horizon"], 0, None)
+    assert not ok and "g_tt_flip, no_horizon" in why

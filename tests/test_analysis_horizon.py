@@ -20,28 +20,35 @@ FAST = dict(symmetry_samples=200, paths=32)
 
 @pytest.mark.parametrize("name,res,verdict,genuine", [
     ("btz:M=0.25,l=1", 32, "black_hole", True), ("btz-ef:M=0.5,l=1", 32, "black_hole", True),
-    ("schwarzschild-ks:M=0.15", 16, "black_hole", True), ("schwarzschild-pg:M=0.15", 16, "black_hole", True),
-    ("rn:M=0.3,Q=0.28", 16, "shell_flip", False), ("minkowski:n=3", 17, "no_horizon", False)])
+    ("schwarzschild-ks:M=0.15", 24, "black_hole", True), ("schwarzschild-pg:M=0.15", 24, "black_hole", True),
+    ("schwarzschild:M=0.15", 24, "black_hole", True),
+    ("rn:M=0.3,Q=0.28", 24, "charged_black_hole", False), ("minkowski:n=3", 17, "no_horizon", False)])
 def test_references(name, res, verdict, genuine):
     res_ = analyse(name, resolution=res, slices=2, **FAST)
-    assert res_["verdict"] == verdict and res_["genuine_horizon"] is genuine
+    assert res_["verdict"] == verdict and res_["genuine_horizon"] is genuine, res_["genuine_reason"]
+    assert res_["verdict"] == res_["references"]["source"]["verdict"]  # the reference's own closed-form answer
     assert res_["signature"]["violations"] == 0 and res_["static"]["is_static"] is True
+    assert res_["black_hole_horizon"] is (verdict != "no_horizon")
     assert res_["references"]["source"]["name"].startswith(name.split(":")[0].replace("rn", "reissner-nordstrom"))
     json.dumps(res_, allow_nan=False)  # strictly JSON
 
 
 def test_json_schema_keys():
     res = analyse("btz-ef:M=0.5,l=1", resolution=24, slices=2, **FAST)
-    for key in ("verdict", "horizons", "g_tt_center", "g_tt_far", "genuine_horizon", "per_slice", "references"):
+    for key in ("verdict", "horizons", "horizon_surfaces", "static_limit", "static_limit_surfaces", "centre",
+                "black_hole_horizon", "g_tt_center", "g_tt_far", "genuine_horizon", "genuine_reason", "per_slice",
+                "references"):
         assert key in res
     assert {"violations", "points"} <= set(res["signature"])
-    assert {"is_static", "max_relative_variation"} <= set(res["static"])
+    assert {"is_static", "is_stationary", "twist", "max_local_change"} <= set(res["static"])
     assert {"max_abs", "radial_max", "tangential_max"} <= set(res["cross_terms"])
     assert "anisotropy" in res["symmetry"]
-    assert {"t", "verdict", "horizons"} <= set(res["per_slice"][0])
+    assert {"t", "verdict", "horizons", "horizon_surfaces", "centre", "static_limit"} <= set(res["per_slice"][0])
+    assert {"kind", "r_median", "r_min", "r_max", "area", "centre", "method"} <= set(res["horizon_surfaces"][0])
     assert {"fits", "invariants"} <= set(res["references"])
-    assert res["horizons"] == sorted(res["horizons"]) and res["schema"] == "lorentz-horizon/1"
-    assert res["horizons"][0] == pytest.approx(np.sqrt(0.5), abs=1e-9)
+    assert res["horizons"] == sorted(res["horizons"]) and res["schema"] == "lorentz-horizon/2"
+    assert res["horizons"][0] == pytest.approx(np.sqrt(0.5), abs=0.25 * res["grid"]["spacing"])
+    assert res["static_limit"][0] == pytest.approx(np.sqrt(0.5), abs=0.25 * res["grid"]["spacing"])
     with pytest.raises(TypeError, match="unknown option"):
         analyse("btz", colour="red")
 
@@ -64,29 +71,35 @@ def test_checkpoint_analysis(tiny_checkpoint, tmp_path):
     assert res["clamp"]["L_center"] == pytest.approx(6.0, abs=1e-3)  # L(0) of the default clamp
     assert res["clamp"]["ceiling"] == pytest.approx(-np.exp(2 * res["clamp"]["L_center"]), rel=1e-12)
     assert res["symmetry"]["method"] == "direct"
-    assert res["g_tt_center_r"] == 0.0 and res["verdict"] in {p["verdict"] for p in res["per_slice"]} | {
-        "time_dependent"}
-    # the saved field carries mu and L, so the npz analysis repeats the checkpoint's numbers
+    assert res["g_tt_center_r"] == 0.0 and res["static"]["geometry"] == "live field"
+    assert res["static"]["time_derivative"].startswith("the field itself")
+    # the saved field carries mu and L, so the npz analysis repeats the checkpoint's grid numbers; its horizons
+    # are read from the grid and its time derivative from differences between slices
     again = analyse(str(tmp_path / "ck.npz"), **FAST)
-    assert again["verdict"] == res["verdict"] and again["horizons"] == res["horizons"]
+    assert again["g_tt_center"] == res["g_tt_center"] and again["static_limit"] == res["static_limit"]
     assert again["clamp"]["saturated_share"] == res["clamp"]["saturated_share"]
     assert again["signature"] == res["signature"]
+    assert again["static"]["time_derivative"].startswith("finite differences")
 
 
 def test_frozen_static_field_keeps_its_separation(tiny_checkpoint):
     """A field that ignores t (frozen_axes=(0,)) separates the same with t frozen or reversed."""
-    from analysis.checks import apply_separation, separation_check
+    from analysis.checks import separation_check
+    from analysis.horizon import _static_section
     from analysis.sampled import LiveField
 
     live = LiveField(tiny_checkpoint)
     live.field.readout.mask[0] = 0.0  # the grid readout drops t: G(t, x) = G(0, x)
     sep = separation_check(live, paths=32)
     assert sep["frozen_t0"] == pytest.approx(sep["fresh"], rel=1e-12)
-    assert apply_separation({"is_static": True, "reason": "G is the same"}, sep)["separation_from_time"] is False
+    st = {"is_stationary": True, "is_static": True, "tolerance": 0.05, "max_local_change": 0.0, "local_change_p99": 0.0,
+          "horizon_spread": None, "centre_drift": 0.0, "twist": 0.0, "twist_tolerance": 0.02, "twist_per_slice": [0.0],
+          "rotating": False, "rotation_axis": None, "time_derivative": "", "geometry": ""}
+    assert _static_section(st, sep)["separation_from_time"] is False
     # and a separation that vanishes when t is frozen is flagged as coming from time
     made_up = {"fresh": 15.0, "frozen_t0": 1.0, "t_reversed": 0.14, "log_share_retained_frozen": 0.0}
-    st = apply_separation({"is_static": True, "reason": "G is the same on every time slice"}, made_up)
-    assert st["separation_from_time"] is True and st["is_static"] is False and "time dependence" in st["reason"]
+    out = _static_section(st, made_up)
+    assert out["separation_from_time"] is True and out["is_static"] is False and "time dependence" in out["reason"]
 
 
 def run_cli(args, capsys):
@@ -108,7 +121,8 @@ def test_cli_table_json_and_expect(capsys, tmp_path):
     assert code == 0 and json.loads((tmp_path / "r.json").read_text())["verdict"] == "black_hole" and "verdict" in out
     code, _, err = run_cli(["btz:M=0.25", "--resolution", "24", "--slices", "2", "--expect", "shell_flip"], capsys)
     assert code == 1 and "expected verdict shell_flip, got black_hole" in err
-    code, _, _ = run_cli(["rn:M=0.3,Q=0.28", "--resolution", "16", "--slices", "1", "--expect", "shell_flip"], capsys)
+    code, _, _ = run_cli(["rn:M=0.3,Q=0.28", "--resolution", "24", "--slices", "1", "--expect", "charged_black_hole"],
+                         capsys)
     assert code == 0
 
 
@@ -138,7 +152,7 @@ def test_every_bad_input_exits_2_with_one_line(capsys, tmp_path):
         ([_bad_npz(tmp_path / "shape.npz", **{**arrays, "axis_1": ok.axes[1][:3]})], "axis_1"),
         ([_bad_npz(tmp_path / "asym.npz", **{**arrays, "G": asym})], "not symmetric"),
         ([_bad_npz(tmp_path / "inf.npz", **{**arrays, "G": nonfinite})], "non-finite"),
-        (["kerr:M=1"], "neither a file nor a known reference"),
+        (["kerr-newman:M=1"], "neither a file nor a known reference"),
         (["btz:Q=1"], "no parameter 'Q'"),
         (["btz:M=x"], "cannot read"),
         (["schwarzschild-ks", "--resolution", "9"], "singular"),

@@ -1,0 +1,237 @@
+"""Horizons as physics defines them, against fields whose truth is known in closed form.
+
+One battery runs over every reference family (each carries its exact horizons, static limit and
+verdict: ``truth(t)``): every expected horizon is found as a counted surface of the right kind,
+pointwise within a quarter of the grid spacing (a wider, stated bound where the chart is singular
+on the horizon), the static limit G_tt = 0 where it differs from the horizon, and the field's
+verdict.  Then: convergence of the horizon as the grid refines (its order), noise on every
+component, two implementations agreeing (covariant against 3+1 expansions; grid against live
+evaluation), horizon areas in closed form (Kerr 4π(r₊² + a²)), a white hole, and the surface
+derivatives against finite differences.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from analysis.expansions import expansions, expansions_3p1
+from analysis.horizons import trapped_surfaces
+from analysis.references import parse_reference
+from analysis.sampled import SampledField, grid_axes, grid_points, sample_reference
+from analysis.slicing import LiveGeometry, SliceGeometry
+from analysis.surfaces import StarSurface, basis, directions
+from analysis.validate import analyse_horizons
+from analysis.verdicts import counted
+
+QUARTER = 0.25
+
+
+def reference_field(name: str, res: int, times=(0.0,)):
+    ref = parse_reference(name)
+    axes = grid_axes(ref.dimension, resolution=res, times=list(times), include_origin=ref.regular_at_origin)
+    return ref, sample_reference(ref, axes)
+
+
+def worst_error(surface: dict, truth: dict) -> float:
+    """Largest |distance from the true centre − true radius| over the surface's points."""
+    u = surface["_y"] - truth["centre"]
+    r = np.linalg.norm(u, axis=-1)
+    return float(np.abs(r - truth["radius"](u / r[:, None])).max())
+
+
+def matches(surfaces: list[dict], truth: dict, h: float) -> float:
+    """The smallest worst error, in grid spacings, of a counted surface of the truth's kind."""
+    errs = [worst_error(s, truth) / h for s in counted(surfaces) if s["kind"] == truth["kind"]]
+    return min(errs) if errs else math.inf
+
+
+# (name, resolution, times, bound on the horizon error in grid spacings, horizons the grid cannot resolve)
+FAMILIES = [
+    ("schwarzschild-ks:M=0.15", 32, (0.0,), QUARTER, ()),
+    ("schwarzschild-pg:M=0.15", 32, (0.0,), QUARTER, ()),
+    ("schwarzschild:M=0.15", 32, (0.0,), QUARTER, ()),  # static chart: the null surface
+    ("reissner-nordstrom-ks:M=0.4,Q=0.38", 32, (0.0,), QUARTER, ()),  # r₋ = 0.275, r₊ = 0.525
+    ("kerr-ks:M=0.25,a=0.1", 32, (0.0,), QUARTER, ("inner",)),  # r₋ = 0.021 lies at the ring singularity
+    ("btz-ef:M=0.25,l=1", 64, (0.0,), QUARTER, ()),  # null slices
+    ("btz:M=0.25,l=1", 64, (0.0,), QUARTER, ()),
+    ("btz-rotating:M=0.5,J=0.4,l=1", 64, (0.0,), QUARTER, ()),
+    ("de-sitter:l=0.8", 32, (0.0,), QUARTER, ()),
+    ("de-sitter-pg:l=0.8", 32, (0.0,), QUARTER, ()),
+    ("schwarzschild-de-sitter:M=0.1,l=0.9", 32, (0.0,), QUARTER, ()),
+    ("schwarzschild-de-sitter-ks:M=0.1,l=0.9", 32, (0.0,), QUARTER, ()),
+    ("vaidya:M0=0.15,M1=0.2", 32, (-1.0, 0.0, 1.0), QUARTER, ()),  # null slices, M(v)
+    ("vaidya-ks:M0=0.15,M1=0.2", 32, (-1.0, 0.0, 1.0), QUARTER, ()),
+    ("schwarzschild-boosted:M=0.15,v=0.3", 32, (-1.0, 0.0, 1.0), QUARTER, ()),  # moves: the centre follows it
+    ("schwarzschild-isotropic:M=0.6", 64, (0.0,), QUARTER, ()),  # time-symmetric: the throat ρ = M/2
+    ("minkowski:n=4", 17, (0.0,), QUARTER, ()),
+]
+
+
+@pytest.fixture(scope="module")
+def analysed():
+    cache = {}
+
+    def get(name, res, times):
+        key = (name, res, times)
+        if key not in cache:
+            ref, sf = reference_field(name, res, times)
+            cache[key] = (ref, sf, analyse_horizons(sf, ref.metric, known_stationary=not ref.time_dependent))
+        return cache[key]
+    return get
+
+
+@pytest.mark.parametrize("name,res,times,bound,unresolvable", FAMILIES, ids=[f[0].split(":")[0] for f in FAMILIES])
+def test_every_family_has_its_closed_form_horizons_and_verdict(analysed, name, res, times, bound, unresolvable):
+    ref, sf, hz = analysed(name, res, times)
+    h = sf.spatial_spacing
+    assert hz["verdict"] == ref.truth(0.0)["verdict"], (hz["verdict"], [p["verdict"] for p in hz["per_slice"]])
+    for p in hz["per_slice"]:
+        truth = ref.truth(p["t"])
+        for t in truth["horizons"]:
+            if t["kind"] in unresolvable:
+                continue
+            assert matches(p["horizon_surfaces"], t, h) <= bound, (p["t"], t["kind"], p["horizons"])
+        n_expected = len([t for t in truth["horizons"] if t["kind"] not in unresolvable])
+        assert len(counted(p["horizon_surfaces"])) >= n_expected
+    assert hz["black_hole_horizon"] is any(t["kind"] == "black_hole" for t in ref.truth(0.0)["horizons"])
+
+
+def test_the_ergosurface_of_kerr_is_the_static_limit_not_the_horizon(analysed):
+    ref, sf, hz = analysed("kerr-ks:M=0.25,a=0.1", 32, (0.0,))
+    h = sf.spatial_spacing
+    M, a = 0.25, 0.1
+    r_plus = M + math.sqrt(M * M - a * a)
+    outer = hz["static_limit_surfaces"][-1]
+    assert outer["r_max"] == pytest.approx(math.sqrt(4 * M * M + a * a), abs=QUARTER * h)  # equator
+    assert outer["r_min"] == pytest.approx(r_plus, abs=QUARTER * h)  # poles: it touches the horizon
+    bh = [s for s in counted(hz["horizon_surfaces"]) if s["kind"] == "black_hole"][0]
+    assert bh["r_max"] < outer["r_max"] - 0.01  # the horizon lies inside the ergosurface on the equator
+    assert hz["stationarity"]["is_stationary"] and hz["stationarity"]["rotating"]
+    assert abs(hz["stationarity"]["rotation_axis"][2]) > 0.99  # about z
+    assert bh["area"] == pytest.approx(4 * math.pi * (r_plus**2 + a * a), rel=5e-3)
+
+
+def test_boyer_lindquist_kerr_needs_the_live_field():
+    """In Boyer–Lindquist coordinates g_rr and g^φφ have poles on the horizon.  Read from the grid, the
+    null surface is found (within half a spacing) but flagged unresolved, so it does not count and no
+    black hole is claimed; read from the metric itself (as a checkpoint is), it is the r₊ spheroid."""
+    ref, sf = reference_field("kerr:M=0.25,a=0.1", 32)
+    truth = ref.truth(0.0)["horizons"][0]
+    h = sf.spatial_spacing
+    grid = analyse_horizons(sf, ref.metric, known_stationary=True)
+    cand = [s for s in grid["horizon_surfaces"] if s["method"] == "null_surface"]
+    assert cand and not cand[0]["resolved"] and worst_error(cand[0], truth) <= 0.5 * h
+    assert grid["black_hole_horizon"] is False and grid["verdict"] != "rotating_black_hole"
+    live = analyse_horizons(sf, ref.metric, live=True, known_stationary=True)
+    assert live["verdict"] == "rotating_black_hole"
+    assert matches(live["horizon_surfaces"], truth, h) <= 0.05
+
+
+def test_areas_in_closed_form(analysed):
+    _, _, hz = analysed("schwarzschild-ks:M=0.15", 32, (0.0,))
+    assert hz["horizon_surfaces"][0]["area"] == pytest.approx(4 * math.pi * 0.3**2, rel=5e-3)
+    _, _, hz = analysed("btz-ef:M=0.25,l=1", 64, (0.0,))
+    assert hz["horizon_surfaces"][0]["area"] == pytest.approx(2 * math.pi * 0.5, rel=1e-3)  # a length in 2+1
+    _, _, hz = analysed("schwarzschild-isotropic:M=0.6", 64, (0.0,))
+    assert hz["horizon_surfaces"][0]["area"] == pytest.approx(4 * math.pi * (2 * 0.6) ** 2, rel=5e-3)  # r_areal = 2M
+
+
+def test_the_moving_hole_is_found_about_its_own_centre(analysed):
+    ref, sf, hz = analysed("schwarzschild-boosted:M=0.15,v=0.3", 32, (-1.0, 0.0, 1.0))
+    for p in hz["per_slice"]:
+        assert p["centre"][0] == pytest.approx(0.3 * p["t"], abs=0.25 * sf.spatial_spacing)
+    assert hz["stationarity"]["is_stationary"] is False and hz["stationarity"]["centre_drift"] > 0.5
+
+
+def test_horizon_converges_as_the_grid_refines():
+    """Kerr–Schild Kerr on one slice at 12, 16, 24 nodes per axis: the error falls at least as h²
+    (measured order printed by the assertion message)."""
+    errs, hs = [], []
+    for res in (12, 16, 24):
+        ref, sf = reference_field("kerr-ks:M=0.25,a=0.1", res)
+        geom = SliceGeometry(sf.G[0], np.zeros_like(sf.G[0]), sf.axes[1:], 0.0)
+        found = [s for s in trapped_surfaces(geom, np.zeros(3)) if s["kind"] == "black_hole"]
+        errs.append(worst_error(found[0], ref.truth(0.0)["horizons"][0]))
+        hs.append(sf.spatial_spacing)
+    order = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    assert errs[0] > errs[1] > errs[2] and order >= 2.0, (errs, order)
+
+
+def test_noise_on_every_component():
+    """Schwarzschild–KS with symmetric noise of 1e-4 on every component of G at every node."""
+    ref, sf = reference_field("schwarzschild-ks:M=0.15", 32, (-0.5, 0.0, 0.5))
+    rng = np.random.default_rng(1)
+    noise = 1e-4 * rng.normal(size=sf.G.shape)
+    noisy = SampledField(sf.G + 0.5 * (noise + np.swapaxes(noise, -1, -2)), sf.axes, sf.signature)
+    hz = analyse_horizons(noisy)
+    h = sf.spatial_spacing
+    assert hz["verdict"] == "black_hole" and hz["stationarity"]["is_stationary"] and hz["stationarity"]["is_static"]
+    for p in hz["per_slice"]:
+        assert matches(p["horizon_surfaces"], ref.truth(0.0)["horizons"][0], h) <= QUARTER
+
+
+def test_a_white_hole_is_past_trapped():
+    """Painlevé–Gullstrand with t → −t (outgoing shift): θ_in = 0 at r = 2M, anti-trapped inside."""
+    ref, sf = reference_field("schwarzschild-pg:M=0.15", 32)
+    G = sf.G.copy()
+    G[..., 0, 1:] *= -1.0
+    G[..., 1:, 0] *= -1.0
+    hz = analyse_horizons(SampledField(G, sf.axes, sf.signature), known_stationary=True)
+    kinds = {s["kind"] for s in counted(hz["horizon_surfaces"])}
+    assert hz["verdict"] == "white_hole" and kinds == {"white_hole"}
+    assert hz["horizons"][0] == pytest.approx(0.3, abs=QUARTER * sf.spatial_spacing)
+
+
+@pytest.mark.parametrize("name", ["schwarzschild-pg:M=0.15", "schwarzschild-ks:M=0.15", "kerr-ks:M=0.25,a=0.1"])
+def test_covariant_and_3p1_expansions_agree(name):
+    """Two implementations: θ of the t = const 2-surface from the spacetime metric, and
+    Θ = ±D·s + K_ss − K of the 3+1 split — the same sign everywhere on spheres, so the same roots."""
+    ref = parse_reference(name)
+    geom = LiveGeometry(ref.metric, grid_axes(4, resolution=8, slices=1)[1:], 0.0, delta=1e-5)
+    surf = StarSurface(np.zeros(3), 3, 0, directions(3, 40))
+    for r in np.linspace(0.2, 0.8, 13):
+        sp = surf.points(np.array([r * surf.basis.constant]))
+        pg = geom.at(sp.y)
+        a, b = expansions(pg, sp), expansions_3p1(pg, sp)
+        assert a[2].all() and b[2].all()
+        for x, y in zip(a[:2], b[:2]):
+            big = np.abs(x) > 1e-6
+            assert np.all(np.sign(x[big]) == np.sign(y[big])), (name, r)
+    if name.startswith("schwarzschild-pg"):  # the closed form Θ_out = (2/r)(1 − √(2M/r))
+        sp = surf.points(np.array([0.6 * surf.basis.constant]))
+        assert expansions_3p1(geom.at(sp.y), sp)[0] == pytest.approx((2 / 0.6) * (1 - math.sqrt(0.3 / 0.6)), rel=1e-6)
+
+
+def test_live_and_grid_geometry_find_the_same_horizon():
+    ref, sf = reference_field("kerr-ks:M=0.25,a=0.1", 32)
+    grid = SliceGeometry(sf.G[0], np.zeros_like(sf.G[0]), sf.axes[1:], 0.0)
+    live = LiveGeometry(ref.metric, sf.axes[1:], 0.0, delta=1e-5)
+    a = [s for s in trapped_surfaces(grid, np.zeros(3)) if s["kind"] == "black_hole"][0]
+    b = [s for s in trapped_surfaces(live, np.zeros(3)) if s["kind"] == "black_hole"][0]
+    assert a["r_median"] == pytest.approx(b["r_median"], abs=0.05 * sf.spatial_spacing)
+    assert worst_error(b, ref.truth(0.0)["horizons"][0]) < 1e-3 * sf.spatial_spacing  # exact evaluation
+
+
+@pytest.mark.parametrize("D,degree", [(2, 8), (3, 6)])
+def test_surface_derivatives_against_finite_differences(D, degree):
+    b = basis(D, degree)
+    n = directions(D, 2000)
+    V = b.values(n)
+    assert np.abs(V.T @ V / len(n) - np.eye(b.size)).max() < 5e-3  # orthonormal on the sphere (quadrature)
+    rng = np.random.default_rng(0)
+    a = b.sphere(0.5) + 0.02 * rng.normal(size=b.size)
+    c = np.array([0.1, -0.05, 0.02][:D])
+    sp = StarSurface(c, D, degree, directions(D, 9)).points(a)
+
+    def F(y):
+        u = y - c
+        r = np.linalg.norm(u, axis=-1)
+        return r - b.values(u / r[:, None]) @ a
+
+    eye, e1, e2 = np.eye(D), 1e-6, 1e-4
+    assert np.abs(F(sp.y)).max() < 1e-14
+    grad = lambda y: np.stack([(F(y + e1 * eye[i]) - F(y - e1 * eye[i])) / (2 * e1) for i in range(D)], -1)  # noqa: E731
+    np.testing.assert_allclose(grad(sp.y), sp.dF, atol=1e-8)
+    hess = np.stack([(grad(sp.y + e2 * eye[j]) - grad(sp.y - e2 * eye[j])) / (2 * e2) for j in range(D)], -1)
+    np.testing.assert_allclose(hess, sp.ddF, atol=2e-4 * np.abs(sp.ddF).max())
