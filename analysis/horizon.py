@@ -12,45 +12,60 @@ Python API: ``analyse(source, **options) -> dict``, the JSON result (``analyse_f
 (result, SampledField) from one sampling; ``summary_lines(result)`` is the table).  Options
 and defaults are ``DEFAULTS``: resolution, slices, times, chunk, device, margin, zero_tol,
 static_tol, symmetry_samples, paths, seed, fit_core, save_field.  Its schema
-("lorentz-horizon/1"; radii and coordinates in grid units, arrays as lists, NaN/inf → null):
+("lorentz-horizon/2"; radii and coordinates in grid units, arrays as lists, NaN/inf → null;
+the README documents every key with its definition):
 
-  schema              "lorentz-horizon/1"
+  schema              "lorentz-horizon/2"
   source              {kind: checkpoint|sampled|reference, name, meta}
   grid                {shape [N_0..], dimension d, spacing h, times [..], r_max, points, resolution}
-  verdict             black_hole | shell_flip | no_horizon | inverted_horizon | inverted_shell |
-                      g_tt_positive_everywhere | multiple_crossings | degenerate | time_dependent
-                      (time_dependent: the per-slice verdicts differ)
-  verdict_over_time   verdict of the median-over-time profile
-  horizons            crossing radii of the median-over-time G_tt profile, ascending
-  touches             radii where G_tt comes within tolerance of zero without changing sign
-  g_tt_center, g_tt_center_r   G_tt in the innermost radial bin (median over time) and its radius
-  g_tt_far, far_range          G_tt over r ∈ [0.85, 0.95]·r_max (median)
-  genuine_horizon, genuine_reason   black_hole ∧ no signature violations ∧ static, and why (not)
-  signature           {expected, points, violations, degenerate, margin, violation_patterns
-                       {"2-1+": n, …}, violation_r_range, min_abs_eigenvalue_ratio,
-                       det_identity {max_abs_log_error, median_abs_log_error} | null}
-  profile             {r [B], counts [B], g_tt_over_time [B], g_tt [T][B] (angular medians),
-                       g_tt_mean [T][B] (angular means), bin_width, plus the over-time sign
-                       reading: signs, sign_changes, tolerance, crossings [{r, inside_sign, bracket}]}
-  per_slice           [{t, verdict, horizons, touches, sign_changes, g_tt_center, g_tt_far, …}]
-  static              {is_static (null: one slice), reason, max_relative_variation, per_slice_variation,
-                       pointwise_p99, g_tt_profile_variation, tolerance, verdicts_agree,
-                       per_slice_verdicts, horizon_spread, separation {paths, fresh, frozen_t0,
-                       t_reversed, log_share_retained_frozen} | null, separation_from_time}
+  verdict             the field's verdict (``analysis.verdicts``): black_hole | rotating_black_hole |
+                      charged_black_hole | distorted_black_hole | dynamical_black_hole | white_hole |
+                      cosmological_horizon | black_hole_and_cosmological_horizon | shell_flip | g_tt_flip |
+                      no_horizon | inverted_horizon | inverted_shell | g_tt_positive_everywhere |
+                      multiple_crossings | degenerate | time_dependent
+  verdict_over_time   the verdict of the median-over-time field
+  horizons            median radii (about the centre, ascending) of the counted horizon surfaces of
+                      the median-over-time field — null or trapped surfaces, not G_tt roots
+  horizon_surfaces    [{kind black_hole|inner|white_hole|cosmological|marginal, method trapped_surface|
+                       null_surface (joined by + when both find it), condition, r_median, r_min, r_max,
+                       area (length in 2+1; null where the chart is singular on it), centre, residual_max,
+                       converged, resolution, resolved, bifurcate, orientation, inside_sign, outside_sign,
+                       g_tt_min, g_tt_max}] (outermost first; marginal or unresolved ones do not count)
+  static_limit, static_limit_surfaces   radii of the G_tt = 0 surfaces; [{r_median, r_min, r_max, inside_sign}]
+  g_tt_signs          signs of G_tt from the centre outwards (the pattern behind shell_flip, g_tt_flip, …)
+  centre, centre_method   the structure's centre on the median-over-time field and how it was found
+  black_hole_horizon  an outermost future-trapped (black-hole) horizon on every slice
+  genuine_horizon, genuine_reason   the paper's claim (verdict black_hole on every slice, no signature
+                      violations) and, if not, what failed
+  touches             radii where the angular-median G_tt comes within tolerance of zero without a sign change
+  g_tt_center, g_tt_center_r, g_tt_far, far_range   G_tt in the innermost radial bin about the grid
+                      origin (median over time) and over r ∈ [0.85, 0.95]·r_max
+  signature           {expected, points, violations, degenerate, margin, violation_patterns, violation_r_range,
+                       min_abs_eigenvalue_ratio, det_identity {max_abs_log_error, median_abs_log_error} | null}
+  profile             {r [B], counts [B], g_tt_over_time [B], g_tt [T][B], g_tt_mean [T][B], bin_width,
+                       signs, sign_changes, tolerance, crossings [{r, inside_sign, bracket}]} (about the origin)
+  per_slice           [{t, centre, centre_method, twist {twist, twist_median, twist_p95, axis}, verdict,
+                       horizons, horizon_surfaces, black_hole_horizon, static_limit, static_limit_surfaces,
+                       g_tt_signs, g_tt_center, g_tt_far, g_tt_profile {signs, crossings, touches, …}}]
+  static              {is_stationary, is_static (stationary and twist-free), tolerance, max_local_change,
+                       local_change_p99, horizon_spread, centre_drift, twist, twist_tolerance, twist_per_slice,
+                       rotating, rotation_axis, time_derivative, geometry, separation {paths, fresh, frozen_t0,
+                       t_reversed, log_share_retained_frozen} | null, separation_from_time, reason}
   clamp               {saturated_share, saturated_share_core, saturation_threshold, L_center,
                        ceiling = −exp(2 L(0)), center_relative_gap, center_at_ceiling, note} | null
   cross_terms         {max_abs, radial_max, tangential_max, far_abs, far_radial, far_tangential,
                        max_relative, far_relative, relative_to, far_range}
-  symmetry            {anisotropy (median), anisotropy_p95, anisotropy_max, samples, method
-                       direct|interpolation, r_range, measure} | null (d = 2)
-  references          {fits [{model, params, horizons, crossings, horizon_minus_crossing,
-                       residual_rms, relative_residual, r_range, points, reference, ricci [B],
-                       kretschmann [B], r_core?}],
-                       invariants {t, r [B], ricci [B], kretschmann [B], ricci_median,
-                       kretschmann_median, method, time_derivatives},
-                       source {name, horizons, g_tt_center, ricci, kretschmann (sympy strings),
-                       horizons_exact} | null (for a named reference)}
-  notes               plain-language findings (e.g. a saturated clamp, time dependence)
+  symmetry            {anisotropy (median), anisotropy_p95, anisotropy_max, samples, method, r_range, centre,
+                       measure} | null (d = 2) — about the field's centre
+  references          {fits [{model, params, horizons, crossings (the validator's horizons), flags, valid,
+                       horizon_minus_crossing, residual_rms, relative_residual, r_range, points, reference,
+                       ricci, kretschmann (null when flagged), r_core?}],
+                       invariants {t, r, ricci, kretschmann, ricci_median, kretschmann_median, method,
+                       time_derivatives, noise_sigma, noise_amplified, noise_flag, reliable},
+                       source (a named reference's closed-form facts: horizons with kinds, static limit,
+                       expected verdict, curvature) | null}
+  notes               plain-language findings (a saturated clamp, time dependence, unresolved surfaces,
+                      flagged fits, noisy curvature)
   options             the options the analysis ran with
 """
 

@@ -194,11 +194,14 @@ def verdict_section(result: dict) -> list[str]:
     clamp = result.get("clamp") or {}
     if clamp.get("note") and clamp["note"] not in notes:
         out.append(f'<p class="note">clamp: {E(clamp["note"])}</p>')
-    keys = [("verdict", "verdict"), ("horizons", "horizons (radii)"), ("g_tt_center", "G_tt at the centre"),
+    keys = [("verdict", "verdict"), ("horizons", "horizons (median radii about the centre)"),
+            ("static_limit", "static limit G_tt = 0 (radii)"), ("centre", "centre"),
+            ("black_hole_horizon", "black-hole horizon on every slice"), ("g_tt_center", "G_tt at the centre"),
             ("g_tt_far", "G_tt far (median)"), ("genuine_horizon", "genuine horizon"),
             ("signature.violations", "signature violations"), ("signature.points", "points checked"),
-            ("signature.degenerate", "degenerate points"), ("static.is_static", "static"),
-            ("static.max_relative_variation", "max relative variation over time"),
+            ("signature.degenerate", "degenerate points"), ("static.is_stationary", "stationary"),
+            ("static.is_static", "static (stationary, twist-free)"),
+            ("static.max_local_change", "largest local relative change over time"), ("static.twist", "twist of ξ = G_tμ"),
             ("static.separation.fresh", "separation, fresh paths"),
             ("static.separation.frozen_t0", "separation, field frozen at t = 0"),
             ("static.separation.t_reversed", "separation, t reversed"),
@@ -209,11 +212,19 @@ def verdict_section(result: dict) -> list[str]:
     flat = dict(flatten(result))
     rows = [(label, flat[k]) for k, label in keys if k in flat]
     out.append(table(rows, ("quantity", "value")))
+    surfaces = result.get("horizon_surfaces") or []
+    if surfaces:
+        out.append("<h3>Horizon surfaces (median-over-time field)</h3>")
+        out.append(table([(s.get("kind"), s.get("method"), s.get("r_median"), s.get("r_min"), s.get("r_max"),
+                           s.get("area"), s.get("resolved"), s.get("converged")) for s in surfaces],
+                         ("kind", "method", "r median", "r min", "r max", "area", "resolved", "converged")))
     per = result.get("per_slice") or []
     if per:
         out.append("<h3>Per time slice</h3>")
-        out.append(table([(p.get("t"), p.get("verdict"), p.get("horizons"), p.get("g_tt_center"), p.get("g_tt_far"))
-                          for p in per], ("t", "verdict", "horizons", "G_tt(0)", "G_tt far")))
+        out.append(table([(p.get("t"), p.get("verdict"), p.get("centre"),
+                           ", ".join(f"{s.get('kind')} {fmt(s.get('r_median'))}" for s in p.get("horizon_surfaces") or []),
+                           p.get("static_limit"), p.get("g_tt_center"), p.get("g_tt_far")) for p in per],
+                         ("t", "verdict", "centre", "horizon surfaces", "static limit", "G_tt(0)", "G_tt far")))
     return out
 
 

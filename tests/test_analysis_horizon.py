@@ -22,7 +22,7 @@ FAST = dict(symmetry_samples=200, paths=32)
     ("btz:M=0.25,l=1", 32, "black_hole", True), ("btz-ef:M=0.5,l=1", 32, "black_hole", True),
     ("schwarzschild-ks:M=0.15", 24, "black_hole", True), ("schwarzschild-pg:M=0.15", 24, "black_hole", True),
     ("schwarzschild:M=0.15", 24, "black_hole", True),
-    ("rn:M=0.3,Q=0.28", 24, "charged_black_hole", False), ("minkowski:n=3", 17, "no_horizon", False)])
+    ("rn:M=0.4,Q=0.38", 32, "charged_black_hole", False), ("minkowski:n=3", 17, "no_horizon", False)])
 def test_references(name, res, verdict, genuine):
     res_ = analyse(name, resolution=res, slices=2, **FAST)
     assert res_["verdict"] == verdict and res_["genuine_horizon"] is genuine, res_["genuine_reason"]
@@ -121,7 +121,7 @@ def test_cli_table_json_and_expect(capsys, tmp_path):
     assert code == 0 and json.loads((tmp_path / "r.json").read_text())["verdict"] == "black_hole" and "verdict" in out
     code, _, err = run_cli(["btz:M=0.25", "--resolution", "24", "--slices", "2", "--expect", "shell_flip"], capsys)
     assert code == 1 and "expected verdict shell_flip, got black_hole" in err
-    code, _, _ = run_cli(["rn:M=0.3,Q=0.28", "--resolution", "24", "--slices", "1", "--expect", "charged_black_hole"],
+    code, _, _ = run_cli(["rn:M=0.4,Q=0.38", "--resolution", "32", "--slices", "1", "--expect", "charged_black_hole"],
                          capsys)
     assert code == 0
 

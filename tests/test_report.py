@@ -225,7 +225,7 @@ def test_train_writes_recording_and_report(cli_run):
     assert len(c.images) == 5  # profiles, curvature invariants, rubber sheet, maps, training curves
     cells = {r[0]: r[1:] for r in c.rows if r}
     result = json.loads(c.pre[0])  # the validator's JSON, embedded whole
-    assert result["schema"] == "lorentz-horizon/1" and result["source"]["name"] == str(out / "ckpt.pt")
+    assert result["schema"] == "lorentz-horizon/2" and result["source"]["name"] == str(out / "ckpt.pt")
     assert cells["verdict"] == [result["verdict"]]
     assert cells["signature violations"] == [str(result["signature"]["violations"])]
     assert cells["G_tt at the centre"] == [report.fmt(result["g_tt_center"])]
