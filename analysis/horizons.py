@@ -105,14 +105,13 @@ def sphere_scan(geom: SliceGeometry, centre: np.ndarray, eq, radii: np.ndarray, 
     NaN where any point is invalid."""
     D = geom.D
     n = directions(D, count)
-    surf = StarSurface(centre, D, 0, n)
-    out = np.full(len(radii), np.nan)
-    for k, rho in enumerate(radii):
-        sp = surf.points(np.array([rho * surf.basis.constant]))
-        v, valid = eq(sp)
-        if valid.all() and geom.inside(sp.y).all():
-            out[k] = float(v.mean())
-    return out
+    R = len(radii)
+    surf = StarSurface(centre, D, 0, np.tile(n, (R, 1)))  # every sphere at once
+    h = np.repeat(radii, len(n))
+    sp = surf.points_from(h, np.zeros((len(h), D)), np.zeros((len(h), D, D)))
+    v, valid = eq(sp)
+    ok = (valid & geom.inside(sp.y)).reshape(R, len(n)).all(-1)
+    return np.where(ok, v.reshape(R, len(n)).mean(-1), np.nan)
 
 
 def _brackets(radii: np.ndarray, f: np.ndarray) -> list[tuple[int, int]]:

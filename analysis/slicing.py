@@ -124,8 +124,10 @@ class SliceGeometry:
         self.h = float(max(np.diff(a).max() for a in self.axes))
         i, j = _unique(d)
         self._m = len(i)
-        dG = np.concatenate([dG_dt[None], spatial_derivatives(G, self.axes)])  # (d, N…, d, d)
-        ch = [np.moveaxis(G[..., i, j], -1, 0)] + [np.moveaxis(dG[a][..., i, j], -1, 0) for a in range(d)]
+        g = np.moveaxis(G[..., i, j], -1, 0)  # (m, N…): the independent components only
+        self._static = not np.any(dG_dt)
+        ch = [g] + ([] if self._static else [np.moveaxis(dG_dt[..., i, j], -1, 0)])
+        ch += [derivative(g, a, k + 1) for k, a in enumerate(self.axes)]
         self._interp = Interpolant(np.concatenate(ch), self.axes)
         self._G = G
         self._inverse: Interpolant | None = None
@@ -142,7 +144,10 @@ class SliceGeometry:
         v = self._interp(y)
         d, m = self.d, self._m
         g = _symmetric(v[:, :m], d)
-        dg = np.stack([_symmetric(v[:, m * (a + 1): m * (a + 2)], d) for a in range(d)], axis=1)
+        blocks = [v[:, m * (a + 1): m * (a + 2)] for a in range(d - 1 if self._static else d)]
+        if self._static:  # ∂_t g = 0 was not interpolated
+            blocks = [np.zeros((len(v), m))] + blocks
+        dg = np.stack([_symmetric(b, d) for b in blocks], axis=1)
         with np.errstate(all="ignore"):
             ginv = np.linalg.inv(g)
         return PointGeometry(g, ginv, dg, christoffel(ginv, dg))

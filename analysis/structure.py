@@ -6,8 +6,8 @@
   moving hole, the ring of Kerr, a learned core or shell); the grid origin when there is none (say so: ``method``).  The horizon finders
   start from it, and a slice's reported centre is then the volume centroid of its outermost
   black-hole horizon where one is found.
-* ``static_limit_surfaces``: G_tt along rays from the centre (multilinear interpolation or the
-  live field, steps of h/4), its sign changes located by linear interpolation between samples (values within ±τ
+* ``static_limit_surfaces``: G_tt along rays from the centre (cubic splines on the grid, or the
+  live field itself, steps of h/4), its sign changes located by linear interpolation between samples (values within ±τ
   count as zero, so a double root that only touches zero is no surface).  The k-th sign change
   of every ray (on the rays whose count is the most common one) is one closed surface G_tt = 0:
   the static limit (the ergosurface of Kerr, not its horizon).  Also returns the sign pattern of
@@ -59,9 +59,9 @@ def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre
                           count: int | None = None, tol: float | None = None, g_tt_at=None) -> dict:
     """{surfaces [{r_median, r_min, r_max, inside_sign}], signs (centre outwards), rays_agreeing}.
 
-    g_tt_at: spatial points (P, D) → G_tt (P,) evaluated exactly (a live field); otherwise G_tt
-    is interpolated multilinearly from the nodes (no spline overshoot: a steep learned G_tt
-    would ring into spurious sign changes)."""
+    g_tt_at: spatial points (P, D) → G_tt (P,) evaluated exactly (a live field: a learned G_tt
+    steeper than the grid would make a spline ring into spurious sign changes); otherwise G_tt
+    is interpolated from the nodes with cubic splines."""
     D = len(axes)
     tol = zero_tolerance(g_tt) if tol is None else tol
     h = float(max(np.diff(a).max() for a in axes))
@@ -71,7 +71,7 @@ def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre
     if len(radii) < 2:
         return {"surfaces": [], "signs": [], "rays_agreeing": 0.0}
     pts = (centre[None, None] + radii[None, :, None] * n[:, None]).reshape(-1, D)
-    f = (g_tt_at(pts) if g_tt_at is not None else Interpolant(g_tt[None], axes, order=1)(pts)[:, 0]).reshape(
+    f = (g_tt_at(pts) if g_tt_at is not None else Interpolant(g_tt[None], axes)(pts)[:, 0]).reshape(
         len(n), len(radii))
     cls = np.where(f > tol, 1, np.where(f < -tol, -1, 0))
     rays = []

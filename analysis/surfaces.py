@@ -117,6 +117,14 @@ def basis(D: int, degree: int) -> Basis:
     return Basis(D, degree)
 
 
+@lru_cache(maxsize=64)
+def _tables(D: int, degree: int, key: bytes, count: int):
+    """b, ∇b, ∇∇b and the projector P = I − nnᵀ at directions n (cached: they do not depend on the centre)."""
+    n = np.frombuffer(key, dtype=np.float64).reshape(count, D)
+    b = basis(D, degree)
+    return b.values(n), b.gradients(n), b.hessians(n), np.eye(D)[None] - n[:, :, None] * n[:, None, :]
+
+
 @dataclass(frozen=True)
 class SurfacePoints:
     """A surface sampled along directions n: points y (P, D), radii h (P,), ∂F (P, D), ∂∂F (P, D, D)."""
@@ -136,10 +144,9 @@ class StarSurface:
         self.D = D
         self.basis = basis(D, degree)
         self.n = n
-        self._b = self.basis.values(n)
-        self._db = self.basis.gradients(n)
-        self._ddb = self.basis.hessians(n)
-        self.P = np.eye(D)[None] - n[:, :, None] * n[:, None, :]
+        self._b, self._db, self._ddb, self.P = _tables(D, degree, n.tobytes(), len(n))
+
+
 
     def radii(self, a: np.ndarray) -> np.ndarray:
         return self._b @ a

@@ -147,8 +147,13 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     if T >= 2 and known_stationary is False:
         stationary = False
     live_metric = metric if live else None
+    identical = T > 1 and change["max_local_change"] == 0.0 and known_stationary is not False
     slices, dGs = [], []
     for k in range(T):
+        if identical and k > 0:  # G is the same on every slice: its reading is too (t aside)
+            slices.append({**slices[0], "t": float(sf.times[k])})
+            dGs.append(dGs[0])
+            continue
         dG = dt_of(k)
         dGs.append(dG)
         geom = _geometry(sf, k, sf.G[k], dG, live_metric)
@@ -170,7 +175,10 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     k0 = int(np.argmin(np.abs(sf.times)))
     geom_m = _geometry(sf, k0, Gm, dGm, live_metric if stationary else None)
     c0, cmethod = structure_centre(Gm[..., 0, 0], sf.axes[1:])
-    trapped_m, centre_m, how = _surfaces_about(geom_m, c0, trapped_surfaces, opts)
+    if identical or T == 1:  # the median field is the slice already read
+        trapped_m, centre_m, how = slices[0]["trapped"], slices[0]["centre"], slices[0]["centre_method"]
+    else:
+        trapped_m, centre_m, how = _surfaces_about(geom_m, c0, trapped_surfaces, opts, _starts(sf, Gm[..., 0, 0]))
     null_m = []
     if stationary:
         null_m, centre_n, how_n = _surfaces_about(geom_m, centre_m, null_surfaces, opts)
