@@ -195,7 +195,7 @@ def test_field_report_figures(reference_report):
     assert len(c.images) == 3  # profiles, rubber sheet, signature/cross-term maps
     cells = {r[0]: r[1:] for r in c.rows if r}
     assert cells["verdict"] == ["black_hole"]
-    assert float(cells["horizons (radii)"][0]) == pytest.approx(np.sqrt(0.2), abs=0.5 * 2 / 33)
+    assert float(cells["horizons (median radii about the centre)"][0]) == pytest.approx(np.sqrt(0.2), abs=0.5 * 2 / 33)
 
 
 # ---- the command line: every training run writes train.rrd and report.html
