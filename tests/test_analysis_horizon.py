@@ -53,13 +53,15 @@ def test_json_schema_keys():
         analyse("btz", colour="red")
 
 
-def test_sampled_field_in_memory_and_on_disk(tmp_path):
-    res = analyse("btz:M=0.25", resolution=24, slices=2, save_field=tmp_path / "f.npz", **FAST)
-    again = analyse(str(tmp_path / "f.npz"), **FAST)
-    assert again["source"]["kind"] == "sampled" and again["verdict"] == res["verdict"]
-    assert again["horizons"] == res["horizons"] and again["g_tt_center"] == res["g_tt_center"]
-    sf = SampledField.load(tmp_path / "f.npz")
-    assert analyse(sf, **FAST)["horizons"] == res["horizons"]
+def test_a_saved_field_carries_its_horizon(tmp_path):
+    """A reference written with --save-field and read back as an .npz (no closed form at hand, ∂_t G from
+    differences between slices) still gives BTZ's r_h = ℓ√M within h/4, in memory and on disk."""
+    analyse("btz:M=0.25,l=1", resolution=24, slices=2, save_field=tmp_path / "f.npz", **FAST)
+    for source in (str(tmp_path / "f.npz"), SampledField.load(tmp_path / "f.npz")):
+        res = analyse(source, **FAST)
+        assert res["source"]["kind"] == "sampled" and res["verdict"] == "black_hole"
+        assert res["horizons"] == [pytest.approx(0.5, abs=0.25 * res["grid"]["spacing"])]
+        assert res["static"]["time_derivative"].startswith("finite differences")
 
 
 def test_checkpoint_analysis(tiny_checkpoint, tmp_path):
