@@ -45,9 +45,13 @@ def image_rows(values: np.ndarray) -> np.ndarray:
 def summary_markdown(result: dict, source: str) -> str:
     sig, st, ct = result.get("signature") or {}, result.get("static") or {}, result.get("cross_terms") or {}
     rows = [("verdict", result.get("verdict")), ("genuine horizon", result.get("genuine_horizon")),
-            ("horizons", result.get("horizons")), ("G_tt(0)", result.get("g_tt_center")),
+            ("black-hole horizon on every slice", result.get("black_hole_horizon")),
+            ("horizons", ", ".join(f"{x.get('kind')} {x.get('r_median'):.4g}" for x in result.get("horizon_surfaces") or []
+                                   if x.get("kind") != "marginal")),
+            ("static limit", result.get("static_limit")), ("G_tt(0)", result.get("g_tt_center")),
             ("G_tt far", result.get("g_tt_far")), ("signature violations", f"{sig.get('violations')} / {sig.get('points')}"),
-            ("static", st.get("is_static")), ("max relative variation", st.get("max_relative_variation")),
+            ("stationary", st.get("is_stationary")), ("static", st.get("is_static")), ("twist", st.get("twist")),
+            ("largest local change", st.get("max_local_change")),
             ("max |G_ti|", ct.get("max_abs")), ("anisotropy", (result.get("symmetry") or {}).get("anisotropy"))]
     lines = [f"# Analysis of `{source}`", "", "| quantity | value |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in rows]
