@@ -12,7 +12,7 @@ import torch
 
 from analysis.checks import clamp_check, cross_terms, signature_check, symmetry_check
 from analysis.curvature import curvature_scalars, field_invariants
-from analysis.fits import fit_btz, fit_reissner_nordstrom, fit_schwarzschild
+from analysis.fits import fit_btz, fit_reissner_nordstrom, fit_schwarzschild, reference_fits
 from analysis.profiles import g_tt_profiles, radial_bins
 from analysis.references import PARAM_SYMBOLS, cartesian_metric, parse_reference
 from analysis.sampled import SampledField, grid_axes, sample_reference
@@ -279,3 +279,16 @@ def test_genuine_horizon_names_what_failed():
     assert not ok and "4 signature violations" in why and "not static" in why
     ok, why = genuine("time_dependent", ["g_tt_flip", "no_horizon"], 0, None)
     assert not ok and "g_tt_flip, no_horizon" in why
+
+
+def test_unphysical_fits_are_flagged_and_keep_no_curvature():
+    """de Sitter's G_tt = −(1 − r²/ℓ²) grows outward: a Schwarzschild fit needs α < 0 or a horizon far
+    outside the box; either is flagged, and a flagged fit reports no curvature to compare with."""
+    sf = ref_field("de-sitter:l=0.8", 24)
+    prof = g_tt_profiles(sf)
+    fits = {f["model"]: f for f in reference_fits(
+        4, prof["r"], prof["g_tt_over_time"], [], 0.1, prof["r"], sf.r_max)}
+    sch = fits["schwarzschild"]
+    assert sch["flags"] and sch["valid"] is False and sch["ricci"] is None and sch["kretschmann"] is None
+    good = fit_schwarzschild(prof["r"], -(1 - 0.3 / prof["r"]), [0.3], 0.1, prof["r"], 1.0)
+    assert good["flags"] == [] and good["valid"] is True and good["kretschmann"] is not None
