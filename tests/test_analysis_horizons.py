@@ -95,6 +95,12 @@ def test_every_family_has_its_closed_form_horizons_and_verdict(analysed, name, r
         n_expected = len([t for t in truth["horizons"] if t["kind"] not in unresolvable])
         assert len(counted(p["horizon_surfaces"])) >= n_expected
     assert hz["black_hole_horizon"] is any(t["kind"] == "black_hole" for t in ref.truth(0.0)["horizons"])
+    # the static limit G_tt = 0, apart from the horizons: each expected surface's median radius within h/4
+    p = hz["per_slice"][len(hz["per_slice"]) // 2]
+    expected = ref.facts()["static_limit"] if not ref.time_dependent else []
+    for e in expected:
+        got = [x["r_median"] for x in p["static_limit_surfaces"]]
+        assert got and min(abs(g - e["r_median"]) for g in got) <= QUARTER * h, (e, got)
 
 
 def test_the_ergosurface_of_kerr_is_the_static_limit_not_the_horizon(analysed):
