@@ -19,7 +19,8 @@ coefficients of h (degree 8 on the circle, 6 on the sphere), with a Jacobian bui
 finite differences in the local values (h, ∇h, ∇∇h) at each point.  The residual is scaled by the
 equation's radial slope times h, so a residual of 1 is the value the equation takes one grid
 spacing off the root; a surface is accepted when its largest residual on a second, denser set of
-directions is below ``ACCEPT`` (3) and it lies inside the box; it is ``converged`` below 0.5.  Each
+directions is below ``ACCEPT`` (3) and it lies inside the box; it is ``converged`` when the 90th
+percentile of the residual is below 0.5 and its largest value below 1.5.  Each
 surface reports ``resolution`` = max h·|∂g|_F/|g|_F on it (of g^{ij} for null surfaces): above 0.5 (``resolved`` false) the
 metric changes by more than half its size across one cell and the surface is not trusted (it does
 not count towards a verdict) — unless the geometry is read from the live field (a checkpoint),
@@ -55,7 +56,9 @@ from .slicing import SliceGeometry
 from .surfaces import StarSurface, centroid, directions, induced_area, radius_stats
 
 ACCEPT = 3.0  # largest scaled residual (in grid spacings of radial displacement) of an accepted surface
-CONVERGED = 0.5  # … of a converged one (below: ``converged`` false, e.g. a chart singular on the horizon)
+CONVERGED = 0.5  # 90th percentile of the scaled residual on a converged surface …
+CONVERGED_MAX = 1.5  # … and its largest value (a few grid-aligned outliers allowed; a chart singular on the
+                     # horizon or a spurious surface exceeds it)
 RESOLVED = 0.5  # largest h·|∂g|/|g| on a resolved surface (the metric changes by less than half per cell)
 SAME = 1.0  # surfaces closer than this many grid spacings (median radius and centre) are one
 
@@ -157,10 +160,12 @@ def solve_surface(geom: SliceGeometry, centre: np.ndarray, eq, rho0: float, slop
     v, valid = eq(sp)
     if not valid.all():
         return None
-    res = float(np.abs(v / scale).max())
+    r = np.abs(v / scale)
+    res = float(r.max())
     if not np.isfinite(res) or res > ACCEPT:
         return None
-    return {"a": a, "check": check, "points": sp, "residual_max": res, "scale": scale}
+    return {"a": a, "check": check, "points": sp, "residual_max": res, "residual_p90": float(np.quantile(r, 0.9)),
+            "scale": scale}
 
 
 def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float, iterations: int = 40,
@@ -223,7 +228,8 @@ def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> 
         area = induced_area(fp.y, fp.n, lambda y: geom.at(y).g[:, 1:, 1:])
     g_tt = pg.g[:, 0, 0]
     return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c, "area": area,
-            "residual_max": found["residual_max"], "converged": found["residual_max"] <= CONVERGED,
+            "residual_max": found["residual_max"], "residual_p90": found["residual_p90"],
+            "converged": found["residual_p90"] <= CONVERGED and found["residual_max"] <= CONVERGED_MAX,
             "resolution": resolution, "resolved": bool(getattr(geom, "exact", False) or resolution <= RESOLVED),
             "g_tt_min": float(g_tt.min()), "g_tt_max": float(g_tt.max()), "_n": sp.n, "_y": sp.y}
 

@@ -1,6 +1,7 @@
 """Verdicts: what a slice and a field are, from their horizons, static limits and symmetries.
 
-Only horizon surfaces that count — kind ≠ marginal, resolved (``analysis.horizons``) — decide.
+Only horizon surfaces that count — kind ≠ marginal, resolved and converged (``analysis.horizons``:
+a residual below half a grid spacing of radial displacement) — decide.
 
 Per slice, from the kinds of its horizon surfaces (trapped surfaces of the slice, and for a
 stationary field its null surfaces):
@@ -39,7 +40,8 @@ VERDICTS = BLACK_HOLES + ("white_hole", "cosmological_horizon") + tuple(PATTERNS
 
 
 def counted(surfaces: list[dict]) -> list[dict]:
-    return [s for s in surfaces if s.get("kind") not in (None, "marginal") and s.get("resolved", True)]
+    return [s for s in surfaces if s.get("kind") not in (None, "marginal") and s.get("resolved", True)
+            and s.get("converged", True)]
 
 
 def slice_verdict(surfaces: list[dict], g_tt_signs: list[int], rotating: bool, spherical: bool | None) -> str:
