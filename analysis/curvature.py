@@ -23,36 +23,94 @@ from .profiles import RadialBins
 from .sampled import SampledField
 
 
-def _grad(a: np.ndarray, coords: np.ndarray, axis: int) -> np.ndarray:
+def _spacing(coords: np.ndarray):
+    """np.gradient's spacing for an axis: the step when it is uniform (faster path), else the coordinates."""
+    step = np.diff(coords)
+    return float(step[0]) if np.allclose(step, step[0], rtol=1e-9, atol=0) else coords
+
+
+def _grad(a: np.ndarray, coords: np.ndarray, axis: int, rows: slice = slice(None)) -> np.ndarray:
+    """∂a/∂x along ``axis`` of ``a``, which holds the nodes ``coords[rows]`` along it (uniformity
+    and edge order decided on the whole axis: a block of it gets the whole axis's values)."""
     if len(coords) == 1:
         return np.zeros_like(a)
-    step = np.diff(coords)
-    spacing = float(step[0]) if np.allclose(step, step[0], rtol=1e-9, atol=0) else coords  # uniform: faster path
+    spacing = _spacing(coords)
+    if not isinstance(spacing, float):
+        spacing = coords[rows]
     return np.gradient(a, spacing, axis=axis, edge_order=2 if len(coords) >= 3 else 1)
+
+
+def first_derivatives(sf: SampledField, k: int, block: int = 8) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(g: (N..., d, d), ∂g: (d, N..., d, d) with [a, ..., b, c] = ∂_a g_bc, ∂_t∂_t g: (N..., d, d))
+    on slice k.  The time derivatives (over a window of up to five slices) are taken ``block`` nodes
+    of the first spatial axis at a time (they act node by node), so no window-sized temporary is held."""
+    d, T = sf.d, len(sf.times)
+    lo, hi = max(0, k - 2), min(T, k + 3)
+    win, tw, kk = sf.G[lo:hi], sf.times[lo:hi], k - lo  # (W, N_1, …, d, d)
+    g = win[kk]
+    dg = np.empty((d,) + g.shape)
+    dtt = np.empty(g.shape)
+    for s in range(0, g.shape[0], block):
+        gt_win = _grad(win[:, s:s + block], tw, 0)
+        dg[0, s:s + block] = gt_win[kk]
+        dtt[s:s + block] = _grad(gt_win, tw, 0)[kk]
+    for i in range(1, d):
+        dg[i] = _grad(g, sf.axes[i], i - 1)
+    return g, dg, dtt
+
+
+def _row_blocks(n: int, block: int) -> list[slice]:
+    """Blocks of ``block`` (≥ 2) nodes covering 0 … n − 1; a one-node remainder joins the last block."""
+    block = max(2, int(block))
+    starts = list(range(0, n, block))
+    if len(starts) > 1 and n - starts[-1] < 2:
+        starts.pop()
+    return [slice(s, e) for s, e in zip(starts, starts[1:] + [n])]
+
+
+def second_derivatives(sf: SampledField, dg: np.ndarray, dtt: np.ndarray, rows: slice = slice(None)) -> np.ndarray:
+    """∂∂g: (d, d, n, N_2..., d, d), [a, e, ..., b, c] = ∂_a ∂_e g_bc, on the n nodes ``rows`` of the
+    first spatial axis, from ``first_derivatives`` (∂_a ∂_e = ∂_e ∂_a: each pair is taken once).
+    Derivatives along that axis are taken over the block and one node either side of it, so every
+    value is the one of the whole slice."""
+    d = sf.d
+    n1 = dg.shape[1]
+    r0, r1, _ = rows.indices(n1)
+    e0, e1 = max(0, r0 - 1), min(n1, r1 + 1)  # the block with its halo
+    inner = slice(r0 - e0, r1 - e0)
+
+    def along_x1(a):
+        return _grad(a[e0:e1], sf.axes[1], 0, slice(e0, e1))[inner]
+
+    ddg = np.empty((d, d, r1 - r0) + dg.shape[2:])
+    ddg[0, 0] = dtt[r0:r1]
+    ddg[0, 1] = ddg[1, 0] = along_x1(dg[0])
+    ddg[1, 1] = along_x1(dg[1])
+    for i in range(2, d):
+        ddg[0, i] = ddg[i, 0] = _grad(dg[0, r0:r1], sf.axes[i], i - 1)
+    for i in range(1, d):
+        for j in range(max(i, 2), d):
+            ddg[i, j] = ddg[j, i] = _grad(dg[i, r0:r1], sf.axes[j], j - 1)
+    return ddg
 
 
 def slice_derivatives(sf: SampledField, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Metric and derivatives on slice k, derivative indices first (contiguous blocks):
     g: (N..., d, d);  ∂g: (d, N..., d, d), [a, ..., b, c] = ∂_a g_bc;
-    ∂∂g: (d, d, N..., d, d), [a, e, ..., b, c] = ∂_a ∂_e g_bc."""
-    d, T = sf.d, len(sf.times)
-    lo, hi = max(0, k - 2), min(T, k + 3)
-    win, tw, kk = sf.G[lo:hi], sf.times[lo:hi], k - lo  # (W, N_1, …, d, d)
-    g = win[kk]
-    gt_win = _grad(win, tw, 0)
-    dg = np.empty((d,) + g.shape)
-    ddg = np.empty((d, d) + g.shape)
-    dg[0] = gt_win[kk]
-    ddg[0, 0] = _grad(gt_win, tw, 0)[kk]
-    for i in range(1, d):
-        dg[i] = _grad(g, sf.axes[i], i - 1)
-        ddg[0, i] = ddg[i, 0] = _grad(dg[0], sf.axes[i], i - 1)
-    for i in range(1, d):
-        for j in range(i, d):
-            ddg[i, j] = _grad(dg[i], sf.axes[j], j - 1)
-            if j != i:
-                ddg[j, i] = ddg[i, j]
-    return g, dg, ddg
+    ∂∂g: (d, d, N..., d, d), [a, e, ..., b, c] = ∂_a ∂_e g_bc.
+    ∂∂g alone is d² slices of G; ``slice_curvature`` holds it a block of rows at a time."""
+    g, dg, dtt = first_derivatives(sf, k)
+    return g, dg, second_derivatives(sf, dg, dtt)
+
+
+def slice_curvature(sf: SampledField, k: int, block: int = 8) -> tuple[np.ndarray, np.ndarray]:
+    """(R, K): (N...) on slice k, the values of ``curvature_scalars(*slice_derivatives(sf, k))``, with
+    ∂∂g built ``block`` nodes of the first spatial axis at a time."""
+    g, dg, dtt = first_derivatives(sf, k, block)
+    R, K = np.empty(g.shape[:-2]), np.empty(g.shape[:-2])
+    for b in _row_blocks(g.shape[0], block):
+        R[b], K[b] = curvature_scalars(g[b], dg[:, b], second_derivatives(sf, dg, dtt, b))
+    return R, K
 
 
 def curvature_scalars(g: np.ndarray, dg: np.ndarray, ddg: np.ndarray, chunk: int = 1024) -> tuple[np.ndarray, np.ndarray]:
@@ -112,9 +170,8 @@ def noise_level(G: np.ndarray) -> float:
 def field_invariants(sf: SampledField, bins: RadialBins, t: float = 0.0) -> dict:
     """Ricci and Kretschmann scalars on the slice nearest t, with their radial medians."""
     k = int(np.argmin(np.abs(sf.times - t)))
-    g, dg, ddg = slice_derivatives(sf, k)
     with np.errstate(all="ignore"):
-        R, K = curvature_scalars(g, dg, ddg)
+        R, K = slice_curvature(sf, k)
     sigma = noise_level(sf.G[k])
     amplified = sigma / sf.spatial_spacing**2
     scale = max(float(np.nanmedian(np.abs(R[bins.labels >= 0]))), float(np.sqrt(np.nanmedian(np.abs(K[bins.labels >= 0])))),

@@ -34,6 +34,7 @@ from lorentz.files import atomic_write, require_file
 REQUIRED = ("G", "signature")
 OPTIONAL = ("meta", "mu", "clamp_L")
 SYMMETRY_RTOL = 1e-10
+VALIDATE_CHUNK = 65536  # nodes per block of the finiteness and symmetry checks
 
 
 class FieldError(ValueError):
@@ -82,16 +83,30 @@ class SampledField:
             raise FieldError(f"signature must have {d} entries of ±1, got {list(sig)}")
         if sig[0] != -1 or any(s != 1 for s in sig[1:]):
             raise FieldError(f"signature must be Lorentzian with time first, (-1, 1, …), got {list(sig)}")
-        bad = ~np.isfinite(G)
-        if bad.any():
-            idx = np.argwhere(bad.any(axis=(-1, -2)))[0]
-            raise FieldError(f"G has {int(bad.sum())} non-finite entries (first at node {_node(self.axes, idx)})")
-        asym = np.abs(G - np.swapaxes(G, -1, -2))
-        scale = 1.0 + np.abs(G).max(axis=(-1, -2), keepdims=True)
-        rel = (asym / scale).max(axis=(-1, -2))
-        if rel.max() > SYMMETRY_RTOL:
-            idx = np.unravel_index(int(rel.argmax()), rel.shape)
-            raise FieldError(f"G is not symmetric (relative asymmetry {rel.max():.3g} at node {_node(self.axes, idx)})")
+        # node by node, VALIDATE_CHUNK nodes at a time: no temporary of G's size
+        lead = G.shape[:-2]
+        nodes = G.reshape(-1, d, d)
+        chunks = [slice(s, s + VALIDATE_CHUNK) for s in range(0, len(nodes), VALIDATE_CHUNK)]
+        count, first = 0, None
+        for c in chunks:
+            bad = ~np.isfinite(nodes[c])
+            count += int(bad.sum())
+            if first is None and count:
+                first = c.start + int(np.argmax(bad.any(axis=(-1, -2))))
+        if count:
+            idx = np.unravel_index(first, lead)
+            raise FieldError(f"G has {count} non-finite entries (first at node {_node(self.axes, idx)})")
+        worst, at = -np.inf, 0
+        for c in chunks:
+            block = nodes[c]
+            asym = np.abs(block - np.swapaxes(block, -1, -2))
+            scale = 1.0 + np.abs(block).max(axis=(-1, -2), keepdims=True)
+            rel = (asym / scale).max(axis=(-1, -2))
+            if rel.max() > worst:  # the first node of the largest asymmetry, as argmax over all of them
+                worst, at = float(rel.max()), c.start + int(rel.argmax())
+        if worst > SYMMETRY_RTOL:
+            idx = np.unravel_index(at, lead)
+            raise FieldError(f"G is not symmetric (relative asymmetry {worst:.3g} at node {_node(self.axes, idx)})")
         if self.mu is not None:
             if not isinstance(self.mu, np.ndarray) or self.mu.shape != G.shape[:-1] or not np.all(np.isfinite(self.mu)):
                 raise FieldError(f"mu must be finite with shape {G.shape[:-1]}")

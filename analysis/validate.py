@@ -49,15 +49,26 @@ def time_derivatives(sf: SampledField, metric=None, delta: float = TIME_STEP):
     if len(sf.times) >= 2:
         t = sf.times
 
-        def between(k):  # second order inside (non-uniform spacing allowed), first order at the ends
+        def between(k, rows=slice(None)):  # second order inside (non-uniform spacing allowed), first order at the ends
+            G = sf.G[:, rows]  # rows: a block of the first spatial axis (node by node: the same values)
             if k == 0:
-                return (sf.G[1] - sf.G[0]) / (t[1] - t[0])
+                return (G[1] - G[0]) / (t[1] - t[0])
             if k == len(t) - 1:
-                return (sf.G[k] - sf.G[k - 1]) / (t[k] - t[k - 1])
+                return (G[k] - G[k - 1]) / (t[k] - t[k - 1])
             a, b = t[k] - t[k - 1], t[k + 1] - t[k]
-            return (a * a * sf.G[k + 1] - b * b * sf.G[k - 1] + (b * b - a * a) * sf.G[k]) / (a * b * (a + b))
+            return (a * a * G[k + 1] - b * b * G[k - 1] + (b * b - a * a) * G[k]) / (a * b * (a + b))
         return between, "finite differences between the sampled slices"
     return (lambda k: np.zeros_like(sf.G[0])), "zero: one slice, K from stationarity (assumed)"
+
+
+def _median_dt(sf: SampledField, part, rows: int = 8) -> np.ndarray:
+    """The median over slices of ∂_t G, node by node: part(k, rows) is slice k's ∂_t G on a block of
+    the first spatial axis; taken ``rows`` nodes at a time, so that the slices' ∂_t G are never all held."""
+    out = np.empty(sf.G.shape[1:])
+    for s in range(0, out.shape[0], rows):
+        b = slice(s, s + rows)
+        out[b] = np.median(np.stack([part(k, b) for k in range(len(sf.times))]), axis=0)
+    return out
 
 
 def _public(s: dict) -> dict:
@@ -148,14 +159,16 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
         stationary = False
     live_metric = metric if live else None
     identical = T > 1 and change["max_local_change"] == 0.0 and known_stationary is not False
-    slices, dGs = [], []
+    # ∂_t G of every slice is kept for the median field only where it is costly to recompute (from the
+    # field as a function) or read once; between sampled slices it is recomputed from G a block at a time
+    slices, dGs, keep = [], [], metric is not None or identical or T == 1
     for k in range(T):
         if identical and k > 0:  # G is the same on every slice: its reading is too (t aside)
             slices.append({**slices[0], "t": float(sf.times[k])})
-            dGs.append(dGs[0])
             continue
         dG = dt_of(k)
-        dGs.append(dG)
+        if keep:
+            dGs.append(dG)
         geom = _geometry(sf, k, sf.G[k], dG, live_metric)
         c0, cmethod = structure_centre(sf.G[k, ..., 0, 0], sf.axes[1:])
         trapped, centre, how = _surfaces_about(geom, c0, trapped_surfaces, opts, _starts(sf, sf.G[k, ..., 0, 0]))
@@ -168,9 +181,13 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
         slices.append({"t": float(sf.times[k]), "centre": centre, "centre_method": how or cmethod,
                        "trapped": [_public(s) for s in trapped], "static_limit_reading": sl,
                        "twist": twist(sf.G[k], dG, sf.axes[1:], centre, dG_nodes)})
+        del geom, dG  # before the next slice's are built
     # the median-over-time field
     Gm = np.median(sf.G, axis=0)
-    dGm = np.median(np.stack(dGs), axis=0) if T > 1 else dGs[0]
+    if T == 1 or identical:  # the median of equal slices is the slice
+        dGm = dGs[0]
+    else:
+        dGm = _median_dt(sf, (lambda k, b: dGs[k][b]) if dGs else dt_of)
     del dGs
     k0 = int(np.argmin(np.abs(sf.times)))
     geom_m = _geometry(sf, k0, Gm, dGm, live_metric if stationary else None)
