@@ -72,7 +72,7 @@ def _median_dt(sf: SampledField, part, rows: int = 8) -> np.ndarray:
 
 
 def _public(s: dict) -> dict:
-    keep = ("kind", "method", "condition", "r_median", "r_min", "r_max", "area", "centre", "residual_max",
+    keep = ("kind", "method", "condition", "r_median", "r_min", "r_max", "area", "centre", "residual_max", "residual_p90",
             "converged", "resolution", "resolved", "bifurcate", "orientation", "inside_sign", "outside_sign",
             "g_tt_min", "g_tt_max")
     return {k: s[k] for k in keep if k in s} | {"_y": s.get("_y"), "_n": s.get("_n")}
