@@ -75,7 +75,9 @@ class Interpolant:
         self.axes = tuple(np.asarray(a, dtype=np.float64) for a in axes)
         self.order = order if min(len(a) for a in self.axes) > order else 1
         if self.order > 1:
-            self.coeffs = np.stack([ndimage.spline_filter(c, order=self.order, mode="nearest") for c in values])
+            self.coeffs = np.empty(values.shape)
+            for k, c in enumerate(values):  # written in place: one copy of the channels at a time
+                ndimage.spline_filter(c, order=self.order, mode="nearest", output=self.coeffs[k])
         else:
             self.coeffs = np.asarray(values, dtype=np.float64)
         self.lo = np.array([a[0] for a in self.axes])
@@ -126,9 +128,17 @@ class SliceGeometry:
         self._m = len(i)
         g = np.moveaxis(G[..., i, j], -1, 0)  # (m, N…): the independent components only
         self._static = not np.any(dG_dt)
-        ch = [g] + ([] if self._static else [np.moveaxis(dG_dt[..., i, j], -1, 0)])
-        ch += [derivative(g, a, k + 1) for k, a in enumerate(self.axes)]
-        self._interp = Interpolant(np.concatenate(ch), self.axes)
+        blocks = 1 + (0 if self._static else 1) + self.D
+        channels = np.empty((blocks * self._m,) + g.shape[1:])  # filled block by block, no concatenated copies
+        channels[: self._m] = g
+        b = 1
+        if not self._static:
+            channels[self._m: 2 * self._m] = np.moveaxis(dG_dt[..., i, j], -1, 0)
+            b = 2
+        for k, a in enumerate(self.axes):
+            channels[(b + k) * self._m: (b + k + 1) * self._m] = derivative(g, a, k + 1)
+        self._interp = Interpolant(channels, self.axes)
+        del channels
         self._G = G
         self._inverse: Interpolant | None = None
 
