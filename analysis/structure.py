@@ -1,9 +1,10 @@
 """Where a slice's structure is and where ∂_t stops being timelike: the centre and the static limit.
 
 * ``structure_centre``: within the largest connected region where G_tt > τ (the ergoregion or
-  trapped interior, τ the zero band of ``profiles.zero_tolerance``) that does not touch the box,
-  the centroid of its nodes in the top decile of G_tt (the extremum: the singular point of a
-  moving hole, the ring of Kerr, a learned core or shell); the grid origin when there is none (say so: ``method``).  The horizon finders
+  trapped interior, τ the zero band of ``profiles.zero_tolerance``) that does not touch the box:
+  the region's centroid when the region is a shell (its centroid lies outside it), else the
+  centroid of its nodes in the top decile of G_tt (the extremum: the singular point of a moving
+  hole, the ring of Kerr, a learned core); the grid origin when there is none (say so: ``method``).  The horizon finders
   start from it, and a slice's reported centre is then the volume centroid of its outermost
   black-hole horizon where one is found.
 * ``static_limit_surfaces``: G_tt along rays from the centre (cubic splines on the grid, or the
@@ -42,6 +43,10 @@ def structure_centre(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], tol: float 
         if inner:
             _, lab = max(inner)
             idx = np.argwhere(labels == lab)
+            whole = idx.mean(0)
+            if labels[tuple(np.round(whole).astype(int))] != lab:  # a shell: its centre lies in its hole
+                c = np.array([np.interp(whole[k], np.arange(len(a)), a) for k, a in enumerate(axes)])
+                return c, "centroid of the shell G_tt > 0"
             vals = g_tt[tuple(idx.T)]
             core = idx[vals >= np.quantile(vals, 0.9)]  # the extremum of G_tt within the region
             c = np.array([np.interp(core[:, k].mean(), np.arange(len(a)), a) for k, a in enumerate(axes)])
@@ -56,12 +61,13 @@ def ball_radius(axes: tuple[np.ndarray, ...], centre: np.ndarray) -> float:
 
 
 def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre: np.ndarray,
-                          count: int | None = None, tol: float | None = None, g_tt_at=None) -> dict:
+                          count: int | None = None, tol: float | None = None, g_tt_at=None, order: int = 3) -> dict:
     """{surfaces [{r_median, r_min, r_max, inside_sign}], signs (centre outwards), rays_agreeing}.
 
     g_tt_at: spatial points (P, D) → G_tt (P,) evaluated exactly (a live field: a learned G_tt
     steeper than the grid would make a spline ring into spurious sign changes); otherwise G_tt
-    is interpolated from the nodes with cubic splines."""
+    is interpolated from the nodes with splines of ``order`` (3; 1 for a learned field's median,
+    which has no closed form to ring against)."""
     D = len(axes)
     tol = zero_tolerance(g_tt) if tol is None else tol
     h = float(max(np.diff(a).max() for a in axes))
@@ -71,7 +77,7 @@ def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre
     if len(radii) < 2:
         return {"surfaces": [], "signs": [], "rays_agreeing": 0.0}
     pts = (centre[None, None] + radii[None, :, None] * n[:, None]).reshape(-1, D)
-    f = (g_tt_at(pts) if g_tt_at is not None else Interpolant(g_tt[None], axes)(pts)[:, 0]).reshape(
+    f = (g_tt_at(pts) if g_tt_at is not None else Interpolant(g_tt[None], axes, order)(pts)[:, 0]).reshape(
         len(n), len(radii))
     cls = np.where(f > tol, 1, np.where(f < -tol, -1, 0))
     rays = []

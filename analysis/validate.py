@@ -198,7 +198,7 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
         trapped_m, centre_m, how = _surfaces_about(geom_m, c0, trapped_surfaces, opts, _starts(sf, Gm[..., 0, 0]))
     null_m = []
     if stationary:
-        null_m, centre_n, how_n = _surfaces_about(geom_m, centre_m, null_surfaces, opts)
+        null_m, centre_n, how_n = _surfaces_about(geom_m, centre_m, null_surfaces, opts, _starts(sf, Gm[..., 0, 0]))
         if how_n:
             centre_m, how = centre_n, how_n
     null_m = [_public(s) for s in null_m]
@@ -219,7 +219,9 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
                           "static_limit": [x["r_median"] for x in sl["surfaces"]],
                           "static_limit_surfaces": sl["surfaces"], "g_tt_signs": sl["signs"]})
     median_surfaces = merge([_public(s) for s in trapped_m] + null_m, h)
-    sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m)  # the median field exists on the grid only
+    exact_m = getattr(geom_m, "exact", False)  # a stationary live field: its median is any slice, read exactly
+    sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m, g_tt_at=geom_m.g_tt_at if exact_m else None,
+                                 order=1 if live else 3)
     verdicts = [p["verdict"] for p in per_slice]
     bhs = [p["black_hole_horizon"] for p in per_slice]
     verdict = field_verdict(verdicts, bhs, stationary, static)
