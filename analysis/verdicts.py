@@ -13,6 +13,8 @@ stationary field its null surfaces):
   black_hole alone                            black_hole
   white_hole (no black hole)                  white_hole
   cosmological only                           cosmological_horizon
+  no counted horizon, but a candidate (not marginal) that is unresolved or not converged
+                                              unresolved_horizon (neither a horizon nor its absence)
   no horizon: the sign pattern of G_tt from the centre outwards
       (−)        no_horizon          (−, +, −)  shell_flip (a G_tt > 0 shell with no horizon)
       (+, −)     g_tt_flip (G_tt > 0 inside, no horizon)
@@ -35,7 +37,7 @@ BLACK_HOLES = ("black_hole", "rotating_black_hole", "charged_black_hole", "disto
                "black_hole_and_cosmological_horizon", "dynamical_black_hole")
 PATTERNS = {(-1,): "no_horizon", (-1, 1, -1): "shell_flip", (1, -1): "g_tt_flip", (-1, 1): "inverted_horizon",
             (1, -1, 1): "inverted_shell", (1,): "g_tt_positive_everywhere", (): "degenerate"}
-VERDICTS = BLACK_HOLES + ("white_hole", "cosmological_horizon") + tuple(PATTERNS.values()) + (
+VERDICTS = BLACK_HOLES + ("white_hole", "cosmological_horizon", "unresolved_horizon") + tuple(PATTERNS.values()) + (
     "multiple_crossings", "time_dependent")
 
 
@@ -60,6 +62,8 @@ def slice_verdict(surfaces: list[dict], g_tt_signs: list[int], rotating: bool, s
         return "white_hole"
     if "cosmological" in kinds:
         return "cosmological_horizon"
+    if any(s.get("kind") not in (None, "marginal") for s in surfaces):
+        return "unresolved_horizon"
     return PATTERNS.get(tuple(g_tt_signs), "multiple_crossings")
 
 
@@ -90,7 +94,8 @@ def genuine(verdict: str, slice_verdicts: list[str], violations: int, static_rea
                "black_hole_and_cosmological_horizon": "a cosmological horizon beside the black hole",
                "white_hole": "a white hole (past-trapped), not a black hole",
                "time_dependent": "the slices are of different kinds (" + ", ".join(sorted(set(slice_verdicts))) + ")",
-               "shell_flip": "a G_tt sign shell with no horizon", "g_tt_flip": "G_tt > 0 inside but no horizon"}
+               "shell_flip": "a G_tt sign shell with no horizon", "g_tt_flip": "G_tt > 0 inside but no horizon",
+               "unresolved_horizon": "a horizon candidate the grid does not resolve or the search does not converge"}
         reasons.append(f"the verdict is {verdict}, not black_hole" + (f": {why[verdict]}" if verdict in why else ""))
     elif any(v != "black_hole" for v in slice_verdicts):
         reasons.append("not every slice is a black hole")

@@ -128,7 +128,7 @@ def test_boyer_lindquist_kerr_needs_the_live_field():
     grid = analyse_horizons(sf, ref.metric, known_stationary=True)
     cand = [s for s in grid["horizon_surfaces"] if s["method"] == "null_surface"]
     assert cand and not cand[0]["resolved"] and worst_error(cand[0], truth) <= 0.5 * h
-    assert grid["black_hole_horizon"] is False and grid["verdict"] != "rotating_black_hole"
+    assert grid["black_hole_horizon"] is False and grid["verdict"] == "unresolved_horizon"
     live = analyse_horizons(sf, ref.metric, live=True, known_stationary=True)
     assert live["verdict"] == "rotating_black_hole"
     assert matches(live["horizon_surfaces"], truth, h) <= 0.05
