@@ -52,6 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .expansions import expansions, expansions_3p1, null_condition
+from . import structure
 from .slicing import SliceGeometry
 from .surfaces import StarSurface, centroid, directions, induced_area, radius_stats
 
@@ -98,9 +99,7 @@ def _null(geom: SliceGeometry):
 
 def ball_radius(geom: SliceGeometry, centre: np.ndarray) -> float:
     """Radius of the largest ball about centre inside the grid, less one spacing."""
-    lo = np.array([a[0] for a in geom.axes])
-    hi = np.array([a[-1] for a in geom.axes])
-    return float(min((centre - lo).min(), (hi - centre).min()) - geom.h)
+    return structure.ball_radius(geom.axes, centre) - geom.h
 
 
 def sphere_scan(geom: SliceGeometry, centre: np.ndarray, eq, radii: np.ndarray, count: int) -> np.ndarray:

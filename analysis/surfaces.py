@@ -43,11 +43,6 @@ def directions(D: int, count: int) -> np.ndarray:
     raise ValueError(f"surfaces need 2 or 3 spatial dimensions, got {D}")
 
 
-def sphere_measure(D: int) -> float:
-    """|S^{D−1}|: 2π for the circle, 4π for the sphere."""
-    return 2 * np.pi if D == 2 else 4 * np.pi
-
-
 def _exponents(D: int, L: int) -> list[tuple[int, ...]]:
     out = []
     for deg in range(L + 1):
@@ -188,10 +183,6 @@ class StarSurface:
                 E[j, k] = E[k, j] = step
                 J += ((residual(self.points_from(h, g, H + E)) - r0) / step)[:, None] * self._ddb[:, :, j, k]
         return J
-
-
-def star_points(centre: np.ndarray, n: np.ndarray, h: np.ndarray) -> np.ndarray:
-    return np.asarray(centre)[None] + h[:, None] * n
 
 
 def centroid(centre: np.ndarray, n: np.ndarray, h: np.ndarray) -> np.ndarray:
