@@ -26,7 +26,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from analysis import checks, curvature, fits, horizon, profiles  # noqa: E402
+from analysis import checks, curvature, fits, horizon, profiles, validate  # noqa: E402
 from analysis.sampled import LiveField, SampledField, grid_axes, sample_live  # noqa: E402
 
 
@@ -82,7 +82,8 @@ def main() -> int:
         "radial bins": lambda: profiles.radial_bins(sf),
         "G_tt profiles, signs, verdicts": lambda: profiles.g_tt_profiles(sf, bins=bins),
         "signature (eigvalsh + det)": lambda: checks.signature_check(sf),
-        "staticity": lambda: checks.staticity(sf, profiles.g_tt_profiles(sf, bins=bins)),
+        "horizons (centre, trapped + null surfaces, static limit, twist, verdicts)":
+            lambda: validate.analyse_horizons(sf),
         "cross terms": lambda: checks.cross_terms(sf, bins, (0.85, 0.95)),
         "symmetry (2000 rotations, interp.)": lambda: checks.symmetry_check(sf),
         "curvature (one slice, FD)": lambda: curvature.field_invariants(sf, bins),
@@ -90,7 +91,7 @@ def main() -> int:
     }
     for name, fn in stages.items():
         t, _ = timed(fn, n)
-        print(f"    {name:<34} {t:8.3f} s   ratio {t / t_eig:6.1f}x")
+        print(f"    {name[:40]:<40} {t:8.3f} s   ratio {t / t_eig:6.1f}x")
     print(f"  verdict {res64['verdict']}, genuine {res64['genuine_horizon']}")
     tmp.cleanup()
     return 0
