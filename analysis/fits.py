@@ -23,7 +23,6 @@ import warnings
 import numpy as np
 from scipy.optimize import OptimizeWarning, curve_fit
 
-from .references import parse_reference
 
 
 def _summary(model: str, r: np.ndarray, f: np.ndarray, pred: np.ndarray, params: dict, horizons: list[float],
@@ -40,12 +39,26 @@ def _summary(model: str, r: np.ndarray, f: np.ndarray, pred: np.ndarray, params:
            "ricci": None, "kretschmann": None}
     _flags(out, r_max)
     if reference is not None and inv_r is not None and not out["flags"]:
-        ref = parse_reference(reference)
         with np.errstate(all="ignore"):
-            out["ricci"] = ref.ricci(inv_r).tolist()
-            out["kretschmann"] = ref.kretschmann(inv_r).tolist()
+            R, K = invariants(model, params, np.asarray(inv_r, dtype=np.float64))
+        out["ricci"], out["kretschmann"] = R.tolist(), K.tolist()
     out["valid"] = not out["flags"]
     return out
+
+
+def invariants(model: str, params: dict, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Ricci, Kretschmann) of a fitted form at radii r, in closed form (the sympy derivations of
+    ``analysis.references`` give the same, tested; closed forms spare the fit a symbolic derivation):
+    BTZ R = −6/ℓ², K = 12/ℓ⁴; Schwarzschild R = 0, K = 48M²/r⁶; Reissner–Nordström R = 0,
+    K = (48M²r² − 96MQ²r + 56Q⁴)/r⁸.  α (a rescaling of t) changes neither."""
+    if model == "btz":
+        b = params["inv_l2"]
+        return np.full(r.shape, -6.0 * b), np.full(r.shape, 12.0 * b * b)
+    M = params["M"]
+    if model == "schwarzschild":
+        return np.zeros(r.shape), 48.0 * M * M / r**6
+    q2 = params["Q2"]
+    return np.zeros(r.shape), (48.0 * M * M * r * r - 96.0 * M * q2 * r + 56.0 * q2 * q2) / r**8
 
 
 RESIDUAL_LIMIT = 0.5

@@ -292,3 +292,18 @@ def test_unphysical_fits_are_flagged_and_keep_no_curvature():
     assert sch["flags"] and sch["valid"] is False and sch["ricci"] is None and sch["kretschmann"] is None
     good = fit_schwarzschild(prof["r"], -(1 - 0.3 / prof["r"]), [0.3], 0.1, prof["r"], 1.0)
     assert good["flags"] == [] and good["valid"] is True and good["kretschmann"] is not None
+
+
+@pytest.mark.parametrize("model,params,name", [
+    ("btz", {"M": 0.3, "l": 0.8, "inv_l2": 1 / 0.64}, "btz:M=0.3,l=0.8"),
+    ("schwarzschild", {"alpha": 1.0, "r_s": 0.3, "M": 0.15}, "schwarzschild:M=0.15"),
+    ("reissner-nordstrom", {"alpha": 1.0, "M": 0.3, "Q2": 0.28**2, "Q": 0.28}, "reissner-nordstrom:M=0.3,Q=0.28")])
+def test_fit_invariants_in_closed_form_agree_with_sympy(model, params, name):
+    """Two implementations: the fits' closed-form curvature and the sympy derivation of the reference."""
+    from analysis.fits import invariants
+
+    r = np.linspace(0.35, 0.95, 7)
+    R, K = invariants(model, params, r)
+    ref = parse_reference(name)
+    np.testing.assert_allclose(R, ref.ricci(r), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(K, ref.kretschmann(r), rtol=1e-12)
