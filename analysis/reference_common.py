@@ -67,8 +67,20 @@ def read_values(spec: FormSpec, rest: str) -> dict[str, float]:
     return values
 
 
-def reference_name(form: str, params: tuple[tuple[str, float], ...]) -> str:
-    return form + ":" + ",".join(f"{k}={v:g}" for k, v in params)
+class NamedForm:
+    """What every reference at parameter values shares: ``form``, ``params`` ((key, value), …), its
+    name ``form:key=value,…`` and its values as a dict (dataclasses supply the two fields)."""
+
+    form: str
+    params: tuple[tuple[str, float], ...]
+
+    @property
+    def name(self) -> str:
+        return self.form + ":" + ",".join(f"{k}={v:g}" for k, v in self.params)
+
+    @property
+    def values(self) -> dict[str, float]:
+        return dict(self.params)
 
 
 # ---------------------------------------------------------------- surfaces and verdicts

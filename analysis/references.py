@@ -54,7 +54,7 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
-from .reference_common import (FormSpec, ReferenceError, radial_kinds, read_values, reference_name,
+from .reference_common import (FormSpec, ReferenceError, radial_kinds, read_values, NamedForm,
                                sign_change_roots, sphere, truth_facts, verdict_of)
 from .spacetimes import SPACETIME_FORMS, SPACETIMES, Spacetime, make_spacetime
 from .symbolic import curvature_scalars, r_sym, spherical_metric, t_sym
@@ -222,21 +222,13 @@ def _distinct(values: list[float], rtol: float = 1e-12) -> list[float]:
 # ---------------------------------------------------------------- a reference with values
 
 @dataclass(frozen=True)
-class Reference:
+class Reference(NamedForm):
     """A static spherical (A, B, C) form at parameter values; the metric is the same on every slice."""
 
     form: str
     params: tuple[tuple[str, float], ...]
 
     time_dependent = False
-
-    @property
-    def name(self) -> str:
-        return reference_name(self.form, self.params)
-
-    @property
-    def values(self) -> dict[str, float]:
-        return dict(self.params)
 
     @property
     def dimension(self) -> int:

@@ -66,7 +66,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.optimize import brentq
 
-from .reference_common import FormSpec, ReferenceError, read_values, reference_name, sphere, truth_facts
+from .reference_common import FormSpec, ReferenceError, read_values, NamedForm, sphere, truth_facts
 
 ERGO_XTOL = 1e-14  # brentq tolerance on the BL radius of the ergosurface
 
@@ -106,7 +106,7 @@ def kerr_kretschmann(r: np.ndarray, z: np.ndarray, M: float, a: float) -> np.nda
 
 
 @dataclass(frozen=True)
-class Spacetime:
+class Spacetime(NamedForm):
     """A closed-form reference: ``metric(x: (..., d)) → G: (..., d, d)`` float64, time first.
     Every subclass defines ``_metric``, ``_kretschmann`` and ``truth(t) → dict`` (the exact
     horizons, static limit and verdict on the slice at time t)."""
@@ -119,14 +119,6 @@ class Spacetime:
     KRETSCHMANN: ClassVar[str]
     HORIZONS_EXACT: ClassVar[tuple[str, ...]]
     regular_at_origin: ClassVar[bool] = False  # no spacetime here is finite at the spatial origin
-
-    @property
-    def name(self) -> str:
-        return reference_name(self.form, self.params)
-
-    @property
-    def values(self) -> dict[str, float]:
-        return dict(self.params)
 
     @property
     def dimension(self) -> int:

@@ -29,6 +29,7 @@ import itertools
 import numpy as np
 
 from .slicing import derivative
+from .structure import ball_radius
 
 STATIONARY_TOL = 0.05
 TWIST_TOL = 0.02
@@ -65,9 +66,7 @@ def twist(G: np.ndarray, dG_dt: np.ndarray, axes: tuple[np.ndarray, ...], centre
     x = np.stack(np.meshgrid(*axes, indexing="ij"), -1) - centre
     r = np.linalg.norm(x, axis=-1)
     h = float(max(np.diff(a).max() for a in axes))
-    lo = np.array([a[0] for a in axes])
-    hi = np.array([a[-1] for a in axes])
-    ball = float(min((centre - lo).min(), (hi - centre).min()))
+    ball = ball_radius(axes, centre)
     xn = np.linalg.norm(xi, axis=-1)
     steep = h * np.sqrt(sum(dxi[m][..., v] ** 2 for m in range(d) for v in range(d))) / np.maximum(xn, 1e-300)
     sel = ((r >= 2 * h) & (r <= 0.9 * ball) & (dnorm > 1e-6 * max(float(dnorm.max()), 1e-300))
