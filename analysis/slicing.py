@@ -9,7 +9,10 @@ On the slice t = t_k of a field sampled on a grid (t, x¹, …, x^D), D = d − 
                                           fourth-order central differences (second order at the
                                           two nodes nearest each face)
 
-and interpolates both at arbitrary spatial points with cubic B-splines (``scipy.ndimage``).
+and interpolates both at arbitrary spatial points with cubic B-splines (``scipy.ndimage``), after the
+split g = e^L g̃ with e^L = |g|_F/√d: the splines carry g̃, L and their derivatives, and
+∂g = e^L(∂g̃ + g̃ ∂L), so a conformal pole (isotropic Schwarzschild's ψ⁴ → ∞ at ρ → 0) sits in the
+smooth log L instead of ringing through the splines of g.
 ``LiveGeometry`` has the same interface for a field given as a function (a checkpoint): it
 evaluates g and its derivatives (central differences, t included) exactly where asked, so a
 learned field whose features are sharper than any grid is read at its own resolution.  Every
@@ -125,20 +128,30 @@ class SliceGeometry:
         self.axes = tuple(np.asarray(a, dtype=np.float64) for a in axes)
         self.h = float(max(np.diff(a).max() for a in self.axes))
         i, j = _unique(d)
-        self._m = len(i)
-        g = np.moveaxis(G[..., i, j], -1, 0)  # (m, N…): the independent components only
+        self._m = m = len(i)
+        # the split g = e^L g̃ with e^L = |g|_F / √d (Frobenius norm, never 0 for a metric): a conformal
+        # pole such as isotropic Schwarzschild's ψ⁴ goes into the smooth log L, not into the splines of g
+        norm2 = np.maximum(np.einsum("...ij,...ij->...", G, G), 1e-300)
+        L = 0.5 * np.log(norm2 / d)
+        w = np.exp(-L)
+        g = np.moveaxis(G[..., i, j], -1, 0) * w  # (m, N…): g̃, the independent components only
         self._static = not np.any(dG_dt)
+        width = m + 1  # g̃ and L
         blocks = 1 + (0 if self._static else 1) + self.D
-        channels = np.empty((blocks * self._m,) + g.shape[1:])  # filled block by block, no concatenated copies
-        channels[: self._m] = g
+        channels = np.empty((blocks * width,) + g.shape[1:])  # filled block by block, no concatenated copies
+        channels[:m], channels[m] = g, L
         b = 1
-        if not self._static:
-            channels[self._m: 2 * self._m] = np.moveaxis(dG_dt[..., i, j], -1, 0)
+        if not self._static:  # ∂_t L = (g : ∂_t g) / |g|²_F, ∂_t g̃ = e^{−L} ∂_t g − g̃ ∂_t L
+            dL = np.einsum("...ij,...ij->...", G, dG_dt) / norm2
+            channels[width + m] = dL
+            channels[width: width + m] = np.moveaxis(dG_dt[..., i, j], -1, 0) * w - g * dL
             b = 2
         for k, a in enumerate(self.axes):
-            channels[(b + k) * self._m: (b + k + 1) * self._m] = derivative(g, a, k + 1)
+            channels[(b + k) * width: (b + k) * width + m] = derivative(g, a, k + 1)
+            channels[(b + k) * width + m] = derivative(L, a, k)
         self._interp = Interpolant(channels, self.axes)
-        del channels
+        del channels, norm2
+        self._width = width
         self._G = G
         self._inverse: Interpolant | None = None
 
@@ -150,16 +163,19 @@ class SliceGeometry:
         return self._interp.valid(y, margin)
 
     def at(self, y: np.ndarray) -> PointGeometry:
-        """The geometry at spatial points y: (P, D)."""
+        """The geometry at spatial points y: (P, D): g = e^L g̃, ∂g = e^L (∂g̃ + g̃ ∂L)."""
         v = self._interp(y)
-        d, m = self.d, self._m
-        g = _symmetric(v[:, :m], d)
-        blocks = [v[:, m * (a + 1): m * (a + 2)] for a in range(d - 1 if self._static else d)]
+        d, m, w = self.d, self._m, self._width
+        e = np.exp(v[:, m])[:, None, None]
+        gt = _symmetric(v[:, :m], d)
+        blocks = [v[:, w * (a + 1): w * (a + 2)] for a in range(d - 1 if self._static else d)]
+        dg = [e * (_symmetric(b[:, :m], d) + gt * b[:, m, None, None]) for b in blocks]
         if self._static:  # ∂_t g = 0 was not interpolated
-            blocks = [np.zeros((len(v), m))] + blocks
-        dg = np.stack([_symmetric(b, d) for b in blocks], axis=1)
+            dg = [np.zeros_like(gt)] + dg
+        g = e * gt
         with np.errstate(all="ignore"):
             ginv = np.linalg.inv(g)
+        dg = np.stack(dg, axis=1)
         return PointGeometry(g, ginv, dg, christoffel(ginv, dg))
 
     def inverse_at(self, y: np.ndarray) -> np.ndarray:
@@ -175,7 +191,8 @@ class SliceGeometry:
 
     def g_tt_at(self, y: np.ndarray) -> np.ndarray:
         """G_tt: (P,) at spatial points y: (P, D)."""
-        return self._interp(y)[:, 0]
+        v = self._interp(y)
+        return np.exp(v[:, self._m]) * v[:, 0]
 
 
 class LiveGeometry:

@@ -116,8 +116,8 @@ def _surfaces_about(geom, centre, finder, opts, extra_starts=()):
     for start in extra_starts:
         if any(s["kind"] == "black_hole" for s in counted(found)):
             break
-        if np.linalg.norm(start - centre) <= geom.h:
-            continue
+        if np.linalg.norm(start - centre) <= 0.25 * geom.h:  # the same start (a start a cell away can
+            continue                                          # bracket a surface the first one missed)
         other = finder(geom, start, opts)
         if any(s["kind"] == "black_hole" for s in counted(other)):
             found, centre = other, start

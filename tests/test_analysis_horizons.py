@@ -63,7 +63,7 @@ FAMILIES = [
     ("vaidya:M0=0.15,M1=0.2", 32, (-1.0, 0.0, 1.0), QUARTER, ()),  # null slices, M(v)
     ("vaidya-ks:M0=0.15,M1=0.2", 32, (-1.0, 0.0, 1.0), QUARTER, ()),
     ("schwarzschild-boosted:M=0.15,v=0.3", 32, (-1.0, 0.0, 1.0), QUARTER, ()),  # moves: the centre follows it
-    ("schwarzschild-isotropic:M=0.6", 64, (0.0,), QUARTER, ()),  # time-symmetric: the throat ρ = M/2
+    ("schwarzschild-isotropic:M=0.6", 32, (0.0,), QUARTER, ()),  # time-symmetric: the throat ρ = M/2
     ("minkowski:n=4", 17, (0.0,), QUARTER, ()),
 ]
 
@@ -139,7 +139,7 @@ def test_areas_in_closed_form(analysed):
     assert hz["horizon_surfaces"][0]["area"] == pytest.approx(4 * math.pi * 0.3**2, rel=5e-3)
     _, _, hz = analysed("btz-ef:M=0.25,l=1", 64, (0.0,))
     assert hz["horizon_surfaces"][0]["area"] == pytest.approx(2 * math.pi * 0.5, rel=1e-3)  # a length in 2+1
-    _, _, hz = analysed("schwarzschild-isotropic:M=0.6", 64, (0.0,))
+    _, _, hz = analysed("schwarzschild-isotropic:M=0.6", 32, (0.0,))
     assert hz["horizon_surfaces"][0]["area"] == pytest.approx(4 * math.pi * (2 * 0.6) ** 2, rel=5e-3)  # r_areal = 2M
 
 
