@@ -26,8 +26,8 @@ import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 from scipy.stats import special_ortho_group
 
-from .profiles import RadialBins
-from .sampled import SampledField
+from analysis.profiles import RadialBins
+from analysis.sampled import SampledField
 
 SIGNATURE_MARGIN = 1e-12
 SATURATION = 0.99
@@ -71,8 +71,8 @@ def separation_check(live, paths: int = 256, seed: int = 0) -> dict:
     separation comes from time); None when the fresh separation is below 1.5×."""
     import torch
 
-    from lorentz.loss import path_costs, separation
-    from lorentz.paths import ingoing_paths, outgoing_paths
+    from lorentz.geometry.cost import path_costs, separation
+    from lorentz.spacetime.paths import ingoing_paths, outgoing_paths
 
     field, fmap, cfg = live.field, live.fmap, live.cfg
     g = torch.Generator().manual_seed(int(seed) * 7907 + 1)
@@ -117,7 +117,7 @@ def clamp_check(sf: SampledField, g_tt_center: float, g_tt_center_r: float,
     if clamp is not None:
         import torch
 
-        from lorentz.clamp import ClampConfig
+        from lorentz.geometry.clamp import ClampConfig
 
         cc = ClampConfig(**clamp)
         L_at = float(cc.scale(torch.tensor(g_tt_center_r, dtype=torch.float64)))

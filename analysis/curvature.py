@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .profiles import RadialBins
-from .sampled import SampledField
+from analysis.profiles import RadialBins
+from analysis.sampled import SampledField
 
 
 def _spacing(coords: np.ndarray):

@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .slicing import PointGeometry
-from .surfaces import SurfacePoints
+from analysis.slicing import PointGeometry
+from analysis.surfaces import SurfacePoints
 
 TIME_FUNCTION_TOL = 1e-2  # g^{tt} may exceed 0 by this fraction of max|M| (interpolation error on null slices)
 

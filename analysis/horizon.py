@@ -81,16 +81,16 @@ from typing import Any
 
 import numpy as np
 
-from .checks import (CEILING_TOL, SIGNATURE_MARGIN, TIME_SHARE, clamp_check, cross_terms, separation_check,
+from analysis.checks import (CEILING_TOL, SIGNATURE_MARGIN, TIME_SHARE, clamp_check, cross_terms, separation_check,
                      signature_check, symmetry_check)
-from .curvature import field_invariants
-from .fits import reference_fits
-from .profiles import REL_TOL, g_tt_profiles, radial_bins
-from .references import FORMS, ReferenceError, looks_like_reference, parse_reference
-from .sampled import FieldError, LiveField, SampledField, grid_axes, sample_live, sample_reference
-from .stationarity import STATIONARY_TOL
-from .validate import analyse_horizons, genuine_horizon
-from .verdicts import VERDICTS
+from analysis.curvature import field_invariants
+from analysis.fits import reference_fits
+from analysis.profiles import REL_TOL, g_tt_profiles, radial_bins
+from analysis.references import FORMS, ReferenceError, looks_like_reference, parse_reference
+from analysis.sampled import FieldError, LiveField, SampledField, grid_axes, sample_live, sample_reference
+from analysis.stationarity import STATIONARY_TOL
+from analysis.validate import analyse_horizons, genuine_horizon
+from analysis.verdicts import VERDICTS
 
 SCHEMA = "lorentz-horizon/2"
 DEFAULTS = dict(resolution=None, slices=5, times=None, chunk=32768, device="cpu", margin=SIGNATURE_MARGIN,
@@ -417,8 +417,8 @@ def _check_options(args) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from lorentz.checkpoint import CheckpointError
-    from lorentz.config import ConfigError
+    from lorentz.train.checkpoint import CheckpointError
+    from lorentz.train.config import ConfigError
 
     args = build_parser().parse_args(argv)
     try:
@@ -434,13 +434,13 @@ def main(argv: list[str] | None = None) -> int:
         if args.json_out not in (None, "-"):
             Path(args.json_out).write_text(text + "\n")
         if args.rerun is not None:
-            from .recording import log_analysis
+            from analysis.recording import log_analysis
 
             log_analysis(res, sf, args.rerun, source=str(args.source))
         if args.html is not None:
             import shlex
 
-            from .report import field_report, write_html
+            from analysis.report import field_report, write_html
 
             argv_used = sys.argv[1:] if argv is None else list(argv)
             write_html(field_report(str(args.source), res, sf, command=shlex.join(

@@ -51,10 +51,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .expansions import expansions, expansions_3p1, null_condition
-from . import structure
-from .slicing import SliceGeometry
-from .surfaces import StarSurface, centroid, directions, induced_area, radius_stats
+from analysis.expansions import expansions, expansions_3p1, null_condition
+from analysis import structure
+from analysis.slicing import SliceGeometry
+from analysis.surfaces import StarSurface, centroid, directions, induced_area, radius_stats
 
 ACCEPT = 3.0  # largest scaled residual (in grid spacings of radial displacement) of an accepted surface
 CONVERGED = 0.5  # 90th percentile of the scaled residual on a converged surface …

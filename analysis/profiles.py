@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .sampled import SampledField
+from analysis.sampled import SampledField
 
 PATTERNS = {(1, -1): "black_hole", (-1, 1, -1): "shell_flip", (-1,): "no_horizon", (-1, 1): "inverted_horizon",
             (1, -1, 1): "inverted_shell", (1,): "g_tt_positive_everywhere", (): "degenerate"}

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lorentz.recording import symlog_rgb
+from lorentz.viz.recording import symlog_rgb
 
 SIGNATURE_COLORS = {0: (60, 110, 220), 1: (200, 200, 200)}
 MANY_NEGATIVE, DEGENERATE = (220, 50, 40), (0, 0, 0)
@@ -69,9 +69,9 @@ def log_analysis(result: dict, sf, path: str | Path, source: str = "", spawn: bo
     import rerun as rr
     import rerun.blueprint as rrb
 
-    from .figures import cross_parts, signature_counts
-    from .profiles import g_tt_profiles
-    from .report import fit_curves, plane_of
+    from analysis.figures import cross_parts, signature_counts
+    from analysis.profiles import g_tt_profiles
+    from analysis.report import fit_curves, plane_of
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

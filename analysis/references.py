@@ -54,10 +54,10 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
-from .reference_common import (FormSpec, ReferenceError, radial_kinds, read_values, NamedForm,
+from analysis.reference_common import (FormSpec, ReferenceError, radial_kinds, read_values, NamedForm,
                                sign_change_roots, sphere, truth_facts, verdict_of)
-from .spacetimes import SPACETIME_FORMS, SPACETIMES, Spacetime, make_spacetime
-from .symbolic import curvature_scalars, r_sym, spherical_metric, t_sym
+from analysis.spacetimes import SPACETIME_FORMS, SPACETIMES, Spacetime, make_spacetime
+from analysis.symbolic import curvature_scalars, r_sym, spherical_metric, t_sym
 
 __all__ = ["FORMS", "PARAM_SYMBOLS", "Reference", "ReferenceError", "SPHERICAL_FORMS", "cartesian_metric",
            "curvature_scalars", "derive", "looks_like_reference", "parse_reference", "r_sym", "spherical_metric",

@@ -31,9 +31,9 @@ from typing import Any
 
 import numpy as np
 
-from lorentz.files import write_text_atomic
+from lorentz.train.files import write_text_atomic
 
-from . import figures as F
+from analysis import figures as F
 
 E = html.escape
 SOFTWARE = ("lorentz", "torch", "numpy", "scipy", "sympy", "matplotlib", "rerun-sdk")
@@ -131,8 +131,8 @@ def flatten(d: Any, prefix: str = "") -> list[tuple[str, Any]]:
 
 def config_overrides(regime: str, config: dict) -> list[str]:
     """key=value for every configuration leaf that differs from the regime's default."""
-    from lorentz.config import to_dict
-    from lorentz.regimes import get_regime
+    from lorentz.train.config import to_dict
+    from lorentz.train.regime import get_regime
 
     try:
         default = dict(flatten(to_dict(get_regime(regime).default())))
@@ -147,32 +147,23 @@ def config_overrides(regime: str, config: dict) -> list[str]:
 
 
 def reproduce_command(regime: str, config: dict, run_dir: Path) -> str:
-    from lorentz.regimes import REGIMES
+    from lorentz.train.regime import get_regime
 
-    home = REGIMES[regime].default.__module__.split(".")[0] if regime in REGIMES else "lorentz"
-    prog = home if home in ("lorentz", "robotics") else "lorentz"
+    try:
+        prog = get_regime(regime).program
+    except KeyError:
+        prog = "lorentz"
     parts = ["python", "-m", prog, "train", regime, "--out", str(run_dir)]
     for s in config_overrides(regime, config):
         parts += ["--set", s]
     return shlex.join(parts)
 
 
-def load_regimes() -> None:
-    """Register the robotics regimes too when robotics is installed (a checkpoint may hold one)."""
-    from importlib.util import find_spec
-
-    if find_spec("robotics") is not None:
-        try:
-            import robotics  # noqa: F401  (registers its regimes)
-        except ImportError:
-            pass
-
-
 # ---------------------------------------------------------------- analysis adapter
 
 def analyse_source(source: str, resolution: int | None = None, slices: int | None = None):
     """(result dict of ``analysis.horizon.analyse``, the SampledField it analysed)."""
-    from . import horizon
+    from analysis import horizon
 
     opts = {k: v for k, v in (("resolution", resolution), ("slices", slices)) if v is not None}
     return horizon.analyse_field(source, **opts)
@@ -305,7 +296,7 @@ def plane_of(sf, t_index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
 def field_sections(result: dict, sf) -> list[str]:
     prof = result.get("profile") or {}
     if "g_tt" not in prof:
-        from .profiles import g_tt_profiles
+        from analysis.profiles import g_tt_profiles
 
         prof = g_tt_profiles(sf)
     prof = {k: np.asarray(prof[k], dtype=np.float64) for k in ("r", "g_tt", "g_tt_over_time")}
@@ -335,7 +326,7 @@ def riemannian_sections(field, cfg) -> list[str]:
     """½ log det G over the (x⁰, x¹) plane of the box with unit-cost ellipses (other axes at 0)."""
     import torch
 
-    from lorentz.recording import ellipse_strips
+    from lorentz.viz.recording import ellipse_strips
 
     lo, hi = (float(b) for b in cfg.field.box)
     n = cfg.field.n
@@ -361,9 +352,9 @@ def riemannian_sections(field, cfg) -> list[str]:
 
 
 def training_sections(data: dict, run_dir: Path) -> list[str]:
-    from lorentz.config import describe
+    from lorentz.train.config import describe
 
-    from lorentz.checkpoint import config_of
+    from lorentz.train.checkpoint import config_of
 
     out = []
     history = data.get("history") or []
@@ -392,9 +383,8 @@ def training_sections(data: dict, run_dir: Path) -> list[str]:
 # ---------------------------------------------------------------- single reports
 
 def run_report(ckpt: Path, resolution: int | None = None, slices: int | None = None) -> str:
-    from lorentz.checkpoint import load_field
+    from lorentz.train.checkpoint import load_field
 
-    load_regimes()
     field, cfg, data = load_field(ckpt)
     run_dir = ckpt.parent
     title = f"{data['regime']} — {run_dir.name or run_dir}"
@@ -435,7 +425,7 @@ def discover_runs(directory: Path) -> list[Path]:
 
 
 def run_row(ckpt: Path, validator: dict | None) -> dict:
-    from lorentz.checkpoint import read_checkpoint
+    from lorentz.train.checkpoint import read_checkpoint
 
     data = read_checkpoint(ckpt)
     last = next((h for h in reversed(data["history"]) if "separation" in h), data["history"][-1] if data["history"] else {})

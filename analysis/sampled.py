@@ -29,7 +29,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from lorentz.files import atomic_write, require_file
+from lorentz.train.files import atomic_write, require_file
 
 REQUIRED = ("G", "signature")
 OPTIONAL = ("meta", "mu", "clamp_L")
@@ -292,7 +292,7 @@ class LiveField:
     def __init__(self, path: str | os.PathLike, device: str = "cpu", chunk: int = 32768):
         import torch
 
-        from lorentz.checkpoint import load_field
+        from lorentz.train.checkpoint import load_field
 
         self.torch = torch
         self.path = Path(path)
@@ -331,7 +331,7 @@ class LiveField:
         return self.evaluate(x)[0]
 
     def meta(self) -> dict:
-        from lorentz.config import to_dict
+        from lorentz.train.config import to_dict
 
         return {"source": "checkpoint", "path": str(self.path), "regime": self.data["regime"],
                 "epoch": int(self.data["epoch"]), "config": to_dict(self.cfg),

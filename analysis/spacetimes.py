@@ -66,7 +66,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.optimize import brentq
 
-from .reference_common import FormSpec, ReferenceError, read_values, NamedForm, sphere, truth_facts
+from analysis.reference_common import FormSpec, ReferenceError, read_values, NamedForm, sphere, truth_facts
 
 ERGO_XTOL = 1e-14  # brentq tolerance on the BL radius of the ergosurface
 

@@ -28,8 +28,8 @@ import itertools
 
 import numpy as np
 
-from .slicing import derivative
-from .structure import ball_radius
+from analysis.slicing import derivative
+from analysis.structure import ball_radius
 
 STATIONARY_TOL = 0.05
 TWIST_TOL = 0.02

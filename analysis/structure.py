@@ -20,9 +20,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from .profiles import zero_tolerance
-from .slicing import Interpolant
-from .surfaces import directions
+from analysis.profiles import zero_tolerance
+from analysis.slicing import Interpolant
+from analysis.surfaces import directions
 
 
 def structure_centre(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], tol: float | None = None) -> tuple[np.ndarray, str]:

@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .horizons import FinderOptions, null_surfaces, trapped_surfaces
-from .sampled import SampledField, grid_points
-from .slicing import LiveGeometry, SliceGeometry
-from .stationarity import STATIONARY_TOL, TWIST_TOL, local_change, twist
-from .structure import static_limit_surfaces, structure_centre
-from .verdicts import counted, field_verdict, genuine, has_black_hole, slice_verdict
+from analysis.horizons import FinderOptions, null_surfaces, trapped_surfaces
+from analysis.sampled import SampledField, grid_points
+from analysis.slicing import LiveGeometry, SliceGeometry
+from analysis.stationarity import STATIONARY_TOL, TWIST_TOL, local_change, twist
+from analysis.structure import static_limit_surfaces, structure_centre
+from analysis.verdicts import counted, field_verdict, genuine, has_black_hole, slice_verdict
 
 SPHERICAL_TOL = 0.05  # median anisotropy of a spherically symmetric field
 TIME_STEP = 1e-3  # δ of the live time derivative, in units of the box

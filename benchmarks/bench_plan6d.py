@@ -35,11 +35,11 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from robotics.arm_collision import ArmCollision  # noqa: E402
-from robotics.arm_paths import random_free  # noqa: E402
-from robotics.plan6d import PlanConfig, neighbour_offsets, plan_joint_path, query_grid  # noqa: E402
-from robotics.report6d import load_manipulator_field  # noqa: E402
-from robotics.workspace import t1, voxelize  # noqa: E402
+from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
+from robotics.manipulator6d.paths import random_free  # noqa: E402
+from robotics.manipulator6d.plan import PlanConfig, neighbour_offsets, plan_joint_path, query_grid  # noqa: E402
+from robotics.manipulator6d.reproduce import load_manipulator_field  # noqa: E402
+from robotics.manipulator6d.scene import t1, voxelize  # noqa: E402
 
 
 def queries(checker: ArmCollision, n: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:

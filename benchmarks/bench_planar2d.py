@@ -19,11 +19,10 @@ import numpy as np
 import torch
 from scipy.sparse.csgraph import dijkstra
 
-import robotics  # noqa: F401
-from robotics.paths2d import csgraph, metric_costs, occupancy_costs, plan_baseline, plan_on_costs
-from robotics.raster import scene_tensor
-from robotics.reproduce2d import load_planar_field
-from robotics.suite2d import Evaluator2D, LEVELS, SuiteOptions
+from robotics.planar2d.paths import csgraph, metric_costs, occupancy_costs, plan_baseline, plan_on_costs
+from robotics.planar2d.raster import scene_tensor
+from robotics.planar2d.reproduce import load_planar_field
+from robotics.planar2d.suite import Evaluator2D, LEVELS, SuiteOptions
 
 
 def main() -> None:

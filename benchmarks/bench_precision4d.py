@@ -38,17 +38,18 @@ from pathlib import Path
 
 import torch
 
-from lorentz.basis import assemble, positive_trace
-from lorentz.checkpoint import build_field, load_field
-from lorentz.config import apply_overrides
-from lorentz.encoders import multilinear_interpolate
-from lorentz.field import MetricField
-from lorentz.loss import causal_contrastive_loss, midpoints_and_steps
-from lorentz.metric import assemble_metric
-from lorentz.probes import first_crossing, sphere_directions
-from lorentz.regimes import SpacetimeTask, schwarzschild4d
-from lorentz.symexp import cartan_exp
-from lorentz.train import batch_costs, epoch_generator, new_state, train
+from lorentz.geometry.basis import assemble, positive_trace
+from lorentz.train.checkpoint import build_field, load_field
+from lorentz.train.config import apply_overrides
+from lorentz.field.encoders import multilinear_interpolate
+from lorentz.field.metric_field import MetricField
+from lorentz.train.loss import causal_contrastive_loss
+from lorentz.geometry.cost import midpoints_and_steps
+from lorentz.geometry.metric import assemble_metric
+from lorentz.spacetime.probes import first_crossing, sphere_directions
+from lorentz.train.regime import SpacetimeTask, schwarzschild4d
+from lorentz.geometry.symexp import cartan_exp
+from lorentz.train.loop import batch_costs, epoch_generator, new_state, train
 
 PROBE_TIMES = (-0.5, 0.0)  # the horizon is read on these slices
 VARIANTS = (("n32/a64", torch.float32, torch.float64), ("n32/a32", torch.float32, torch.float32),

@@ -17,11 +17,11 @@ from pathlib import Path
 
 import torch
 
-from lorentz.checkpoint import build_field
+from lorentz.train.checkpoint import build_field
 from lorentz.cli import prepare_config
-from lorentz.recording import TrainingRecorder
-from lorentz.regimes import get_regime
-from lorentz.train import new_state, train
+from lorentz.viz.recording import TrainingRecorder
+from lorentz.train.regime import get_regime
+from lorentz.train.loop import new_state, train
 
 
 def timed(regime: str, sets: list[str], observers_for) -> float:

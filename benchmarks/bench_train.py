@@ -17,13 +17,14 @@ import time
 
 import torch
 
-from lorentz.basis import assemble
-from lorentz.checkpoint import build_field
-from lorentz.clamp import cartan_factor
-from lorentz.config import apply_overrides
-from lorentz.loss import causal_contrastive_loss, midpoints_and_steps, segment_costs
-from lorentz.regimes import get_regime
-from lorentz.train import batch_costs, epoch_generator
+from lorentz.geometry.basis import assemble
+from lorentz.train.checkpoint import build_field
+from lorentz.geometry.clamp import cartan_factor
+from lorentz.train.config import apply_overrides
+from lorentz.train.loss import causal_contrastive_loss
+from lorentz.geometry.cost import midpoints_and_steps, segment_costs
+from lorentz.train.regime import get_regime
+from lorentz.train.loop import batch_costs, epoch_generator
 
 
 def straightforward_metric(field, fmap, x):

@@ -4,17 +4,16 @@ from __future__ import annotations
 
 import argparse
 
-from . import recording, report_hook
-from .cli import add_train_arguments, guarded, run_training, summary_lines, train_options
-from .config import describe
-from .regimes import REGIMES, get_regime
+from lorentz.cli import add_train_arguments, guarded, run_training, summary_lines, train_options
+from lorentz.train.config import describe
+from lorentz.train.regime import get_regime, regime_names
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m lorentz", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a regime")
-    t.add_argument("regime", help="one of: " + ", ".join(sorted(REGIMES)))
+    t.add_argument("regime", help="one of: " + ", ".join(regime_names()))
     add_train_arguments(t)
     s = sub.add_parser("scan", help="the paper's scans: decay (Table 2, 3D) or lc (Table 3, 4D)")
     s.add_argument("kind", choices=["decay", "lc"])
@@ -46,8 +45,6 @@ def main(argv=None) -> int:
 
         torch.set_num_threads(max(1, args.threads))
         get_regime(args.regime)
-        recording.install()  # OUT/train.rrd (--no-rerun: off)
-        report_hook.install()  # OUT/report.html (--no-report: off)
         options = train_options(args)
         state, ckpt = run_training(args.regime, args.out, args.sets, resume=args.resume, force=args.force,
                                    device=args.device, quiet=args.quiet, options=options)
@@ -58,7 +55,7 @@ def main(argv=None) -> int:
             print(f"report     {ckpt.parent / 'report.html'}")
         print(f"validate: python -m analysis.horizon {ckpt}")
         return 0
-    from .scan import run_scan, table_lines
+    from lorentz.scan import run_scan, table_lines
 
     rows = run_scan(args.kind, args.out, _seeds(args.seeds), args.workers, args.sets)
     print("\n".join(table_lines(args.kind, rows)))

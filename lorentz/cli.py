@@ -14,21 +14,13 @@ from pathlib import Path
 from typing import Any, Callable
 
 
-from .checkpoint import CheckpointError, CheckpointWriter, build_field, read_checkpoint, resume_state, config_of
-from .config import ConfigError, apply_overrides
-from .progress import ProgressBar
-from .regimes import get_regime
-from .train import Observer, new_state, resolve_device, train
+from lorentz.train.checkpoint import CheckpointError, CheckpointWriter, build_field, read_checkpoint, resume_state, config_of
+from lorentz.train.config import ConfigError, apply_overrides
+from lorentz.viz.progress import ProgressBar
+from lorentz.train.regime import get_regime, load_object
+from lorentz.train.loop import Observer, new_state, resolve_device, train
 
 USER_ERRORS = (CheckpointError, ConfigError, FileNotFoundError, ValueError, KeyError, FloatingPointError)
-
-# Observers beyond the progress bar and checkpoint writer (e.g. the Rerun recorder) are
-# contributed here as factories (out_dir, cfg, options) -> Observer | None; options holds the
-# command-line options plus "task", the run's Task (its scene and paths).
-OBSERVER_FACTORIES: list[Callable[[Path, Any, dict], Observer | None]] = []
-# Steps run after a finished training run, e.g. writing the HTML report: (out_dir, ckpt_path) -> None.
-POST_TRAIN_HOOKS: list[Callable[[Path, Path, dict], None]] = []
-
 
 def fail(message: str, code: int = 2) -> None:
     print(f"error: {message}", file=sys.stderr)
@@ -78,6 +70,17 @@ def train_options(args) -> dict:
             "rerun_connect": args.rerun_connect, "report": not args.no_report}
 
 
+def run_sets(regime_name: str, out: str | os.PathLike, scene: str | None = None) -> list[str]:
+    """The ``--set`` values a regime derives from the run directory and ``--scene``."""
+    regime = get_regime(regime_name)
+    sets = [s.format(out=Path(out)) for s in regime.run_sets]
+    if scene is not None:
+        if regime.scene_option is None:
+            raise ValueError(f"--scene is not defined for regime {regime_name}")
+        sets.insert(0, f"scene={load_object(regime.scene_option)(scene)}")
+    return sets
+
+
 def prepare_config(regime_name: str, sets: list[str], device: str | None, base: Any = None) -> Any:
     regime = get_regime(regime_name)
     cfg = regime.default() if base is None else base
@@ -90,7 +93,10 @@ def prepare_config(regime_name: str, sets: list[str], device: str | None, base: 
 def run_training(regime_name: str, out: str | os.PathLike, sets: list[str] = (), resume: bool = False,
                  force: bool = False, device: str | None = None, quiet: bool = False,
                  options: dict | None = None, base_config: Any = None) -> tuple[Any, Path]:
-    """Train (or resume) a run in ``out``; returns (final TrainState, checkpoint path)."""
+    """Train (or resume) a run in ``out``; returns (final TrainState, checkpoint path).
+
+    The regime's recorders observe the run where options["rerun"] is true, and its report is
+    written after it where options["report"] is true (the command line's ``train_options``)."""
     options = dict(options or {})
     out = Path(out)
     ckpt = out / "ckpt.pt"
@@ -108,16 +114,18 @@ def run_training(regime_name: str, out: str | os.PathLike, sets: list[str] = (),
         dev = resolve_device(cfg.train.device)
         state = new_state(cfg, build_field(cfg), dev)
     out.mkdir(parents=True, exist_ok=True)
-    task = get_regime(regime_name).make_task(cfg)
+    regime = get_regime(regime_name)
+    task = regime.make_task(cfg)
     observers: list[Observer] = [ProgressBar(regime_name, disable=quiet),
                                  CheckpointWriter(ckpt, cfg.train.checkpoint_every)]
-    for factory in OBSERVER_FACTORIES:
-        ob = factory(out, cfg, {**options, "task": task})
-        if ob is not None:
-            observers.append(ob)
+    if options.get("rerun"):
+        for ref in regime.recorders:
+            ob = load_object(ref)(out, cfg, {**options, "task": task})
+            if ob is not None:
+                observers.append(ob)
     train(state, task, observers)
-    for hook in POST_TRAIN_HOOKS:
-        hook(out, ckpt, options)
+    if options.get("report") and regime.report is not None:
+        load_object(regime.report)(out, ckpt, options)
     return state, ckpt
 
 

@@ -61,8 +61,8 @@ def _work(args) -> tuple[str, dict]:
     import torch
 
     torch.set_num_threads(1)
-    from .checkpoint import read_checkpoint
-    from .cli import run_training
+    from lorentz.train.checkpoint import read_checkpoint
+    from lorentz.cli import run_training
 
     ckpt = Path(out) / job.tag / "ckpt.pt"
     if ckpt.exists():

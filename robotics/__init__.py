@@ -1,7 +1,6 @@
-"""Robotics regimes on the lorentz core: planar2d (zero-shot obstacle avoidance in the plane).
-
-Importing the package registers its regimes with ``lorentz.regimes``.
+"""Robotics regimes on the lorentz engine: ``planar2d`` (a point robot in the plane) and
+``manipulator6d`` (the joint space of a 6-DOF arm), each in its own folder with the same module
+names (scene, collision, paths, regime, suite, figures, …), and ``common`` (search, lattice,
+geodesic refinement, the suite runner and page).  The regimes are found through the
+``lorentz.regimes`` entry points; importing this package registers nothing.
 """
-
-from . import planar  # noqa: F401  (registers planar2d)
-from . import manipulator  # noqa: F401  (registers manipulator6d)

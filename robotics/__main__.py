@@ -16,23 +16,15 @@ import shlex
 import sys
 import time
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
-from lorentz import recording, report_hook
-from lorentz.cli import add_train_arguments, guarded, run_training, summary_lines, train_options
-from lorentz.config import describe
-from lorentz.regimes import get_regime
+from lorentz.cli import add_train_arguments, guarded, run_sets, run_training, summary_lines, train_options
+from lorentz.train.config import describe
+from lorentz.train.regime import get_regime
 
-from . import cli6d, planar  # noqa: F401  (planar registers planar2d)
-from .scenes import check_in_world, load_scene, scene_spec
-
-# regime → how --scene becomes the run's ``scene`` value, and regime → default --set's from the
-# arguments (manipulator6d adds both through cli6d.install)
-SCENE_SPECS: dict[str, Callable[[str], str]] = {"planar2d": scene_spec}
-TRAIN_SETS: dict[str, Callable] = {}
-cli6d.install(SCENE_SPECS, TRAIN_SETS)
+from robotics.manipulator6d import cli as cli6d
+from robotics.planar2d.scene import check_in_world, load_scene
 
 
 def _point(text: str, what: str) -> np.ndarray:
@@ -104,7 +96,7 @@ def _suite_arguments(p, out: bool = True) -> None:
 
 
 def suite_options(args):
-    from .suite2d import SuiteOptions
+    from robotics.planar2d.suite import SuiteOptions
 
     levels = tuple(x.strip() for x in args.levels.split(",") if x.strip())
     default = dict(zip(("L1", "L2", "L3", "L4", "L5"), (10, 10, 10, 10, 50)))
@@ -119,17 +111,9 @@ def suite_options(args):
 
 
 def _train(regime: str, args, scene: str | None) -> tuple:
-    sets = list(TRAIN_SETS.get(regime, lambda a: [])(args)) + list(args.sets)
-    if scene is not None:
-        if regime not in SCENE_SPECS:
-            raise ValueError(f"--scene is not defined for regime {regime}")
-        sets = [f"scene={SCENE_SPECS[regime](scene)}"] + sets
-    recording.install()  # OUT/train.rrd (--no-rerun: off)
-    if regime != "manipulator6d":  # manipulator6d writes its own OUT/report.html (robotics.record6d)
-        report_hook.install()  # OUT/report.html (--no-report: off)
-    options = train_options(args)
+    sets = run_sets(regime, args.out, scene) + list(args.sets)
     return run_training(regime, args.out, sets, resume=args.resume, force=args.force, device=args.device,
-                        quiet=args.quiet, options=options)
+                        quiet=args.quiet, options=train_options(args))
 
 
 def _print_run(state, ckpt: Path) -> None:
@@ -140,9 +124,9 @@ def _print_run(state, ckpt: Path) -> None:
 
 
 def _print_table(result: dict) -> None:
-    from .reproduce2d import failing_rows
-    from .suite2d import PAPER, STATS
-    from .suites import table_lines
+    from robotics.planar2d.reproduce import failing_rows
+    from robotics.planar2d.suite import PAPER, STATS
+    from robotics.common.suites import table_lines
 
     print("\n".join(table_lines(result["table"], STATS, PAPER)))
     fails = failing_rows(result)
@@ -190,7 +174,7 @@ def main(argv=None) -> int:
         return _compare(args)
     if args.command in cli6d.COMMANDS:
         return cli6d.run(args, _train)
-    from .reproduce2d import suite_report
+    from robotics.planar2d.reproduce import suite_report
 
     if args.command == "suite":
         opts = suite_options(args)
@@ -213,9 +197,9 @@ def main(argv=None) -> int:
 
 
 def _compare(args) -> int:
-    from lorentz.files import read_json
+    from lorentz.train.files import read_json
 
-    from .suites import compare_results
+    from robotics.common.suites import compare_results
 
     results = {}
     for s in args.suites:
@@ -238,10 +222,10 @@ def _compare(args) -> int:
 
 
 def _plan2d(args) -> int:
-    from .collision import path_clearance
-    from .paths2d import Roadmap, plan_metric
-    from .raster import scene_tensor
-    from .reproduce2d import load_planar_field
+    from robotics.planar2d.collision import path_clearance
+    from robotics.planar2d.paths import Roadmap, plan_metric
+    from robotics.planar2d.raster import scene_tensor
+    from robotics.planar2d.reproduce import load_planar_field
 
     start, goal = _point(args.start, "--start"), _point(args.goal, "--goal")
     scene = load_scene(args.scene)

@@ -17,7 +17,7 @@ from analysis.profiles import g_tt_profiles, radial_bins
 from analysis.references import PARAM_SYMBOLS, cartesian_metric, parse_reference
 from analysis.sampled import SampledField, grid_axes, sample_reference
 from analysis_fixtures import tiny_checkpoint  # noqa: F401  (fixture)
-from lorentz.clamp import ClampConfig
+from lorentz.geometry.clamp import ClampConfig
 
 torch.set_num_threads(1)
 
@@ -157,7 +157,7 @@ def clamp_field(g_center: float, clamp: ClampConfig) -> SampledField:
     axes = grid_axes(3, resolution=9, slices=1)
     G = np.broadcast_to(np.diag([-1.0, 1.0, 1.0]), (1, 9, 9, 3, 3)).copy()
     G[0, 4, 4, 0, 0] = g_center
-    from lorentz.config import to_dict
+    from lorentz.train.config import to_dict
 
     return SampledField(G, axes, (-1, 1, 1), {"clamp": to_dict(clamp)})
 

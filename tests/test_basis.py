@@ -2,7 +2,7 @@ import pytest
 import torch
 from hypothesis import given, settings, strategies as st
 
-from lorentz.basis import assemble, positive_trace, sym_basis, sym_dim
+from lorentz.geometry.basis import assemble, positive_trace, sym_basis, sym_dim
 
 NS = [2, 3, 4, 6]
 

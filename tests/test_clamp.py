@@ -3,7 +3,7 @@ import math
 import pytest
 import torch
 
-from lorentz.clamp import ClampConfig, cartan_factor, cartan_factor_derivatives
+from lorentz.geometry.clamp import ClampConfig, cartan_factor, cartan_factor_derivatives
 
 
 def test_radial_profile_limits():

@@ -20,7 +20,7 @@ import torch
 import torch.nn as nn
 from scipy import ndimage
 
-from lorentz.encoders import Conv4d, GridCNN, conv_nd
+from lorentz.field.encoders import Conv4d, GridCNN, conv_nd
 
 torch.set_num_threads(1)
 

@@ -1,9 +1,9 @@
 
 import torch
 
-from lorentz.checkpoint import build_field
-from lorentz.config import apply_overrides
-from lorentz.regimes import btz3d
+from lorentz.train.checkpoint import build_field
+from lorentz.train.config import apply_overrides
+from lorentz.train.regime import btz3d
 
 
 def small(*sets):

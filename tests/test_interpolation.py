@@ -20,7 +20,7 @@ import pytest
 import torch
 from scipy.interpolate import RegularGridInterpolator
 
-from lorentz.encoders import multilinear_interpolate
+from lorentz.field.encoders import multilinear_interpolate
 
 torch.set_num_threads(1)
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import torch
 
-from robotics.lattice import half_offsets, lattice_graph, lattice_shortest_path, node_forms
-from robotics.plan6d import PlanConfig, neighbour_offsets, plan_joint_path
-from robotics.planning import (Grid, astar, edge_table, metric_cost, neighbour_table, primitive_offsets,
+from robotics.common.lattice import half_offsets, lattice_graph, lattice_shortest_path, node_forms
+from robotics.manipulator6d.plan import PlanConfig, neighbour_offsets, plan_joint_path
+from robotics.common.planning import (Grid, astar, edge_table, metric_cost, neighbour_table, primitive_offsets,
                                table_expander)
 
 TOL = 1e-12  # float64 sums of at most a few hundred edges

@@ -2,7 +2,8 @@ import math
 
 import torch
 
-from lorentz.loss import causal_contrastive_loss, path_costs
+from lorentz.train.loss import causal_contrastive_loss
+from lorentz.geometry.cost import path_costs
 
 
 def straight(a, b, K=16):

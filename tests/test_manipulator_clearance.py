@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import torch
 
-from lorentz.config import apply_overrides
-from robotics.arm_collision import ArmCollision
-from robotics.arm_paths import cache_key, random_free
-from robotics.manipulator import manipulator6d, pool_payload
-from robotics.workspace import Sphere, SphereScene, t1
+from lorentz.train.config import apply_overrides
+from robotics.manipulator6d.collision import ArmCollision
+from robotics.manipulator6d.paths import cache_key, random_free
+from robotics.manipulator6d.regime import manipulator6d, pool_payload
+from robotics.manipulator6d.scene import Sphere, SphereScene, t1
 
 torch.set_num_threads(1)
 
@@ -28,7 +28,7 @@ def test_inflated_checker_shifts_the_moving_links_only():
 
 def test_positives_keep_the_clearance_and_hard_queries_stay_hard():
     pytest.importorskip("ompl")
-    from robotics.arm_paths import rrt_positives
+    from robotics.manipulator6d.paths import rrt_positives
 
     c = 0.1
     sc = SphereScene((Sphere((0.4, 0.3, 0.5), 0.15),))
@@ -71,7 +71,7 @@ def test_bent_negatives_collide_keep_their_ends_and_stay_near_a_positive():
     ends of the free path it was bent from, stays within the displacement's bound
     (Σ_k |a_k| over 3 modes, a_k ~ N(0, σ²/k²): under 6σ per joint with overwhelming
     probability), and is seeded."""
-    from robotics.arm_paths import free_lines, perturbed_negatives
+    from robotics.manipulator6d.paths import free_lines, perturbed_negatives
 
     chk = ArmCollision(t1())
     free = free_lines(chk, np.random.default_rng(0), 16, 20)

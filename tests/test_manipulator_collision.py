@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import torch
 
-from robotics.arm_collision import ArmCollision, densify, resample, segment_point_distance
-from robotics.arm_paths import random_free, resample_keep_vertices, straight
-from robotics.kinematics import PAPER_ARM
-from robotics.workspace import SceneError, Sphere, SphereScene, load_scene, scene_from_dict, t1
+from robotics.manipulator6d.collision import ArmCollision, densify, resample, segment_point_distance
+from robotics.manipulator6d.paths import random_free, resample_keep_vertices, straight
+from robotics.manipulator6d.kinematics import PAPER_ARM
+from robotics.manipulator6d.scene import SceneError, Sphere, SphereScene, load_scene, scene_from_dict, t1
 
 
 def test_segment_distance_against_brute_force():
@@ -110,7 +110,7 @@ def test_scene_file_round_trip_and_missing(tmp_path):
 
 
 def test_cli_scene_error_is_one_line(tmp_path, capsys):
-    from robotics.cli6d import main
+    from robotics.manipulator6d.cli import main
 
     f = tmp_path / "bad.json"
     f.write_text('{"spheres": [{"center": [0.0, 0.1, 0.2], "radius": 0.1}]}')
@@ -124,7 +124,7 @@ def test_cli_scene_error_is_one_line(tmp_path, capsys):
 
 def test_rrtconnect_paths_pass_the_dense_check():
     pytest.importorskip("ompl")
-    from robotics.ompl_planner import RRTConnectPlanner
+    from robotics.manipulator6d.ompl import RRTConnectPlanner
 
     sc = SphereScene((Sphere((0.4, 0.3, 0.5), 0.15),))
     chk = ArmCollision(sc)
@@ -147,7 +147,7 @@ def test_rrtconnect_work_budget():
     after ≥ 200 and < 200 + one motion's samples (≤ 2π / 0.01 + 1) checks, and the count of
     checks is the planner's own tally."""
     pytest.importorskip("ompl")
-    from robotics.ompl_planner import RRTConnectPlanner
+    from robotics.manipulator6d.ompl import RRTConnectPlanner
 
     chk = ArmCollision(t1())
     pl = RRTConnectPlanner(chk, seed=1)

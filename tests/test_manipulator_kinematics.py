@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import torch
 
-from robotics.kinematics import DH_A, DH_ALPHA, DH_D, PAPER_ARM, link_points
-from robotics.manipulator import READOUT_POINTS, arm_points
-from robotics.workspace import grid_axis, t1, voxelize
+from robotics.manipulator6d.kinematics import DH_A, DH_ALPHA, DH_D, PAPER_ARM, link_points
+from robotics.manipulator6d.regime import READOUT_POINTS, arm_points
+from robotics.manipulator6d.scene import grid_axis, t1, voxelize
 
 ATOL64 = 1e-12
 

@@ -9,7 +9,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 import torch
 
-from robotics.plan6d import PlanConfig, neighbour_offsets, plan_joint_path, query_grid
+from robotics.manipulator6d.plan import PlanConfig, neighbour_offsets, plan_joint_path, query_grid
 
 
 def constant_metric(G0):
@@ -115,8 +115,8 @@ def test_via_candidates_price_the_polyline_and_include_the_straight_segment():
     """Candidate 0 is the straight segment (cost sqrt(δᵀG0δ) under a constant metric); every
     candidate's cost equals the midpoint rule on its polyline; under a constant metric the
     straight segment is the cheapest, so search 'via' returns it (refinement cannot improve)."""
-    from robotics.plan6d import via_candidates
-    from robotics.planning import polyline_cost
+    from robotics.manipulator6d.plan import via_candidates
+    from robotics.common.planning import polyline_cost
 
     B = np.eye(6)
     B[0, 1] = B[1, 0] = -0.9

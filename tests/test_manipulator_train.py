@@ -5,15 +5,15 @@ import numpy as np
 import pytest
 import torch
 
-from lorentz.checkpoint import build_field, load_field, save_checkpoint
-from lorentz.config import apply_overrides
-from lorentz.train import new_state, train
+from lorentz.train.checkpoint import build_field, load_field, save_checkpoint
+from lorentz.train.config import apply_overrides
+from lorentz.train.loop import new_state, train
 
 pytest.importorskip("ompl")
 
-from robotics.arm_collision import ArmCollision  # noqa: E402
-from robotics.manipulator import Manipulator6DTask, manipulator6d  # noqa: E402
-from robotics.workspace import t1  # noqa: E402
+from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
+from robotics.manipulator6d.regime import Manipulator6DTask, manipulator6d  # noqa: E402
+from robotics.manipulator6d.scene import t1  # noqa: E402
 
 SMALL = ["batch_pos=8", "batch_neg=16", "n_pos=16", "n_neg=48", "eval_pos=12", "eval_neg=24", "epochs=25",
          "eval_every=25", "checkpoint_every=25", "plan_seconds=0.2", "simplify_seconds=0.02"]
@@ -60,7 +60,7 @@ def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
     written, and the final path's pass is that of the search whose path it is (the cheaper)."""
     import json
 
-    from robotics.cli6d import main
+    from robotics.manipulator6d.cli import main
 
     cfg, task, state, d = small_run
     ckpt = save_checkpoint(state, d / "ckpt_suite.pt")

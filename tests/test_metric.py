@@ -4,10 +4,10 @@ import pytest
 import torch
 from hypothesis import given, settings, strategies as st
 
-from lorentz.basis import assemble, positive_trace, sym_dim
-from lorentz.metric import MIN_EIGENVALUE, assemble_metric
-from lorentz.signature import Signature, lorentzian, riemannian
-from lorentz.symexp import cartan_exp
+from lorentz.geometry.basis import assemble, positive_trace, sym_dim
+from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
+from lorentz.geometry.signature import Signature, lorentzian, riemannian
+from lorentz.geometry.symexp import cartan_exp
 
 
 def field_like(n, seed, scale, L):

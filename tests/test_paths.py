@@ -3,10 +3,10 @@ import dataclasses
 import pytest
 import torch
 
-from lorentz.checkpoint import build_field
-from lorentz.loss import path_costs
-from lorentz.paths import PathConfig, ingoing_paths, outgoing_paths
-from lorentz.regimes import btz3d
+from lorentz.train.checkpoint import build_field
+from lorentz.geometry.cost import path_costs
+from lorentz.spacetime.paths import PathConfig, ingoing_paths, outgoing_paths
+from lorentz.train.regime import btz3d
 
 
 def gen(seed=0):

@@ -16,10 +16,10 @@ rr = pytest.importorskip("rerun")
 from rerun.chunk import RrdReader  # noqa: E402
 
 from lorentz import cli  # noqa: E402
-from lorentz.field import FieldConfig, MetricField  # noqa: E402
-from lorentz.paths import PathConfig, ingoing_paths, outgoing_paths  # noqa: E402
-from lorentz.recording import TrainingRecorder, read_recording, recorder_factory  # noqa: E402
-from lorentz.train import TrainConfig, new_state, train  # noqa: E402
+from lorentz.field.metric_field import FieldConfig, MetricField  # noqa: E402
+from lorentz.spacetime.paths import PathConfig, ingoing_paths, outgoing_paths  # noqa: E402
+from lorentz.viz.recording import TrainingRecorder, read_recording, recorder_factory  # noqa: E402
+from lorentz.train.loop import TrainConfig, new_state, train  # noqa: E402
 
 FAST = ["n_pos=24", "n_neg=48", "eval_paths=32", "segments=8", "cnn_hidden=8", "mlp_hidden=16",
         "feature_dim=8"]
@@ -30,8 +30,6 @@ REL_NET = 1e-5  # the same point in a different batch: the float32 network round
 @pytest.fixture(autouse=True)
 def _strict_rerun(monkeypatch):
     rr.set_strict_mode(True)  # a logging error raises instead of being swallowed
-    monkeypatch.setattr(cli, "OBSERVER_FACTORIES", [recorder_factory])
-    monkeypatch.setattr(cli, "POST_TRAIN_HOOKS", [])
 
 
 def _scalars(data, key):
@@ -47,13 +45,8 @@ def _tensor(cell):
 def btz_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("btz")
     rr.set_strict_mode(True)
-    saved = cli.OBSERVER_FACTORIES, cli.POST_TRAIN_HOOKS
-    cli.OBSERVER_FACTORIES, cli.POST_TRAIN_HOOKS = [recorder_factory], []
-    try:
-        state, ckpt = cli.run_training("btz3d", out, FAST + ["epochs=5"], quiet=True,
-                                       options={"rerun": True, "rerun_every": 2})
-    finally:
-        cli.OBSERVER_FACTORIES, cli.POST_TRAIN_HOOKS = saved
+    state, ckpt = cli.run_training("btz3d", out, FAST + ["epochs=5"], quiet=True,
+                                   options={"rerun": True, "report": False, "rerun_every": 2})
     return state, out / "train.rrd", read_recording(out / "train.rrd")
 
 

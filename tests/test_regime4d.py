@@ -22,9 +22,9 @@ import math
 import pytest
 import torch
 
-from lorentz.checkpoint import load_field, read_checkpoint
+from lorentz.train.checkpoint import load_field, read_checkpoint
 from lorentz.cli import run_training
-from lorentz.config import to_dict
+from lorentz.train.config import to_dict
 
 torch.set_num_threads(1)
 

@@ -22,10 +22,10 @@ from analysis import report
 from analysis.references import parse_reference
 from analysis.sampled import grid_axes, sample_reference
 from lorentz import cli
-from lorentz.field import FieldConfig, MetricField
-from lorentz.regimes import REGIMES, Regime, register_regime
+from lorentz.field.metric_field import FieldConfig, MetricField
+from lorentz.train.regime import Regime, regime_names, register_regime
 from lorentz.scan import PAPER_DECAY
-from lorentz.train import TrainConfig
+from lorentz.train.loop import TrainConfig
 
 sys.path.insert(0, str(Path(__file__).parent))
 from browser import chromium, inspect_page  # noqa: E402
@@ -101,7 +101,7 @@ class PlaneTask:
 
 @pytest.fixture(scope="module")
 def plane_regime():
-    if "test_plane2d" not in REGIMES:
+    if "test_plane2d" not in regime_names():
         register_regime(Regime("test_plane2d", PlaneRun, PlaneRun, PlaneTask, lambda cfg: MetricField(cfg.field)))
     yield "test_plane2d"
 
@@ -234,7 +234,7 @@ def test_train_writes_recording_and_report(cli_run):
 
 
 def test_no_report_option(tmp_path):
-    from lorentz.report_hook import write_report
+    from lorentz.viz.report import write_report
 
     assert write_report(tmp_path, tmp_path / "ckpt.pt", {"report": False}) is None
     assert not (tmp_path / "report.html").exists()
@@ -284,7 +284,7 @@ def test_browser_sees_failures(tmp_path):
 
 def test_horizon_writes_html_and_recording(tmp_path, capsys):
     from analysis import horizon
-    from lorentz.recording import read_recording
+    from lorentz.viz.recording import read_recording
 
     html_path, rrd = tmp_path / "a.html", tmp_path / "a.rrd"
     argv = ["btz:M=0.2", "--resolution", "32", "--slices", "2", "--html", str(html_path), "--rerun", str(rrd)]

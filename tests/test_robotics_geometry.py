@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from robotics.collision import (dense_path_collides, inside, path_clearance, path_collides, point_distance,
+from robotics.planar2d.collision import (dense_path_collides, inside, path_clearance, path_collides, point_distance,
                                 points_in_polygon, segment_distance, segments_within)
-from robotics.raster import density_grid, node_coordinates
-from robotics.scenes import Circle, Corridor, LShape, Polygon, Rectangle, Scene, Triangle, t1
+from robotics.planar2d.raster import density_grid, node_coordinates
+from robotics.planar2d.scene import Circle, Corridor, LShape, Polygon, Rectangle, Scene, Triangle, t1
 
 ATOL = 1e-12
 

@@ -7,17 +7,16 @@ import numpy as np
 import pytest
 import torch
 
-import robotics  # noqa: F401  (registers planar2d)
-from lorentz.checkpoint import load_field
+from lorentz.train.checkpoint import load_field
 from lorentz.cli import run_training
-from lorentz.loss import path_costs
+from lorentz.geometry.cost import path_costs
 from robotics.__main__ import main
-from robotics.collision import path_clearance, path_collides, point_distance
-from robotics.planar import Planar2DRun, Planar2DTask, PoolConfig
-from robotics.planning import polyline_cost
-from robotics.raster import density_grid, scene_tensor
-from robotics.scenes import Circle, Rectangle, Scene, read_scene, scene_from_json, t1, write_scene
-from robotics.suites import Level, Stat, aggregate, reduce
+from robotics.planar2d.collision import path_clearance, path_collides, point_distance
+from robotics.planar2d.regime import Planar2DRun, Planar2DTask, PoolConfig
+from robotics.common.planning import polyline_cost
+from robotics.planar2d.raster import density_grid, scene_tensor
+from robotics.planar2d.scene import Circle, Rectangle, Scene, read_scene, scene_from_json, t1, write_scene
+from robotics.common.suites import Level, Stat, aggregate, reduce
 
 torch.set_num_threads(1)
 
@@ -150,7 +149,7 @@ def test_aggregate_closed_form():
 def test_compare_results_counts_the_common_queries():
     """Two results share the queries (L1, 0) and (L1, 1); B's (L1, 2) is another query (another
     start), so the common pass rates are over two queries each."""
-    from robotics.suites import compare_results
+    from robotics.common.suites import compare_results
 
     def row(i, start, ok, sep):
         return {"level": "L1", "index": i, "start": [start, 0.0], "goal": [1.0, 1.0], "pass": ok, "separation": sep}

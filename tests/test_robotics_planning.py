@@ -12,8 +12,8 @@ import scipy.sparse as sp
 import torch
 from scipy.sparse.csgraph import dijkstra
 
-from robotics.paths2d import Roadmap, plan_metric
-from robotics.planning import (Grid, astar, cost_per_length, distance_heuristic, edge_table, euclidean_cost,
+from robotics.planar2d.paths import Roadmap, plan_metric
+from robotics.common.planning import (Grid, astar, cost_per_length, distance_heuristic, edge_table, euclidean_cost,
                                grid_path, lazy_expander, metric_cost, neighbour_table, polyline_cost,
                                primitive_offsets, refine_geodesic, resample_polyline, table_expander)
 

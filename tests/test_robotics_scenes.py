@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from robotics.scenes import (Circle, Corridor, LShape, Polygon, Rectangle, Scene, SceneError, Triangle, load_scene,
+from robotics.planar2d.scene import (Circle, Corridor, LShape, Polygon, Rectangle, Scene, SceneError, Triangle, load_scene,
                              read_scene, scene_spec, write_scene)
 
 

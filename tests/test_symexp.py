@@ -4,8 +4,8 @@ import pytest
 import torch
 from hypothesis import given, settings, strategies as st
 
-from lorentz.clamp import cartan_factor
-from lorentz.symexp import cartan_exp, exp_divided_differences, sym_expm
+from lorentz.geometry.clamp import cartan_factor
+from lorentz.geometry.symexp import cartan_exp, exp_divided_differences, sym_expm
 
 # float64 tolerances: relative 1e-10 on values, 1e-8 on gradients
 RTOL, ATOL = 1e-10, 1e-12

@@ -7,7 +7,7 @@ import sys
 import pytest
 import torch
 
-from lorentz.checkpoint import CheckpointError, load_field, read_checkpoint
+from lorentz.train.checkpoint import CheckpointError, load_field, read_checkpoint
 from lorentz.cli import run_training
 
 FAST = ["grid_shape=6,6,6", "feature_dim=8", "cnn_hidden=8", "mlp_hidden=16", "n_pos=40", "n_neg=80",

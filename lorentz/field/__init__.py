@@ -1,0 +1,1 @@
+"""The metric field: scene encoders (CNN, Fourier features, interpolation) and MetricField, x ↦ G(x)."""

@@ -1,0 +1,152 @@
+"""MetricField: scene grid → CNN features → features(x) ⊕ PE(x) → MLP → t_k(x) → H(x)
+→ Cartan clamp → E = exp(H̃) → G(x) = E η E.
+
+Shapes: points x: (..., n); G: (..., n, n).  The CNN and MLP run in ``network_dtype``
+(float32 by default); from the coefficients on (H, eigendecomposition, clamp, exponential,
+G) everything is float64.  A field is rebuilt from its ``FieldConfig`` alone plus weights.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field as dc_field
+from typing import Callable, NamedTuple
+
+import torch
+import torch.nn as nn
+
+from lorentz.geometry.basis import assemble, positive_trace, sym_dim
+from lorentz.geometry.clamp import ClampConfig
+from lorentz.field.encoders import FourierEncoding, GridCNN, mlp, multilinear_interpolate
+from lorentz.geometry.metric import assemble_metric
+from lorentz.geometry.signature import Signature, from_name
+from lorentz.geometry.symexp import cartan_exp
+
+DTYPES = {"float32": torch.float32, "float64": torch.float64}
+
+
+@dataclass(frozen=True)
+class FieldConfig:
+    n: int = 3
+    signature: str = "lorentzian"
+    grid_shape: tuple[int, ...] = (12, 12, 12)
+    grid_channels: int = 4
+    box: tuple[float, float] = (-1.0, 1.0)
+    feature_dim: int = 20
+    cnn_hidden: int = 32
+    cnn_layers: int = 3
+    pe_frequencies: int = 4
+    mlp_hidden: int = 64
+    mlp_layers: int = 3
+    frozen_axes: tuple[int, ...] = ()
+    readout: str = "grid"
+    network_dtype: str = "float32"
+    latent_seed: int = 0
+    clamp: ClampConfig = dc_field(default_factory=ClampConfig)
+
+    def __post_init__(self) -> None:
+        from_name(self.signature, self.n)  # validates
+        if self.network_dtype not in DTYPES:
+            raise ValueError(f"network_dtype must be one of {sorted(DTYPES)}")
+        if any(not 0 <= a < self.n for a in self.frozen_axes):
+            raise ValueError(f"frozen_axes {self.frozen_axes} out of range for n={self.n}")
+        if self.readout not in READOUTS:
+            raise ValueError(f"unknown readout {self.readout!r}; known: {sorted(READOUTS)}")
+        if any(s < 2 for s in self.grid_shape):
+            raise ValueError("every grid axis needs at least 2 nodes")
+        if not self.box[0] < self.box[1]:
+            raise ValueError("box must be (lo, hi) with lo < hi")
+
+    @property
+    def sig(self) -> Signature:
+        return from_name(self.signature, self.n)
+
+    @property
+    def m(self) -> int:
+        return sym_dim(self.n)
+
+
+class GridReadout(nn.Module):
+    """features(x) = interp(fmap, x with frozen axes set to 0) ⊕ PE(same x).
+    Needs the grid to have n axes."""
+
+    def __init__(self, cfg: FieldConfig):
+        super().__init__()
+        if len(cfg.grid_shape) != cfg.n:
+            raise ValueError(f"grid readout needs an {cfg.n}-axis grid, got {cfg.grid_shape}")
+        self.lo, self.hi = cfg.box
+        mask = torch.ones(cfg.n)
+        mask[list(cfg.frozen_axes)] = 0.0
+        self.register_buffer("mask", mask, persistent=False)
+        self.pe = FourierEncoding(cfg.n, cfg.pe_frequencies)
+        self.out_dim = cfg.feature_dim + self.pe.out_dim
+
+    def forward(self, fmap: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+        xq = (x * self.mask.to(x.dtype)).to(fmap.dtype)
+        return torch.cat([multilinear_interpolate(fmap, xq, self.lo, self.hi), self.pe(xq)], dim=-1)
+
+
+READOUTS: dict[str, Callable[[FieldConfig], nn.Module]] = {"grid": GridReadout}
+
+
+def register_readout(name: str, factory: Callable[[FieldConfig], nn.Module]) -> None:
+    """Let a regime outside the core (e.g. robotics) bring its own readout."""
+    READOUTS[name] = factory
+
+
+class MetricSample(NamedTuple):
+    G: torch.Tensor  # (..., n, n) float64
+    H: torch.Tensor  # (..., n, n) float64, before the clamp
+    mu: torch.Tensor  # (..., n) eigenvalues of H̃, ascending
+    L: torch.Tensor  # (...) clamp scale at x
+    norm_H: torch.Tensor  # (...) spectral norm of H
+
+
+class MetricField(nn.Module):
+    def __init__(self, cfg: FieldConfig, scene: torch.Tensor | None = None):
+        super().__init__()
+        self.cfg = cfg
+        self.sig = cfg.sig
+        ndt = DTYPES[cfg.network_dtype]
+        self.encoder = GridCNN(len(cfg.grid_shape), cfg.grid_channels, cfg.cnn_hidden, cfg.feature_dim,
+                               cfg.cnn_layers).to(ndt)
+        self.readout = READOUTS[cfg.readout](cfg).to(ndt)
+        self.head = mlp(self.readout.out_dim, cfg.mlp_hidden, cfg.m, cfg.mlp_layers).to(ndt)
+        if scene is None:
+            g = torch.Generator().manual_seed(cfg.latent_seed)
+            scene = torch.randn(cfg.grid_channels, *cfg.grid_shape, generator=g)
+        self.register_buffer("scene", scene.to(ndt))
+        time_axes = [i for i, s in enumerate(self.sig.diagonal) if s < 0]
+        self.spatial_axes = [i for i in range(cfg.n) if i not in time_axes]
+
+    @property
+    def network_dtype(self) -> torch.dtype:
+        return DTYPES[self.cfg.network_dtype]
+
+    def encode(self, scene: torch.Tensor | None = None) -> torch.Tensor:
+        """Feature map (feature_dim, N_0, …) of a scene (default: the field's own)."""
+        s = self.scene if scene is None else scene.to(self.network_dtype)
+        return self.encoder(s)
+
+    def spatial_radius(self, x: torch.Tensor) -> torch.Tensor:
+        """r: (...) Euclidean norm of the spatial coordinates of x: (..., n)."""
+        return x[..., self.spatial_axes].norm(dim=-1)
+
+    def coefficients(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> torch.Tensor:
+        """t: (..., m) float64 with t_0 > 0."""
+        if fmap is None:
+            fmap = self.encode()
+        raw = self.head(self.readout(fmap, x))
+        return positive_trace(raw.to(torch.float64))
+
+    def evaluate(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> MetricSample:
+        if x.shape[-1] != self.cfg.n:
+            raise ValueError(f"points must have {self.cfg.n} coordinates, got shape {tuple(x.shape)}")
+        x = x.to(torch.float64)
+        H = assemble(self.coefficients(x, fmap), self.cfg.n)
+        L = self.cfg.clamp.scale(self.spatial_radius(x))
+        E, mu, s = cartan_exp(H, L)
+        return MetricSample(assemble_metric(E, mu, self.sig), H, mu, L, s)
+
+    def forward(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> torch.Tensor:
+        """G(x): (..., n, n) float64."""
+        return self.evaluate(x, fmap).G

@@ -1,0 +1,95 @@
+"""Exponential of a clamped symmetric matrix from one eigendecomposition.
+
+For symmetric H = U diag(λ) Uᵀ (float64) and a clamp scale L (or none):
+
+    s  = max_i |λ_i|                        spectral norm
+    c  = tanh(s/L)/(s/L + ε)                Cartan factor (c = 1 without a clamp)
+    μ  = c·λ                                eigenvalues of H̃ = c·H
+    E  = exp(H̃) = U diag(e^μ) Uᵀ
+
+The backward pass is the Daleckii–Krein formula,
+    H̃̄ = U (F ∘ (Uᵀ Ē U) + diag(μ̄)) Uᵀ,   F_ij = (e^{μ_i} − e^{μ_j})/(μ_i − μ_j),
+with the divided difference written as e^{(μ_i+μ_j)/2}·sinh(d)/d, d = (μ_i − μ_j)/2, so it
+is exact and finite when eigenvalues coincide (H = t_0·I is the common case).  The clamp
+contributes H̄ = c·H̃̄ + (∂c/∂s)⟨H̃̄, H⟩·∂s/∂H, where ∂s/∂H averages sign(λ_i) u_i u_iᵀ
+over the eigenvalues that attain the norm (a symmetric subgradient when the top
+eigenvalue is repeated).  Unlike torch.linalg.eigh's own backward, nothing divides by
+λ_i − λ_j.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from lorentz.geometry.clamp import EPS, cartan_factor, cartan_factor_derivatives
+
+
+def _sinhc(x: torch.Tensor) -> torch.Tensor:
+    """sinh(x)/x, with its Taylor series near 0."""
+    small = x.abs() < 1e-3
+    xs = torch.where(small, torch.ones_like(x), x)
+    x2 = x * x
+    return torch.where(small, 1.0 + x2 / 6.0 + x2 * x2 / 120.0, torch.sinh(xs) / xs)
+
+
+def exp_divided_differences(mu: torch.Tensor) -> torch.Tensor:
+    """F: (..., n, n), F_ij = (e^{μ_i} − e^{μ_j})/(μ_i − μ_j), F_ii = e^{μ_i}, for μ: (..., n)."""
+    a = mu.unsqueeze(-1)
+    b = mu.unsqueeze(-2)
+    return torch.exp(0.5 * (a + b)) * _sinhc(0.5 * (a - b))
+
+
+class _CartanExp(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, H, L):
+        lam, U = torch.linalg.eigh(H)
+        s = lam.abs().amax(dim=-1)
+        if L is None:
+            c = torch.ones_like(s)
+        else:
+            c = cartan_factor(s, L)
+        mu = c.unsqueeze(-1) * lam
+        E = (U * torch.exp(mu).unsqueeze(-2)) @ U.transpose(-1, -2)
+        ctx.has_L = L is not None
+        ctx.save_for_backward(H, lam, U, s, c, mu, L if L is not None else s)
+        ctx.mark_non_differentiable(s)
+        return E, mu, s
+
+    @staticmethod
+    def backward(ctx, gE, gmu, _gs):
+        H, lam, U, s, c, mu, L = ctx.saved_tensors
+        Ut = U.transpose(-1, -2)
+        inner = torch.zeros_like(H)
+        if gE is not None:
+            inner = exp_divided_differences(mu) * (Ut @ gE @ U)
+        if gmu is not None:
+            inner = inner + torch.diag_embed(gmu)
+        gHt = U @ inner @ Ut  # gradient w.r.t. H̃
+        if not ctx.has_L:
+            return gHt, None
+        proj = (gHt * H).sum(dim=(-1, -2))  # ⟨H̃̄, H⟩
+        dc_ds, dc_dL = cartan_factor_derivatives(s, L, EPS)
+        tol = 64.0 * torch.finfo(lam.dtype).eps * s.clamp_min(torch.finfo(lam.dtype).tiny)
+        top = (lam.abs() >= (s - tol).unsqueeze(-1)).to(lam.dtype)
+        weights = top * torch.sign(lam) / top.sum(dim=-1, keepdim=True)
+        ds_dH = (U * weights.unsqueeze(-2)) @ Ut
+        gH = c[..., None, None] * gHt + (dc_ds * proj)[..., None, None] * ds_dH
+        gL = dc_dL * proj if ctx.needs_input_grad[1] else None
+        return gH, gL
+
+
+def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None):
+    """E = exp(c·H) for symmetric H: (..., n, n); L: (...) or None (no clamp).
+
+    Returns (E: (..., n, n), μ: (..., n) eigenvalues of H̃ ascending, s: (...) = ‖H‖).
+    """
+    if H.shape[-1] != H.shape[-2]:
+        raise ValueError(f"H must be square, got shape {tuple(H.shape)}")
+    if L is not None:
+        L = torch.as_tensor(L, dtype=H.dtype, device=H.device).expand(H.shape[:-2]).contiguous()
+    return _CartanExp.apply(H, L)
+
+
+def sym_expm(H: torch.Tensor) -> torch.Tensor:
+    """exp(H) for symmetric H: (..., n, n), with the stable backward."""
+    return cartan_exp(H, None)[0]

@@ -1,0 +1,135 @@
+"""Checkpoints: atomic save, safe load, rebuild, resume.
+
+Format (a dict, loadable with ``torch.load(weights_only=True)``):
+  format   "lorentz-checkpoint"
+  version  1
+  regime   regime name, e.g. "btz3d"
+  config   the run configuration as a plain dict (``config.to_dict``)
+  model    the MetricField state_dict (weights and the scene/latent grid)
+  optimizer  Adam state_dict
+  epoch    epochs completed
+  history  list of per-epoch metric dicts
+  complete True once epoch == config.train.epochs
+  software {"lorentz": …, "torch": …}
+The file is written to a temporary name beside the target and renamed into place, so a
+killed run never leaves a half-written checkpoint.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from lorentz import __version__
+from lorentz.train.config import ConfigError, from_dict, to_dict
+from lorentz.field.metric_field import MetricField
+from lorentz.train.files import atomic_write, require_file
+from lorentz.train.regime import get_regime
+from lorentz.train.loop import TrainState, new_state
+
+FORMAT = "lorentz-checkpoint"
+VERSION = 1
+
+
+class CheckpointError(Exception):
+    """A checkpoint file that cannot be used; the message is one line for the user."""
+
+
+def save_checkpoint(state: TrainState, path: str | os.PathLike) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {
+        "format": FORMAT,
+        "version": VERSION,
+        "regime": state.cfg.regime,
+        "config": to_dict(state.cfg),
+        "model": {k: v.detach().cpu() for k, v in state.field.state_dict().items()},
+        "optimizer": state.optimizer.state_dict(),
+        "epoch": state.epoch,
+        "history": state.history,
+        "complete": state.epoch >= state.cfg.train.epochs,
+        "software": {"lorentz": __version__, "torch": str(torch.__version__)},
+    }
+    return atomic_write(path, lambda fh: torch.save(payload, fh))
+
+
+def read_checkpoint(path: str | os.PathLike) -> dict:
+    """The raw checkpoint dict, validated; CheckpointError for anything unusable."""
+    path = require_file(path, "checkpoint", CheckpointError)
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except (pickle.UnpicklingError, zipfile.BadZipFile, RuntimeError, EOFError, ValueError, OSError) as e:
+        kind = "unsafe or foreign objects" if isinstance(e, pickle.UnpicklingError) else "not a torch file, or damaged"
+        raise CheckpointError(f"{path} is not a readable lorentz checkpoint ({kind})") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise CheckpointError(f"{path} is not a lorentz checkpoint (no '{FORMAT}' header)")
+    if data.get("version") != VERSION:
+        raise CheckpointError(f"{path} has checkpoint version {data.get('version')}, this lorentz reads {VERSION}")
+    for key in ("regime", "config", "model", "epoch", "history"):
+        if key not in data:
+            raise CheckpointError(f"{path} is damaged: missing '{key}'")
+    return data
+
+
+def config_of(data: dict) -> Any:
+    try:
+        regime = get_regime(data["regime"])
+    except KeyError as e:
+        raise CheckpointError(f"checkpoint regime {data['regime']!r} is not available here ({e.args[0]})") from None
+    try:
+        return from_dict(regime.config_cls, data["config"])
+    except ConfigError as e:
+        raise CheckpointError(f"checkpoint configuration is invalid: {e}") from None
+
+
+def build_field(cfg: Any) -> MetricField:
+    """A freshly initialised field for cfg (weights seeded by cfg.train.seed)."""
+    torch.manual_seed(cfg.train.seed)
+    return get_regime(cfg.regime).make_field(cfg)
+
+
+def load_field(path: str | os.PathLike, device: str | torch.device = "cpu") -> tuple[MetricField, Any, dict]:
+    """(field in eval mode, run config, raw checkpoint dict)."""
+    data = read_checkpoint(path)
+    cfg = config_of(data)
+    field = build_field(cfg)
+    try:
+        field.load_state_dict(data["model"])
+    except (RuntimeError, KeyError) as e:
+        raise CheckpointError(f"{path}: weights do not match the configuration ({str(e).splitlines()[0][:160]})") from None
+    field.to(device).eval()
+    return field, cfg, data
+
+
+def resume_state(path: str | os.PathLike, device: torch.device, cfg: Any | None = None) -> TrainState:
+    """TrainState to continue from a checkpoint (optionally with a longer epoch count)."""
+    field, ckpt_cfg, data = load_field(path, device)
+    cfg = ckpt_cfg if cfg is None else cfg
+    state = new_state(cfg, field, device)
+    if "optimizer" in data:
+        state.optimizer.load_state_dict(data["optimizer"])
+    state.epoch = int(data["epoch"])
+    state.history = list(data["history"])
+    return state
+
+
+class CheckpointWriter:
+    """Observer: writes the checkpoint every ``every`` epochs and at the end."""
+
+    def __init__(self, path: str | os.PathLike, every: int):
+        self.path, self.every = Path(path), every
+
+    def on_start(self, state):
+        pass
+
+    def on_epoch(self, state, metrics):
+        if state.epoch % self.every == 0:
+            save_checkpoint(state, self.path)
+
+    def on_end(self, state):
+        save_checkpoint(state, self.path)

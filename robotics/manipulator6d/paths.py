@@ -1,0 +1,211 @@
+"""Joint-space paths for the 6D regime: random collision-free configurations, colliding
+straight lines (negatives), RRTConnect paths (positives), fixed-length resampling, and the
+on-disk pool cache.
+
+Every path handed to the loss is (K+1, 6) with K+1 = ``points`` (20, as the paper checks
+paths at 20 interpolation points).  A negative is the straight segment between two
+collision-free configurations, sampled at ``points`` equally spaced points, whose label
+(``ArmCollision.label``) says it collides.  A positive is an RRTConnect + simplification path
+between two collision-free configurations (a share ``hard_fraction`` of the queries is drawn
+so that their straight segment collides, forcing a detour), resampled to ``points`` points
+*keeping its vertices* (so the polyline, and its collision-freedom at joint steps ≤ 0.01 rad,
+is unchanged).  Queries RRTConnect cannot solve within ``plan_seconds`` are redrawn.
+
+With a ``clearance`` c > 0 the positives are planned with the moving links inflated to
+capsules of radius ρ + c (ρ = 0.08; the fixed base link keeps ρ, no path can move it, and in T1
+it sits 0.04 from a sphere): their endpoints are drawn collision-free for the inflated arm and
+RRTConnect checks states and motions against it, so every positive keeps each moving link ≥ c from
+every sphere at joint steps ≤ 0.01 rad.  Which queries are "hard" (straight segment colliding)
+is still decided by the true arm, and negatives and labels are untouched.  c = 0 is the
+paper's construction.
+
+Pools are cached as ``.npz`` (no pickles) under a directory, keyed by a hash of everything
+that determines them; the generation times go into a ``.json`` beside the arrays.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from robotics.manipulator6d.collision import ArmCollision
+
+TWO_PI = 2 * math.pi
+
+
+def random_free(checker: ArmCollision, rng: np.random.Generator, count: int, batch: int = 4096) -> np.ndarray:
+    """count collision-free configurations uniform in the joint box: (count, 6)."""
+    lo, hi = checker.arm.limits
+    out, have = [], 0
+    for _ in range(10_000):
+        q = rng.uniform(lo, hi, size=(batch, checker.arm.dof))
+        q = q[~checker.collides(torch.from_numpy(q)).numpy()]
+        out.append(q)
+        have += len(q)
+        if have >= count:
+            return np.concatenate(out)[:count]
+    raise RuntimeError("the scene leaves almost no collision-free configurations")
+
+
+def straight(a: np.ndarray, b: np.ndarray, points: int) -> np.ndarray:
+    """Straight segments a → b, (P, 6) each → (P, points, 6)."""
+    t = np.linspace(0.0, 1.0, points)[None, :, None]
+    return a[:, None, :] + t * (b - a)[:, None, :]
+
+
+def colliding_lines(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20,
+                    min_length: float = 0.0) -> np.ndarray:
+    """count straight paths (count, points, 6) between free configurations whose label collides."""
+    out, have = [], 0
+    for _ in range(10_000):
+        a, b = random_free(checker, rng, 2048), random_free(checker, rng, 2048)
+        keep = np.linalg.norm(b - a, axis=-1) >= min_length
+        a, b = a[keep], b[keep]
+        lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1))).numpy()
+        out.append(straight(a[lab], b[lab], points))
+        have += int(lab.sum())
+        if have >= count:
+            return np.concatenate(out)[:count]
+    raise RuntimeError("could not find colliding straight lines")
+
+
+def perturbed_negatives(checker: ArmCollision, positives: np.ndarray, rng: np.random.Generator, count: int,
+                        sigma: float = 0.3, modes: int = 3, limit: float = math.pi) -> np.ndarray:
+    """count colliding paths (count, K+1, 6) made by bending collision-free ones: a positive p(t)
+    (t = i/K) plus the smooth displacement d(t) = Σ_{k=1..modes} a_k sin(kπt), a_k ~ N(0, σ²/k²)
+    per joint (ends fixed), clipped into [−limit, limit]⁶; kept when its label (the 20-point
+    check) collides.  They run beside a free path and touch an obstacle: negatives close to
+    the positives, where straight lines between random configurations rarely go."""
+    positives = np.asarray(positives, dtype=np.float64)
+    K = positives.shape[1] - 1
+    t = np.arange(K + 1) / K
+    basis = np.stack([np.sin(k * np.pi * t) for k in range(1, modes + 1)])  # (modes, K+1)
+    basis[:, [0, -1]] = 0.0  # sin(kπ) is ~1e-16 in floating point: the ends stay exactly fixed
+    scale = sigma / np.arange(1, modes + 1)
+    out, have = [], 0
+    for _ in range(10_000):
+        base = positives[rng.integers(0, len(positives), 1024)]
+        a = rng.normal(size=(len(base), modes, 6)) * scale[None, :, None]
+        cand = np.clip(base + np.einsum("mk,pmj->pkj", basis, a), -limit, limit)
+        lab = checker.label(torch.from_numpy(cand)).numpy()
+        out.append(cand[lab])
+        have += int(lab.sum())
+        if have >= count:
+            return np.concatenate(out)[:count]
+    raise RuntimeError("could not bend the positives into colliding paths")
+
+
+def free_lines(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20) -> np.ndarray:
+    """count straight paths (count, points, 6) between free configurations that are collision-free
+    at joint steps ≤ 0.01 rad (the dense check)."""
+    out: list[np.ndarray] = []
+    while len(out) < count:
+        a, b = random_free(checker, rng, 256), random_free(checker, rng, 256)
+        lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1))).numpy()
+        for i in np.nonzero(~lab)[0]:
+            if checker.dense_free(torch.from_numpy(np.stack([a[i], b[i]]))):
+                out.append(straight(a[i:i + 1], b[i:i + 1], points)[0])
+                if len(out) == count:
+                    break
+    return np.stack(out)
+
+
+def resample_keep_vertices(path: np.ndarray, points: int) -> np.ndarray:
+    """The polyline (V, n) as exactly ``points`` points: its V vertices plus points − V extra
+    points shared out over the segments in proportion to their length (largest remainders).
+    If V > points, falls back to equal arc-length resampling (the polyline then changes)."""
+    path = np.asarray(path, dtype=np.float64)
+    V = len(path)
+    if V == points:
+        return path.copy()
+    if V > points:
+        from robotics.common.planning import resample_polyline
+
+        return resample_polyline(path, points)
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=-1)
+    extra = points - V
+    share = seg / seg.sum() * extra if seg.sum() > 0 else np.full(len(seg), extra / len(seg))
+    k = np.floor(share).astype(int)
+    for i in np.argsort(-(share - k))[: extra - int(k.sum())]:
+        k[i] += 1
+    out = [path[:1]]
+    for i in range(len(seg)):
+        t = np.arange(1, k[i] + 2)[:, None] / (k[i] + 1)
+        out.append(path[i] + t * (path[i + 1] - path[i]))
+    return np.concatenate(out)
+
+
+@dataclass
+class PositiveStats:
+    queries: int = 0
+    unsolved: int = 0
+    seconds: float = 0.0
+
+
+def rrt_positives(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20,
+                  hard_fraction: float = 0.5, plan_seconds: float = 0.5, simplify_seconds: float = 0.2,
+                  seed: int = 0, progress=None, clearance: float = 0.0) -> tuple[np.ndarray, PositiveStats]:
+    """count RRTConnect + simplification paths (count, points, 6) and the planning statistics;
+    with clearance > 0 planned for the arm with links inflated by it (module docstring)."""
+    from robotics.manipulator6d.ompl import RRTConnectPlanner
+
+    if clearance < 0:
+        raise ValueError("clearance must be >= 0")
+    plan_checker = checker.inflated(clearance) if clearance > 0 else checker
+    planner = RRTConnectPlanner(plan_checker, seed=seed)
+    st = PositiveStats()
+    out: list[np.ndarray] = []
+    t0 = time.perf_counter()
+    while len(out) < count:
+        want_hard = rng.random() < hard_fraction
+        a, b = random_free(plan_checker, rng, 64), random_free(plan_checker, rng, 64)
+        lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1))).numpy()
+        idx = np.nonzero(lab == want_hard)[0]
+        if len(idx) == 0:
+            continue
+        i = int(idx[0])
+        st.queries += 1
+        res = planner.plan(a[i], b[i], plan_seconds, simplify_seconds)
+        if not res.solved:
+            st.unsolved += 1
+            continue
+        out.append(resample_keep_vertices(res.path, points))
+        if progress is not None:
+            progress(len(out), count)
+    st.seconds = time.perf_counter() - t0
+    return np.stack(out), st
+
+
+def cache_key(payload: dict) -> str:
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def cached_arrays(directory: str | os.PathLike | None, name: str, payload: dict, build):
+    """Load ``name-<key>.npz`` from directory, or call build() → (dict of arrays, info dict),
+    save it with info beside it as JSON, and return (arrays, info)."""
+    if not directory:
+        arrays, info = build()
+        return arrays, {**info, "cached": False}
+    d = Path(directory)
+    key = cache_key(payload)
+    f, meta = d / f"{name}-{key}.npz", d / f"{name}-{key}.json"
+    if f.exists():
+        with np.load(f, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        info = json.loads(meta.read_text()) if meta.exists() else {}
+        return arrays, {**info, "cached": True}
+    arrays, info = build()
+    d.mkdir(parents=True, exist_ok=True)
+    tmp = d / f".{name}-{key}.tmp.npz"
+    np.savez_compressed(tmp, **arrays)
+    os.replace(tmp, f)
+    meta.write_text(json.dumps({**info, "payload": payload}, indent=1, default=float))
+    return arrays, {**info, "cached": False}

@@ -1,0 +1,307 @@
+"""Joint-space planning on a learned 6D metric: initial paths priced by the metric (via-point
+candidates and/or A* on a joint grid), then geodesic refinement, with no collision information
+anywhere (the generic machinery is ``planning``); the path of least metric length wins.
+
+Via-point search (search 'via', the default).  Candidates are the straight segment and
+``via`` = 512 two-leg polylines start → v → goal (v seeded: half uniform in [−π, π]⁶, half
+N(mid, 1 rad²) around the midpoint), each leg cut into ``via_pieces`` = 8 pieces and priced by
+the midpoint rule Σ sqrt(δᵀ G(m) δ) in one field call (513·16 points); the ``via_refine``
+cheapest are refined.  Why: on the joint grid (below) the learned metric's cheap regions lure
+A* into expanding thousands of nodes (5 000 on 9 of 12 suite queries, ~2 ms each in field
+calls), while one batched call prices 513 whole paths in ~0.13 s.
+
+Lattice search (search 'lattice').  The same grid, tabulated whole: G at every node in
+chunked field calls (8⁶ = 262 144 nodes when the start is off the symmetric grid, up to
+9⁶; ~4.5 s at ~17 µs a point), edge weights by the
+node-averaged rule sqrt(δᵀ ½(G_p + G_q) δ), and scipy's Dijkstra from the start (the
+graph's exact shortest path, which A* with an admissible heuristic would also return); see
+``lattice``.  It always finishes, where lazy A* (below) hits its expansion limit.
+
+Searches combine: 'lattice+via' keeps the candidates of both and the path of least metric
+length wins (``Plan6D.per_search`` holds each search's own best final path).
+
+Grid.  N nodes per axis at spacing h = 2π/(N − 1), shifted per query so that the start is a
+node (axis a runs from the first node ≥ −π to the last ≤ π); the goal is joined to its
+nearest node.  Edge cost of p → q is the midpoint rule c = sqrt(δᵀ G(m) δ), evaluated lazily
+(``LazyEdgeCosts``): when A* is about to expand an unpriced node, it and the next ``batch``−1
+open nodes in (f, tie) order are priced in one field call; the search itself (order, path,
+expansions) is the same as with one node per call.
+
+Neighbour sets (offsets in units of h):
+  axis    ±e_i                        12 moves: δᵀGδ = h² G_ii sees only the diagonal of G
+  pairs   ±e_i, ±e_i ± e_j            72 moves: adds δᵀGδ = h²(G_ii + G_jj ± 2 G_ij), so every
+                                      off-diagonal entry of G prices some move
+  full    {−1, 0, 1}⁶ \\ 0            728 moves: every sign pattern, all of G in every move
+Heuristic h(v) = w·κ·‖x_v − x_goal‖: 'floor' κ = √λ_floor = √0.05, the metric's eigenvalue
+floor (G ⪰ 0.05·I, so w = 1 is admissible and A* is optimal on the graph); 'local' κ = the
+median cost per radian at start and goal (``local_slope``, not admissible); w > 1 is weighted
+A* (cost ≤ w·optimal with an admissible κ, far fewer expansions).
+
+Refinement.  Each kept initial path is resampled to ``segments`` equal pieces and its discrete
+energy K Σ δᵢᵀ G(mᵢ) δᵢ is minimised over the interior points by L-BFGS (``refine_geodesic``,
+coarse to fine, ``iterations`` per level), using the full G and ∂G/∂q through the forward
+kinematics; a refined path is a candidate only if its metric length is lower than its
+initial path's.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass, field as dc_field
+
+import numpy as np
+import torch
+
+from lorentz.geometry.metric import MIN_EIGENVALUE
+
+from robotics.common.lattice import lattice_shortest_path
+from robotics.common.planning import Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost, refine_geodesic
+
+LIMIT = math.pi
+SEARCHES = ("via", "astar", "lattice")
+
+
+def neighbour_offsets(kind: str, d: int = 6) -> np.ndarray:
+    """Offsets (M, d) of a neighbour set: 'axis', 'pairs' or 'full' (see module doc)."""
+    eye = np.eye(d, dtype=np.int64)
+    axis = np.concatenate([eye, -eye])
+    if kind == "axis":
+        return axis
+    if kind == "pairs":
+        pairs = [s * eye[i] + t * eye[j] for i, j in itertools.combinations(range(d), 2) for s in (1, -1)
+                 for t in (1, -1)]
+        return np.concatenate([axis, np.asarray(pairs)])
+    if kind == "full":
+        out = [o for o in itertools.product((-1, 0, 1), repeat=d) if any(o)]
+        return np.asarray(sorted(out, key=lambda o: (sum(abs(v) for v in o), o)), dtype=np.int64)
+    raise ValueError(f"unknown neighbour set {kind!r}; known: axis, pairs, full")
+
+
+@dataclass(frozen=True)
+class PlanConfig:
+    nodes: int = 9  # per axis over [−π, π]
+    neighbours: str = "pairs"
+    heuristic: str = "local"  # floor: w·√0.05 (admissible for w ≤ 1); local: w·κ measured at start and goal
+    heuristic_weight: float = 1.5
+    max_expansions: int = 5_000
+    batch: int = 64  # nodes priced per field call (speculative prefetch; the search is unchanged)
+    search: str = "via"  # initial paths: via, astar, lattice, or several joined by '+' (see module doc)
+    via: int = 512  # via-point candidates (search 'via')
+    via_pieces: int = 8  # pieces per leg when a candidate is priced
+    via_refine: int = 1  # cheapest candidates kept (each is refined)
+    via_seed: int = 0
+    refine: bool = True
+    segments: int = 128
+    iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
+
+    @property
+    def searches(self) -> tuple[str, ...]:
+        return tuple(m for m in self.search.split("+") if m)
+
+    def __post_init__(self):
+        if self.nodes < 3:
+            raise ValueError("the joint grid needs at least 3 nodes per axis")
+        neighbour_offsets(self.neighbours)
+        if not self.searches or any(m not in SEARCHES for m in self.searches):
+            raise ValueError(f"search must be one of {', '.join(SEARCHES)} or several joined by '+', "
+                             f"not {self.search!r}")
+        if self.via < 0 or self.via_pieces < 1 or self.via_refine < 1:
+            raise ValueError("via >= 0, via_pieces >= 1, via_refine >= 1")
+        if self.heuristic not in ("floor", "local"):
+            raise ValueError("heuristic must be 'floor' or 'local'")
+        if self.heuristic_weight < 0:
+            raise ValueError("heuristic_weight must be >= 0")
+        if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1 or self.batch < 1:
+            raise ValueError("segments >= 2, iterations >= 1, max_expansions >= 1, batch >= 1")
+
+
+def query_grid(start: np.ndarray, nodes: int, limit: float = LIMIT) -> Grid:
+    """The joint grid of spacing 2·limit/(nodes − 1) that has ``start`` as a node."""
+    h = 2 * limit / (nodes - 1)
+    lo = start - np.floor((start + limit) / h + 1e-9) * h
+    count = np.floor((limit - lo) / h + 1e-9).astype(int) + 1
+    count = np.maximum(count, 2)
+    hi = lo + (count - 1) * h
+    return Grid(tuple(int(c) for c in count), tuple(lo.tolist()), tuple(hi.tolist()))
+
+
+@dataclass
+class Plan6D:
+    points: np.ndarray | None  # (K+1, 6) final path, start → goal
+    cost: float  # metric length of the final path
+    astar_points: np.ndarray | None  # the initial path the final one came from (A* or via polyline)
+    astar_cost: float  # its metric length (midpoint rule)
+    refined: bool  # the refined path was kept
+    expanded: int
+    seconds: dict = dc_field(default_factory=dict)  # field, search (incl. graph), graph, refine, refine_field, total
+    reason: str = ""
+    priced: int = 0  # grid nodes whose moves were priced (≥ expanded with speculative prefetch)
+    field_calls: int = 0
+    source: str = "astar"  # which initial path the final one came from: lattice, astar, via, straight
+    per_search: dict = dc_field(default_factory=dict)  # search → (cost, points) of its best final path
+
+
+class TimedMetric:
+    """A metric callable that adds up its own wall time (for the time split)."""
+
+    def __init__(self, metric):
+        self.metric, self.seconds, self.calls, self.points = metric, 0.0, 0, 0
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        t0 = time.perf_counter()
+        G = self.metric(x)
+        self.seconds += time.perf_counter() - t0
+        self.calls += 1
+        self.points += int(np.prod(x.shape[:-1]))
+        return G
+
+
+def local_slope(metric, start: np.ndarray, goal: np.ndarray, spacing: np.ndarray) -> float:
+    """κ = the median of sqrt(uᵀ G u) over unit axis and pair directions u at the start and the
+    goal: the metric's cost per radian where the query begins and ends.  With it the heuristic
+    is near-tight in free space (A* heads for the goal and searches only around expensive
+    regions) but not admissible where G is cheaper than at the ends."""
+    u = neighbour_offsets("pairs").astype(np.float64) * spacing
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    x = torch.from_numpy(np.stack([start, goal]))
+    with torch.no_grad():
+        G = metric(x)
+    q = torch.einsum("ui,pij,uj->pu", torch.from_numpy(u), G, torch.from_numpy(u))
+    return float(q.clamp_min(0).sqrt().median())
+
+
+class ExpansionLimit(Exception):
+    pass
+
+
+def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, pieces: int, seed: int,
+                   limit: float = LIMIT) -> tuple[np.ndarray, np.ndarray]:
+    """The straight segment and ``count`` two-leg polylines start → v → goal, priced in one call.
+
+    v is drawn (seeded) half uniformly in the box [−limit, limit]⁶ and half from N(mid, 1 rad²)
+    around the midpoint of start and goal, clipped into the box; the straight segment is v =
+    mid.  Each leg is cut into ``pieces`` equal parts and costed by the midpoint rule, so a
+    candidate's cost is the metric length of its (2·pieces)-segment polyline.
+    Returns paths (count + 1, 2·pieces + 1, 6) and costs (count + 1,) float64."""
+    rng = np.random.default_rng(seed)
+    mid = 0.5 * (start + goal)
+    n_u = count // 2
+    v = np.concatenate([mid[None], rng.uniform(-limit, limit, (n_u, 6)),
+                        np.clip(mid + rng.normal(0.0, 1.0, (count - n_u, 6)), -limit, limit)])
+    t = np.linspace(0.0, 1.0, pieces + 1)[None, :, None]
+    leg1 = start + t * (v[:, None] - start)
+    leg2 = v[:, None] + t * (goal - v[:, None])
+    paths = np.concatenate([leg1, leg2[:, 1:]], axis=1)
+    P = torch.from_numpy(paths)
+    d = P[:, 1:] - P[:, :-1]
+    with torch.no_grad():
+        G = metric(0.5 * (P[:, 1:] + P[:, :-1])).to(torch.float64)
+        q = torch.einsum("pki,pkij,pkj->pk", d, G, d)
+    return paths, q.clamp_min(0).sqrt().sum(-1).numpy()
+
+
+def grid_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
+    """A* on the query's grid; (points (K+1, 6) with the exact ends or None, expanded, priced,
+    calls, reason)."""
+    grid = query_grid(start, cfg.nodes)
+    edges = LazyEdgeCosts(grid, neighbour_offsets(cfg.neighbours), metric_cost(tm))
+    count = [0]
+
+    def expand(v):
+        count[0] += 1
+        if count[0] > cfg.max_expansions:
+            raise ExpansionLimit
+        return edges.expand(v)
+
+    s, g = int(grid.nearest(start)), int(grid.nearest(goal))
+    kappa = cfg.heuristic_weight * (math.sqrt(MIN_EIGENVALUE) if cfg.heuristic == "floor"
+                                    else local_slope(tm, start, goal, grid.spacing))
+    try:
+        hv = distance_heuristic(grid, g, kappa)
+        res = astar(expand, s, g, heuristic_many=hv.many, prefetch=edges, batch=cfg.batch)
+        nodes = res.nodes
+    except ExpansionLimit:
+        nodes = None
+    if nodes is None:
+        reason = "expansion limit" if count[0] > cfg.max_expansions else "unreachable"
+        return None, count[0], edges.evaluated, edges.calls, reason
+    return grid_points(grid, nodes, start, goal), count[0], edges.evaluated, edges.calls, ""
+
+
+def grid_points(grid: Grid, nodes, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Node coordinates of a grid path (K+1, 6), the first replaced by the exact start (it is
+    a node up to rounding) and the exact goal appended unless it is the last node."""
+    pts = grid.coords(np.asarray(nodes))
+    if not np.allclose(pts[-1], goal, rtol=0, atol=1e-12):
+        pts = np.vstack([pts, goal])
+    pts[0] = start
+    return pts
+
+
+def lattice_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
+    """The exact shortest path on the whole query grid (``lattice``: G tabulated at every node,
+    node-averaged edge costs, Dijkstra); (points or None, seconds {field, graph, search}, reason)."""
+    grid = query_grid(start, cfg.nodes)
+    s, g = int(grid.nearest(start)), int(grid.nearest(goal))
+    res = lattice_shortest_path(grid, neighbour_offsets(cfg.neighbours), tm, s, g)
+    if res.nodes is None:
+        return None, res.seconds, "unreachable"
+    return grid_points(grid, res.nodes, start, goal), res.seconds, ""
+
+
+def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
+    """Initial paths under ``metric`` (x (..., 6) → G (..., 6, 6)), then refinement; the path of
+    least metric length wins.  search 'astar': the grid A* path; 'via': the ``via_refine``
+    cheapest via-point candidates (``via_candidates``); 'lattice': the exact shortest path of the
+    whole grid (``lattice``); 'a+b': all of them."""
+    t_all = time.perf_counter()
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    tm = TimedMetric(metric)
+    cands: list[tuple[float, np.ndarray, str]] = []
+    expanded = priced = calls = 0
+    reason = ""
+    t0 = time.perf_counter()
+    lattice_secs: dict = {}
+    if "lattice" in cfg.searches:
+        pts, lattice_secs, reason = lattice_search(tm, start, goal, cfg)
+        if pts is not None:
+            cands.append((polyline_cost(tm, pts), pts, "lattice"))
+    if "astar" in cfg.searches:
+        pts, expanded, priced, calls, why = grid_search(tm, start, goal, cfg)
+        reason = reason or why
+        if pts is not None:
+            cands.append((polyline_cost(tm, pts), pts, "astar"))
+    if "via" in cfg.searches:
+        paths, costs = via_candidates(tm, start, goal, cfg.via, cfg.via_pieces, cfg.via_seed)
+        for k in np.argsort(costs, kind="stable")[:cfg.via_refine]:
+            cands.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
+    t_search = time.perf_counter() - t0
+    field_search = tm.seconds
+    if not cands:
+        return Plan6D(None, math.inf, None, math.inf, False, expanded,
+                      {"field": field_search, "search": t_search - field_search, "refine": 0.0,
+                       "total": time.perf_counter() - t_all}, reason, priced, calls)
+    # options: (final cost, final points, initial cost, initial points, refined, source)
+    options = [(c0, p0, c0, p0, False, src) for c0, p0, src in cands]
+    t_ref = field_refine = 0.0
+    if cfg.refine:
+        t1 = time.perf_counter()
+        f0 = tm.seconds
+        for c0, p0, src in cands:
+            with torch.enable_grad():
+                ref = refine_geodesic(tm, p0, -LIMIT, LIMIT, segments=cfg.segments, iterations=cfg.iterations)
+            if ref.cost < min(ref.initial_cost, c0):
+                options.append((ref.cost, ref.points, c0, p0, True, src))
+        t_ref = time.perf_counter() - t1
+        field_refine = tm.seconds - f0
+    cost, final, init_cost, init_pts, refined, source = min(options, key=lambda o: o[0])
+    best: dict[str, tuple[float, np.ndarray]] = {}
+    for c, pts, *_, src in options:  # the best final path of each search, for comparing searches
+        key = "via" if src == "straight" else src
+        if key not in best or c < best[key][0]:
+            best[key] = (c, pts)
+    secs = {"field": field_search, "search": t_search - field_search, "graph": lattice_secs.get("graph", 0.0),
+            "refine": t_ref, "refine_field": field_refine, "total": time.perf_counter() - t_all}
+    return Plan6D(final, cost, init_pts, init_cost, refined, expanded, secs, "", priced, calls, source, best)

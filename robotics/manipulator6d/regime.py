@@ -1,0 +1,239 @@
+"""The manipulator6d regime: a Riemannian metric field on the joint space [−π, π]⁶ of the
+paper's 6-DOF arm, trained on one sphere scene (T1), on the core's one loop.
+
+Field (section 6D of the paper): η = I, m = 21, uniform Cartan clamp L = 3, eigenvalue floor
+0.05, a 3D CNN (feature dimension 16) over the 32³ voxel grid of the workspace [−0.75, 0.75]³.
+
+The readout ``arm`` takes the 3D features into configuration space through the arm itself.
+For a configuration q: (..., 6) the forward kinematics place P = 11 points on the moving
+links (upper arm and forearm at 1/4, 1/2, 3/4 and 1 of their length, the wrist offset at 1/2
+and 1, the flange tip); the CNN feature map is read there by trilinear interpolation, and
+
+    features(q) = [ f(p_1(q)) … f(p_P(q)) | p_1(q) … p_P(q) / 0.75 | PE(q/π) ]   (P·16 + 3P + 6·(1+2F))
+
+goes to the MLP, which gives the 21 coefficients.  Why: a configuration is expensive exactly
+when some part of the arm is near an obstacle, and that is a statement about the workspace
+*at the arm's points*, which the CNN features encode; reading them in a fixed link order
+tells the MLP *which* link is close, and the points and the positional encoding of q tell
+it how the joints move those links (the pull-back direction), which is what the off-diagonal
+coefficients need.  A readout at q itself (a 6D grid) could not transfer to new scenes, since
+the scene lives in 3D.  FK is exact and differentiable, so ∂G/∂q exists for the geodesic
+refinement.
+
+Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``arm_paths``),
+cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect paths are
+planned for moving links inflated by c, so they keep a distance ≥ c from the spheres (negatives and
+labels unchanged; c = 0, the default, is the paper); with ``paths.perturbed_negatives`` = f > 0 a
+share f of the training negatives are positives bent until they collide (``arm_paths``; the
+held-out pools stay as in the paper, so ``separation`` compares across runs); 80 and 160 drawn
+per epoch without replacement;
+``evaluate`` reports held-out costs and ``separation`` (mean negative / mean positive cost).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field as dc_field
+
+import numpy as np
+import torch
+import torch.nn as nn
+
+from lorentz.geometry.clamp import ClampConfig
+from lorentz.field.encoders import FourierEncoding, multilinear_interpolate
+from lorentz.field.metric_field import FieldConfig, MetricField, register_readout
+from lorentz.train.regime import Regime
+from lorentz.train.loop import PooledTask, TrainConfig
+
+from robotics.manipulator6d.collision import ArmCollision
+from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives
+from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
+from robotics.manipulator6d.scene import VOXELS, WORKSPACE_BOX, SphereScene, resolve_scene, scene_from_dict, voxelize
+
+# (link, fraction) of the readout points; link k runs from frame origin o_k to o_{k+1}
+READOUT_LINKS = ((1, (0.25, 0.5, 0.75, 1.0)), (2, (0.25, 0.5, 0.75, 1.0)), (3, (0.5, 1.0)), (5, (1.0,)))
+
+
+def arm_points(q: torch.Tensor) -> torch.Tensor:
+    """The readout points (..., P, 3) of configurations q (..., 6), in q's dtype."""
+    o = PAPER_ARM.origins(q)
+    return torch.cat([link_points(o, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
+
+
+READOUT_POINTS = sum(len(fr) for _, fr in READOUT_LINKS)
+
+
+class ArmReadout(nn.Module):
+    """features(q) = [f(p_i(q))]_i ⊕ [p_i(q)/box]_i ⊕ PE(q/π); see the module docstring."""
+
+    def __init__(self, cfg: FieldConfig):
+        super().__init__()
+        if cfg.n != PAPER_ARM.dof or len(cfg.grid_shape) != 3:
+            raise ValueError("the arm readout needs n = 6 and a 3-axis workspace grid")
+        self.lo, self.hi = cfg.box
+        self.pe = FourierEncoding(cfg.n, cfg.pe_frequencies)
+        self.out_dim = READOUT_POINTS * (cfg.feature_dim + 3) + self.pe.out_dim
+
+    def forward(self, fmap: torch.Tensor, q: torch.Tensor) -> torch.Tensor:
+        pts = arm_points(q.to(torch.float64)).to(fmap.dtype)  # (..., P, 3)
+        feats = multilinear_interpolate(fmap, pts, self.lo, self.hi)  # (..., P, C)
+        scale = max(abs(self.lo), abs(self.hi))
+        return torch.cat([feats.flatten(-2), (pts / scale).flatten(-2), self.pe((q / math.pi).to(fmap.dtype))],
+                         dim=-1)
+
+
+register_readout("arm", ArmReadout)
+
+
+def manipulator_field_config() -> FieldConfig:
+    return FieldConfig(n=6, signature="riemannian", grid_shape=(VOXELS,) * 3, grid_channels=1, box=WORKSPACE_BOX,
+                       feature_dim=16, mlp_hidden=128, readout="arm", clamp=ClampConfig(kind="uniform", L=3.0))
+
+
+@dataclass(frozen=True)
+class ArmPathConfig:
+    n_pos: int = 4800
+    n_neg: int = 14400
+    batch_pos: int = 80
+    batch_neg: int = 160
+    points: int = 20  # every path has this many points (K = points − 1 segments)
+    hard_fraction: float = 0.25  # share of positive queries whose straight segment collides
+    plan_seconds: float = 0.25  # RRTConnect budget per positive query (unsolved: redrawn)
+    simplify_seconds: float = 0.05
+    # positives are planned with the moving links inflated by this margin (capsule radius 0.08 +
+    # clearance), so they keep at least this distance from every sphere; 0 = the paper (arm_paths docstring)
+    clearance: float = 0.0
+    # share of the training negatives replaced by positives bent until they collide
+    # (arm_paths.perturbed_negatives, displacement scale perturb_sigma rad); 0 = the paper
+    perturbed_negatives: float = 0.0
+    perturb_sigma: float = 0.3
+    eval_pos: int = 200
+    eval_neg: int = 400
+    pool_seed: int = 0
+    pool_dir: str = ""  # cache directory for the pools ("" = no cache); the CLI sets OUT/pools
+
+    def __post_init__(self):
+        if min(self.n_pos, self.n_neg, self.batch_pos, self.batch_neg, self.eval_pos, self.eval_neg) < 1:
+            raise ValueError("pool and batch sizes must be >= 1")
+        if self.batch_pos > self.n_pos or self.batch_neg > self.n_neg:
+            raise ValueError("a batch cannot be larger than its pool (paths are drawn without replacement)")
+        if self.points < 2:
+            raise ValueError("paths need at least 2 points")
+        if not 0.0 <= self.hard_fraction <= 1.0:
+            raise ValueError("hard_fraction must be in [0, 1]")
+        if self.plan_seconds <= 0 or self.simplify_seconds < 0:
+            raise ValueError("plan_seconds must be > 0 and simplify_seconds >= 0")
+        if not 0.0 <= self.clearance < 1.0:
+            raise ValueError("clearance must be in [0, 1)")
+        if not 0.0 <= self.perturbed_negatives <= 1.0 or self.perturb_sigma <= 0:
+            raise ValueError("perturbed_negatives must be in [0, 1] and perturb_sigma > 0")
+
+
+@dataclass(frozen=True)
+class Manipulator6DRun:
+    regime: str = "manipulator6d"
+    scene: str = "T1"  # a built-in name, or the scene's JSON text (so a checkpoint is self-contained)
+    field: FieldConfig = dc_field(default_factory=manipulator_field_config)
+    paths: ArmPathConfig = dc_field(default_factory=ArmPathConfig)
+    train: TrainConfig = dc_field(default_factory=lambda: TrainConfig(epochs=400, lr=3e-3, eval_every=5))
+
+    def __post_init__(self):
+        f = self.field
+        if f.n != 6 or f.signature != "riemannian" or len(f.grid_shape) != 3 or f.grid_channels != 1:
+            raise ValueError("manipulator6d needs n=6, signature=riemannian, a 3-axis grid and 1 channel")
+        if f.readout != "arm":
+            raise ValueError("manipulator6d reads the workspace through the arm: readout must be 'arm'")
+
+
+def manipulator6d() -> Manipulator6DRun:
+    return Manipulator6DRun()
+
+
+def run_scene(cfg: Manipulator6DRun) -> SphereScene:
+    text = cfg.scene.strip()
+    if text.startswith("{"):
+        return scene_from_dict(json.loads(text), "the run's scene")
+    return resolve_scene(text)
+
+
+def scene_spec(text: str) -> str:
+    """--scene NAME|FILE → the run's ``scene`` value: a built-in name, or the file's JSON text."""
+    from robotics.manipulator6d.scene import BUILTIN
+
+    if text in BUILTIN:
+        return text
+    sc = resolve_scene(text)
+    return json.dumps(sc.to_dict(), separators=(",", ":"))
+
+
+def scene_grid(scene: SphereScene, cfg: FieldConfig) -> torch.Tensor:
+    if len(set(cfg.grid_shape)) != 1:
+        raise ValueError("manipulator6d voxelizes to a cube")
+    return voxelize(scene, cfg.grid_shape[0], cfg.box)
+
+
+def make_field(cfg: Manipulator6DRun) -> MetricField:
+    return MetricField(cfg.field, scene=scene_grid(run_scene(cfg), cfg.field))
+
+
+def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> dict:
+    """Everything that determines a pool, hashed into its cache key (``arm_paths.cache_key``)."""
+    pc = cfg.paths
+    seed = pc.pool_seed * 7919 + (1 if which == "train" else 2)
+    payload = {"scene": run_scene(cfg).to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg,
+               "points": pc.points, "hard_fraction": pc.hard_fraction, "plan_seconds": pc.plan_seconds,
+               "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}
+    if pc.clearance > 0:  # only then, so the paper's pools (clearance 0) keep their cache key
+        payload["clearance"] = pc.clearance
+    return payload
+
+
+def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, progress=None):
+    """(positives (n_pos, K+1, 6), negatives (n_neg, K+1, 6), info) of the run's scene, cached."""
+    pc = cfg.paths
+    checker = ArmCollision(run_scene(cfg))
+    payload = pool_payload(cfg, which, n_pos, n_neg)
+    seed = payload["seed"]
+
+    def build():
+        import time
+
+        rng = np.random.default_rng(seed)
+        t0 = time.perf_counter()
+        neg = colliding_lines(checker, rng, n_neg, pc.points)
+        t_neg = time.perf_counter() - t0
+        pos, st = rrt_positives(checker, rng, n_pos, pc.points, pc.hard_fraction, pc.plan_seconds,
+                                pc.simplify_seconds, seed=seed % (2**31), progress=progress,
+                                clearance=pc.clearance)
+        return {"pos": pos, "neg": neg}, {"neg_seconds": t_neg, "pos_seconds": st.seconds,
+                                          "pos_queries": st.queries, "pos_unsolved": st.unsolved}
+
+    arrays, info = cached_arrays(pc.pool_dir, f"pools-{which}", payload, build)
+    return torch.from_numpy(arrays["pos"]), torch.from_numpy(arrays["neg"]), info
+
+
+class Manipulator6DTask(PooledTask):
+    def __init__(self, cfg: Manipulator6DRun, progress=None):
+        self.cfg = cfg
+        pc = cfg.paths
+        self.scene_obj = run_scene(cfg)
+        self.pool_pos, self.pool_neg, self.pool_info = build_pools(cfg, "train", pc.n_pos, pc.n_neg, progress)
+        k = round(pc.perturbed_negatives * pc.n_neg)
+        if k:  # made from the (cached) positives on every start: seeded, cheap, not cached
+            rng = np.random.default_rng([pc.pool_seed, 3])
+            bent = perturbed_negatives(ArmCollision(self.scene_obj), self.pool_pos.numpy(), rng, k,
+                                       pc.perturb_sigma)
+            self.pool_neg = torch.cat([self.pool_neg[:pc.n_neg - k], torch.from_numpy(bent)])
+            self.pool_info = {**self.pool_info, "perturbed_negatives": k}
+        self.eval_pos, self.eval_neg, self.eval_info = build_pools(cfg, "eval", pc.eval_pos, pc.eval_neg)
+        self.grid = scene_grid(self.scene_obj, cfg.field)
+        self.batch_sizes = (pc.batch_pos, pc.batch_neg)
+
+
+MANIPULATOR6D = Regime("manipulator6d", Manipulator6DRun, manipulator6d, Manipulator6DTask, make_field,
+                       "6D Riemannian joint space of a 6-DOF arm, zero-shot sphere avoidance from one scene",
+                       program="robotics",
+                       recorders=("lorentz.viz.recording:recorder_factory", "robotics.manipulator6d.recorder:recorder_factory"),
+                       report="robotics.manipulator6d.recorder:write_report",
+                       scene_option="robotics.manipulator6d.regime:scene_spec", run_sets=("paths.pool_dir={out}/pools",))
