@@ -437,7 +437,7 @@ def run_row(ckpt: Path, validator: dict | None) -> dict:
 
 
 def paper_row(row: dict):
-    from lorentz.scan import PAPER_DECAY, PAPER_LC
+    from lorentz.spacetime.paper import PAPER_DECAY, PAPER_LC
 
     c = row["clamp"]
     if row["regime"] == "btz3d" and c.get("L_c") == 6.0 and c.get("L_f") == 0.5:

@@ -47,7 +47,7 @@ from lorentz.train.loss import causal_contrastive_loss
 from lorentz.geometry.cost import midpoints_and_steps
 from lorentz.geometry.metric import assemble_metric
 from lorentz.spacetime.probes import first_crossing, sphere_directions
-from lorentz.train.regime import SpacetimeTask, schwarzschild4d
+from lorentz.spacetime.regime import SpacetimeTask, schwarzschild4d
 from lorentz.geometry.symexp import cartan_exp
 from lorentz.train.loop import batch_costs, epoch_generator, new_state, train
 

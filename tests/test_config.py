@@ -1,7 +1,7 @@
 import pytest
 
 from lorentz.train.config import ConfigError, apply_overrides, from_dict, to_dict
-from lorentz.train.regime import SpacetimeRun, btz3d, schwarzschild4d
+from lorentz.spacetime.regime import SpacetimeRun, btz3d, schwarzschild4d
 
 
 def test_overrides_by_leaf_and_dotted_names():

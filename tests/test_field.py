@@ -3,7 +3,7 @@ import torch
 
 from lorentz.train.checkpoint import build_field
 from lorentz.train.config import apply_overrides
-from lorentz.train.regime import btz3d
+from lorentz.spacetime.regime import btz3d
 
 
 def small(*sets):

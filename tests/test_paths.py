@@ -6,7 +6,7 @@ import torch
 from lorentz.train.checkpoint import build_field
 from lorentz.geometry.cost import path_costs
 from lorentz.spacetime.paths import PathConfig, ingoing_paths, outgoing_paths
-from lorentz.train.regime import btz3d
+from lorentz.spacetime.regime import btz3d
 
 
 def gen(seed=0):

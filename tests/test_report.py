@@ -24,7 +24,7 @@ from analysis.sampled import grid_axes, sample_reference
 from lorentz import cli
 from lorentz.field.metric_field import FieldConfig, MetricField
 from lorentz.train.regime import Regime, regime_names, register_regime
-from lorentz.scan import PAPER_DECAY
+from lorentz.spacetime.paper import PAPER_DECAY
 from lorentz.train.loop import TrainConfig
 
 sys.path.insert(0, str(Path(__file__).parent))
