@@ -12,7 +12,7 @@ from lorentz.cli import run_training
 from lorentz.geometry.cost import path_costs
 from robotics.__main__ import main
 from robotics.planar2d.collision import path_clearance, path_collides, point_distance
-from robotics.planar2d.regime import Planar2DRun, Planar2DTask, PoolConfig
+from robotics.planar2d.regime import PlanarPoolConfig, Planar2DRun, Planar2DTask
 from robotics.common.planning import polyline_cost
 from robotics.planar2d.raster import density_grid, scene_tensor
 from robotics.planar2d.scene import Circle, Rectangle, Scene, read_scene, scene_from_json, t1, write_scene
@@ -24,7 +24,7 @@ SMALL = ["batch_pos=30", "batch_neg=60", "n_pos=60", "n_neg=120", "eval_pos=30",
 
 
 def test_pools_are_what_they_claim():
-    cfg = Planar2DRun(pools=PoolConfig(n_pos=50, n_neg=80, batch_pos=10, batch_neg=20, eval_pos=10, eval_neg=10))
+    cfg = Planar2DRun(pools=PlanarPoolConfig(n_pos=50, n_neg=80, batch_pos=10, batch_neg=20, eval_pos=10, eval_neg=10))
     task = Planar2DTask(cfg)
     sc = t1()
     pos, neg = task.pool_pos.numpy(), task.pool_neg.numpy()

@@ -46,6 +46,7 @@ from lorentz.field.metric_field import FieldConfig, MetricField, register_readou
 from lorentz.train.regime import Regime
 from lorentz.train.loop import PooledTask, TrainConfig
 
+from robotics.common.pools import PoolConfig
 from robotics.manipulator6d.collision import ArmCollision
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
@@ -92,32 +93,28 @@ def manipulator_field_config() -> FieldConfig:
 
 
 @dataclass(frozen=True)
-class ArmPathConfig:
+class ArmPathConfig(PoolConfig):
+    """The shared pool sizes (``robotics.common.pools``), with the paper's 6D pools, and how arm
+    paths are made."""
+
     n_pos: int = 4800
     n_neg: int = 14400
-    batch_pos: int = 80
-    batch_neg: int = 160
     points: int = 20  # every path has this many points (K = points − 1 segments)
     hard_fraction: float = 0.25  # share of positive queries whose straight segment collides
     plan_seconds: float = 0.25  # RRTConnect budget per positive query (unsolved: redrawn)
     simplify_seconds: float = 0.05
     # positives are planned with the moving links inflated by this margin (capsule radius 0.08 +
-    # clearance), so they keep at least this distance from every sphere; 0 = the paper (arm_paths docstring)
+    # clearance), so they keep at least this distance from every sphere; 0 = the paper
+    # (robotics.manipulator6d.paths docstring)
     clearance: float = 0.0
     # share of the training negatives replaced by positives bent until they collide
-    # (arm_paths.perturbed_negatives, displacement scale perturb_sigma rad); 0 = the paper
+    # (robotics.manipulator6d.paths.perturbed_negatives, displacement scale perturb_sigma rad); 0 = the paper
     perturbed_negatives: float = 0.0
     perturb_sigma: float = 0.3
-    eval_pos: int = 200
-    eval_neg: int = 400
-    pool_seed: int = 0
-    pool_dir: str = ""  # cache directory for the pools ("" = no cache); the CLI sets OUT/pools
+    pool_dir: str = ""  # cache directory for the pools ("" = no cache); training sets OUT/pools
 
     def __post_init__(self):
-        if min(self.n_pos, self.n_neg, self.batch_pos, self.batch_neg, self.eval_pos, self.eval_neg) < 1:
-            raise ValueError("pool and batch sizes must be >= 1")
-        if self.batch_pos > self.n_pos or self.batch_neg > self.n_neg:
-            raise ValueError("a batch cannot be larger than its pool (paths are drawn without replacement)")
+        super().__post_init__()
         if self.points < 2:
             raise ValueError("paths need at least 2 points")
         if not 0.0 <= self.hard_fraction <= 1.0:
@@ -180,7 +177,7 @@ def make_field(cfg: Manipulator6DRun) -> MetricField:
 def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> dict:
     """Everything that determines a pool, hashed into its cache key (``arm_paths.cache_key``)."""
     pc = cfg.paths
-    seed = pc.pool_seed * 7919 + (1 if which == "train" else 2)
+    seed = pc.seed(which)
     payload = {"scene": run_scene(cfg).to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg,
                "points": pc.points, "hard_fraction": pc.hard_fraction, "plan_seconds": pc.plan_seconds,
                "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}

@@ -30,6 +30,7 @@ from lorentz.field.metric_field import FieldConfig, MetricField
 from lorentz.train.regime import Regime
 from lorentz.train.loop import PooledTask, TrainConfig
 
+from robotics.common.pools import PoolConfig
 from robotics.planar2d.paths import Roadmap, free_paths, occupancy_costs, penetrating_lines
 from robotics.planar2d.raster import scene_tensor
 from robotics.planar2d.scene import WORLD, load_scene
@@ -41,25 +42,17 @@ def planar_field_config() -> FieldConfig:
 
 
 @dataclass(frozen=True)
-class PoolConfig:
-    n_pos: int = 600
-    n_neg: int = 1800
-    batch_pos: int = 80
-    batch_neg: int = 160
+class PlanarPoolConfig(PoolConfig):
+    """The shared pool sizes (``robotics.common.pools``) and how planar paths are made."""
+
     segments: int = 64  # K: every path has K+1 points
     clearance: float = 0.1  # positives keep this distance (≈ 2 raster cells) from obstacles
     roadmap_nodes: int = 64  # roadmap N × N
     roadmap_radius: int = 2  # 2: 16-connected moves
     min_length: float = 0.5  # of a positive, start to goal
-    eval_pos: int = 200
-    eval_neg: int = 400
-    pool_seed: int = 0
 
     def __post_init__(self):
-        if min(self.n_pos, self.n_neg, self.batch_pos, self.batch_neg, self.eval_pos, self.eval_neg) < 1:
-            raise ValueError("pool and batch sizes must be >= 1")
-        if self.batch_pos > self.n_pos or self.batch_neg > self.n_neg:
-            raise ValueError("a batch cannot be larger than its pool (paths are drawn without replacement)")
+        super().__post_init__()
         if self.segments < 1 or self.roadmap_nodes < 2 or self.roadmap_radius < 1:
             raise ValueError("segments >= 1, roadmap_nodes >= 2, roadmap_radius >= 1")
         if self.clearance < 0 or self.min_length < 0:
@@ -71,7 +64,7 @@ class Planar2DRun:
     regime: str = "planar2d"
     scene: str = "T1"  # a built-in name, or the scene's JSON text (so a checkpoint is self-contained)
     field: FieldConfig = dc_field(default_factory=planar_field_config)
-    pools: PoolConfig = dc_field(default_factory=PoolConfig)
+    pools: PlanarPoolConfig = dc_field(default_factory=PlanarPoolConfig)
     train: TrainConfig = dc_field(default_factory=lambda: TrainConfig(grad_clip=10.0))
 
     def __post_init__(self):
@@ -97,7 +90,7 @@ def make_field(cfg: Planar2DRun) -> MetricField:
     return MetricField(cfg.field, scene=scene_grid(cfg))
 
 
-def build_pools(scene, pc: PoolConfig, seed: int, n_pos: int, n_neg: int, roadmap: Roadmap | None = None):
+def build_pools(scene, pc: PlanarPoolConfig, seed: int, n_pos: int, n_neg: int, roadmap: Roadmap | None = None):
     """(positives (n_pos, K+1, 2), negatives (n_neg, K+1, 2)) as float64 tensors."""
     rm = roadmap or Roadmap.build(pc.roadmap_nodes, pc.roadmap_radius)
     rng = np.random.default_rng(seed)
@@ -113,8 +106,8 @@ class Planar2DTask(PooledTask):
         pc = cfg.pools
         self.scene_obj = load_scene(cfg.scene)
         rm = Roadmap.build(pc.roadmap_nodes, pc.roadmap_radius)
-        self.pool_pos, self.pool_neg = build_pools(self.scene_obj, pc, pc.pool_seed * 7919 + 1, pc.n_pos, pc.n_neg, rm)
-        self.eval_pos, self.eval_neg = build_pools(self.scene_obj, pc, pc.pool_seed * 7919 + 2, pc.eval_pos,
+        self.pool_pos, self.pool_neg = build_pools(self.scene_obj, pc, pc.seed("train"), pc.n_pos, pc.n_neg, rm)
+        self.eval_pos, self.eval_neg = build_pools(self.scene_obj, pc, pc.seed("eval"), pc.eval_pos,
                                                    pc.eval_neg, rm)
         self.grid = scene_grid(cfg, self.scene_obj)
         self.batch_sizes = (pc.batch_pos, pc.batch_neg)
