@@ -25,7 +25,7 @@ import os
 import zipfile
 from dataclasses import dataclass, field as dc_field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -240,18 +240,6 @@ def grid_axes(d: int, box: tuple[float, float] = (-1.0, 1.0), resolution: int | 
 def grid_points(axes: tuple[np.ndarray, ...]) -> np.ndarray:
     """x: (N_0, …, N_{d−1}, d) node coordinates."""
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
-
-
-def sample_function(metric: Callable[[np.ndarray], np.ndarray], axes: tuple[np.ndarray, ...],
-                    meta: dict | None = None, chunk: int = 65536) -> SampledField:
-    """Evaluate metric: (P, d) → (P, d, d) on every node, ``chunk`` points at a time."""
-    d = len(axes)
-    x = grid_points(axes).reshape(-1, d)
-    G = np.empty((len(x), d, d))
-    for s in range(0, len(x), chunk):
-        G[s:s + chunk] = metric(x[s:s + chunk])
-    G = G.reshape(tuple(len(a) for a in axes) + (d, d))
-    return SampledField(G, axes, (-1,) + (1,) * (d - 1), dict(meta or {}))
 
 
 def sample_reference(ref, axes: tuple[np.ndarray, ...], chunk: int = 65536) -> SampledField:
