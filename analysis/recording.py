@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lorentz.viz.recording import symlog_rgb
+from lorentz.viz.colours import symlog_rgb
 
 SIGNATURE_COLORS = {0: (60, 110, 220), 1: (200, 200, 200)}
 MANY_NEGATIVE, DEGENERATE = (220, 50, 40), (0, 0, 0)

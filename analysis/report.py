@@ -326,7 +326,7 @@ def riemannian_sections(field, cfg) -> list[str]:
     """½ log det G over the (x⁰, x¹) plane of the box with unit-cost ellipses (other axes at 0)."""
     import torch
 
-    from lorentz.viz.recording import ellipse_strips
+    from lorentz.viz.plot_geometry import ellipse_strips
 
     lo, hi = (float(b) for b in cfg.field.box)
     n = cfg.field.n

@@ -3,7 +3,7 @@
     python benchmarks/bench_recording.py [--epochs 40] [--every 10] [--regime btz3d]
 
 Both runs train the same configuration from the same seed in this process (one torch thread):
-first without observers, then with ``lorentz.recording.TrainingRecorder`` writing an .rrd to a
+first without observers, then with the regime's first recorder (``Regime.recorders``) writing an .rrd to a
 temporary directory, its field views refreshed every ``--every`` epochs (10 is the default
 cadence of a 400-epoch run).  Prints both wall times and their ratio.
 """
@@ -19,8 +19,7 @@ import torch
 
 from lorentz.train.checkpoint import build_field
 from lorentz.cli import prepare_config
-from lorentz.viz.recording import TrainingRecorder
-from lorentz.train.regime import get_regime
+from lorentz.train.regime import get_regime, load_object
 from lorentz.train.loop import new_state, train
 
 
@@ -45,7 +44,8 @@ def main() -> None:
     base = timed(args.regime, sets, lambda cfg, task: [])
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "train.rrd"
-        rec = timed(args.regime, sets, lambda cfg, task: [TrainingRecorder(path, cfg, task=task, every=args.every)])
+        factory = load_object(get_regime(args.regime).recorders[0])
+        rec = timed(args.regime, sets, lambda cfg, task: [factory(path.parent, cfg, {"task": task, "rerun_every": args.every})])
         size = path.stat().st_size
     print(f"{args.regime}, {args.epochs} epochs, field views every {args.every}")
     print(f"without recording  {base:8.2f} s")

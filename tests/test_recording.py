@@ -18,8 +18,10 @@ from rerun.chunk import RrdReader  # noqa: E402
 from lorentz import cli  # noqa: E402
 from lorentz.field.metric_field import FieldConfig, MetricField  # noqa: E402
 from lorentz.spacetime.paths import PathConfig, ingoing_paths, outgoing_paths  # noqa: E402
-from lorentz.viz.recording import TrainingRecorder, read_recording, recorder_factory  # noqa: E402
+from lorentz.spacetime.recorder import SpacetimeRecorder  # noqa: E402
 from lorentz.train.loop import TrainConfig, new_state, train  # noqa: E402
+from rerun_reader import read_recording  # noqa: E402
+from robotics.planar2d.recorder import PlanarRecorder  # noqa: E402
 
 FAST = ["n_pos=24", "n_neg=48", "eval_paths=32", "segments=8", "cnn_hidden=8", "mlp_hidden=16",
         "feature_dim=8"]
@@ -192,7 +194,7 @@ def test_riemannian_plane(tmp_path):
     torch.manual_seed(0)
     state = new_state(cfg, MetricField(cfg.field), torch.device("cpu"))
     path = tmp_path / "train.rrd"
-    train(state, _PlaneTask(), [TrainingRecorder(path, cfg, task=_PlaneTask(), resolution=20, ellipses=5)])
+    train(state, _PlaneTask(), [PlanarRecorder(path, cfg, task=_PlaneTask(), resolution=20, ellipses=5)])
     data = read_recording(path)
     assert "/field/profile" not in data  # no time axis: no G_tt(r)
     assert _scalars(data, "pass_rate") == [(1, 0.5), (2, 0.5)]
@@ -225,7 +227,7 @@ def test_two_dimensional_spacetime_degrades(tmp_path):
     torch.manual_seed(0)
     state = new_state(cfg, MetricField(cfg.field), torch.device("cpu"))
     path = tmp_path / "train.rrd"
-    train(state, _SpacetimeTask(cfg), [TrainingRecorder(path, cfg, task=_SpacetimeTask(cfg))])
+    train(state, _SpacetimeTask(cfg), [SpacetimeRecorder(path, cfg, task=_SpacetimeTask(cfg))])
     data = read_recording(path)
     assert "/field/plane/values" not in data  # one spatial axis: no plane
     r = _tensor(data["/field/profile"]["BarChart:abscissa"][-1][1])

@@ -284,7 +284,7 @@ def test_browser_sees_failures(tmp_path):
 
 def test_horizon_writes_html_and_recording(tmp_path, capsys):
     from analysis import horizon
-    from lorentz.viz.recording import read_recording
+    from rerun_reader import read_recording
 
     html_path, rrd = tmp_path / "a.html", tmp_path / "a.rrd"
     argv = ["btz:M=0.2", "--resolution", "32", "--slices", "2", "--html", str(html_path), "--rerun", str(rrd)]

@@ -36,16 +36,32 @@ def first_crossing(r: torch.Tensor, f: torch.Tensor) -> float | None:
     return float(r[i] - f[i] * (r[i + 1] - r[i]) / (f[i + 1] - f[i]))
 
 
+def ray_points(n: int, t: float = 0.0, radii: int = 48, directions: int = 16,
+               r_max: float = 0.95) -> tuple[torch.Tensor, torch.Tensor]:
+    """The probe's rays on the slice x⁰ = t: r (radii,) = linspace(0, r_max) and the points
+    x (radii, directions', n) float64 at r × the unit directions of the spatial sphere."""
+    r = torch.linspace(0.0, r_max, radii, dtype=torch.float64)
+    dirs = sphere_directions(n - 1, directions)
+    x = torch.zeros(radii, len(dirs), n, dtype=torch.float64)
+    x[..., 0] = t
+    x[..., 1:] = r.view(-1, 1, 1) * dirs.unsqueeze(0)
+    return r, x
+
+
+@torch.no_grad()
+def radial_profile(field: MetricField, fmap: torch.Tensor, t: float = 0.0, radii: int = 48,
+                   directions: int = 16, r_max: float = 0.95) -> tuple[torch.Tensor, torch.Tensor]:
+    """G_tt(r) on the slice x⁰ = t: r (radii,) and the median over directions (radii,), float64 on
+    the CPU; the rays of ``lorentzian_probe``."""
+    r, x = ray_points(field.cfg.n, t, radii, directions, r_max)
+    return r, field.evaluate(x.to(fmap.device), fmap).G[..., 0, 0].median(dim=1).values.cpu()
+
+
 @torch.no_grad()
 def lorentzian_probe(field: MetricField, fmap: torch.Tensor, t: float = 0.0, radii: int = 48,
                      directions: int = 16, r_far: float = 0.9) -> dict[str, float]:
-    n = field.cfg.n
-    r = torch.linspace(0.0, 0.95, radii, dtype=torch.float64)
-    dirs = sphere_directions(n - 1, directions)
-    x = torch.zeros(radii, len(dirs), n, dtype=torch.float64, device=fmap.device)
-    x[..., 0] = t
-    x[..., 1:] = (r.view(-1, 1, 1) * dirs.unsqueeze(0)).to(fmap.device)
-    smp = field.evaluate(x, fmap)
+    r, x = ray_points(field.cfg.n, t, radii, directions)
+    smp = field.evaluate(x.to(fmap.device), fmap)
     gtt = smp.G[..., 0, 0].median(dim=1).values.cpu()
     saturated = (smp.mu.abs().amax(-1) >= 0.99 * smp.L).double().mean()
     far = gtt[r >= r_far - 1e-9].median()

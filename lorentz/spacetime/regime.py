@@ -89,7 +89,7 @@ def spacetime_field(cfg: SpacetimeRun) -> MetricField:
     return MetricField(cfg.field)
 
 
-_HOOKS = dict(recorders=("lorentz.viz.recording:recorder_factory",), report="lorentz.viz.report:write_report")
+_HOOKS = dict(recorders=("lorentz.spacetime.recorder:recorder_factory",), report="lorentz.viz.report:write_report")
 BTZ3D = Regime("btz3d", SpacetimeRun, btz3d, SpacetimeTask, spacetime_field, "3D Lorentzian, BTZ-like horizon", **_HOOKS)
 SCHWARZSCHILD4D = Regime("schwarzschild4d", SpacetimeRun, schwarzschild4d, SpacetimeTask, spacetime_field,
                          "4D Lorentzian, Schwarzschild-like horizon", **_HOOKS)

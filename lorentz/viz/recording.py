@@ -1,5 +1,12 @@
 """Rerun recording of a training run: ``DIR/train.rrd``, optionally streamed live.
 
+``TrainingRecorder`` is what every regime's recording shares; a regime's recorder subclasses it
+and draws its own field views (``log_field``), sampled paths (``log_paths``) and their blueprint
+views (``field_views`` / ``extra_tabs`` / ``paths_view``):
+
+  lorentz.spacetime.recorder     Lorentzian spacetimes: G_tt(r) profile, G_tt plane, horizon ring
+  robotics.planar2d.recorder     Riemannian configuration spaces: ½ log det G, unit-cost ellipses
+
 One ``rr.RecordingStream`` per run (application id ``lorentz``).  Everything is logged on
 the sequence timeline ``epoch`` (epochs completed; 0 is the field before training):
 
@@ -8,19 +15,12 @@ the sequence timeline ``epoch`` (epochs completed; 0 is the field before trainin
                         horizon radius when one exists, clamp saturation, and whatever a
                         regime adds), styled once with static ``SeriesLines`` (``SeriesPoints``
                         for the horizon radius, which exists only at some epochs)
-  field/profile         ``BarChart`` of G_tt(r) on the t = 0 slice, median over directions,
-                        with ``abscissa`` r (Lorentzian fields)
-  field/plane/value     ``Image`` of a scalar of G over a coordinate plane: G_tt over (x¹, x²)
-                        at t = 0 (Lorentzian; SymLog colours, red > 0 > blue) or ½·log det G over
-                        (x⁰, x¹) (Riemannian; viridis); rows run from the top of the box down
+  field/plane/value     ``Image`` of a scalar of G over a coordinate plane (``log_plane``; rows
+                        run from the top of the box down)
   field/plane/values    ``Tensor``: the same scalar in float64, shape (rows, columns)
-  field/plane/horizon   circle r = r_h when the profile crosses zero (cleared otherwise)
-  field/plane/ellipses  Riemannian: unit-cost ellipses {δ : δᵀ G_ab δ = s²} of the plane block
-  field/plane/paths     Riemannian: a few positive (green) and negative (red) paths, in pixels
-  field/scene           the task's scene grid (e.g. an obstacle density), when it has 2 axes
   field/surface         ``Mesh3D`` rubber sheet: height and colour from the plane scalar
-  paths                 Lorentzian: a few ingoing (blue) and outgoing (red) worldlines drawn
-                        at (x¹, x², t) (n ≥ 3) or (x, t) (n = 2); other fields: first 3 axes
+  field/scene           the task's scene grid (e.g. an obstacle density), when it has 2 axes
+  paths                 a few positive (blue) and negative (red) paths (default: first 3 axes)
   config                ``TextDocument``: the run configuration
 
 The field views are refreshed every ``every`` epochs (default: at most about 40 times per
@@ -41,8 +41,8 @@ import numpy as np
 import torch
 
 from lorentz.train.config import describe
-from lorentz.spacetime.probes import sphere_directions
 from lorentz.train.loop import Observer, TrainState
+from lorentz.viz.plot_geometry import sheet_mesh
 
 APPLICATION_ID = "lorentz"
 
@@ -65,115 +65,8 @@ LABELS = {
 NOT_PLOTTED = ("epoch",)
 AS_POINTS = ("horizon_r",)  # only where a horizon exists: markers, not a line across the gaps
 FLUSH_TIMEOUT_S = 5.0
-POS_COLOR, NEG_COLOR, HORIZON_COLOR = (40, 110, 230), (220, 50, 40), (250, 250, 250)
+POS_COLOR, NEG_COLOR = (40, 110, 230), (220, 50, 40)
 
-
-# ---------------------------------------------------------------- field samples (float64)
-
-@torch.no_grad()
-def radial_profile(field, fmap: torch.Tensor, t: float = 0.0, radii: int = 48, directions: int = 16,
-                   r_max: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
-    """G_tt(r) on the slice x⁰ = t: r: (radii,) = linspace(0, r_max), g: (radii,) the median over
-    ``directions`` unit vectors of the spatial sphere.  Same rays as ``probes.lorentzian_probe``."""
-    n = field.cfg.n
-    r = torch.linspace(0.0, r_max, radii, dtype=torch.float64)
-    dirs = sphere_directions(n - 1, directions)
-    x = torch.zeros(radii, len(dirs), n, dtype=torch.float64, device=fmap.device)
-    x[..., 0] = t
-    x[..., 1:] = (r.view(-1, 1, 1) * dirs.unsqueeze(0)).to(fmap.device)
-    g = field.evaluate(x, fmap).G[..., 0, 0].median(dim=1).values
-    return r.numpy(), g.cpu().numpy()
-
-
-def plane_points(n: int, axes: tuple[int, int], lo: float, hi: float, res: int,
-                 base: torch.Tensor | None = None) -> torch.Tensor:
-    """Pixel centres of a res × res image of the plane spanned by ``axes``: (res, res, n) float64.
-    Column j holds x^{axes[0]} = lo + (j + ½)h, row i holds x^{axes[1]} = hi − (i + ½)h (up is up);
-    the other coordinates are taken from ``base`` (default 0)."""
-    h = (hi - lo) / res
-    c = lo + (torch.arange(res, dtype=torch.float64) + 0.5) * h
-    x = torch.zeros(res, res, n, dtype=torch.float64) if base is None else base.to(torch.float64).expand(res, res, n).clone()
-    x[..., axes[0]] = c.view(1, -1)
-    x[..., axes[1]] = c.flip(0).view(-1, 1)
-    return x
-
-
-def to_pixels(xy: np.ndarray, lo: float, hi: float, res: int) -> np.ndarray:
-    """World (x, y): (..., 2) → image pixel coordinates (u, v): (..., 2) of ``plane_points``."""
-    h = (hi - lo) / res
-    return np.stack([(xy[..., 0] - lo) / h, (hi - xy[..., 1]) / h], axis=-1)
-
-
-def symlog_rgb(values: np.ndarray, linthresh: float = 0.05, cmap: str = "RdBu_r") -> np.ndarray:
-    """Colours (..., 3) uint8 of ``values`` under a symmetric-log norm centred on 0 (matplotlib's
-    SymLogNorm, vmax = max |value|): red positive, blue negative, white at 0."""
-    from matplotlib import colormaps
-    from matplotlib.colors import SymLogNorm
-
-    vmax = float(np.nanmax(np.abs(values))) if np.isfinite(values).any() else 1.0
-    vmax = max(vmax, 2 * linthresh)
-    norm = SymLogNorm(linthresh=linthresh, vmin=-vmax, vmax=vmax, base=10)
-    rgba = colormaps[cmap](norm(np.nan_to_num(values)))
-    return (rgba[..., :3] * 255).round().astype(np.uint8)
-
-
-def sequential_rgb(values: np.ndarray, cmap: str = "viridis") -> np.ndarray:
-    """Colours (..., 3) uint8 of ``values`` over [min, max] (matplotlib's Normalize)."""
-    from matplotlib import colormaps
-    from matplotlib.colors import Normalize
-
-    rgba = colormaps[cmap](Normalize(float(np.nanmin(values)), float(np.nanmax(values)))(values))
-    return (rgba[..., :3] * 255).round().astype(np.uint8)
-
-
-def symlog(values: np.ndarray, linthresh: float = 0.05) -> np.ndarray:
-    """sign(v)·log10(1 + |v|/linthresh), the height of the rubber sheet."""
-    return np.sign(values) * np.log10(1.0 + np.abs(values) / linthresh)
-
-
-def sheet_mesh(values: np.ndarray, lo: float, hi: float, height: float = 0.6):
-    """Rubber sheet of a (res, res) plane image: vertices (res², 3) at the pixel centres with
-    z = height·symlog(v)/max|symlog(v)|, triangles (2(res−1)², 3) uint32."""
-    res = values.shape[0]
-    h = (hi - lo) / res
-    c = lo + (np.arange(res) + 0.5) * h
-    X, Y = np.meshgrid(c, c[::-1])
-    s = symlog(values)
-    scale = float(np.max(np.abs(s))) or 1.0
-    verts = np.stack([X, Y, height * s / scale], -1).reshape(-1, 3)
-    idx = np.arange(res * res).reshape(res, res)
-    a, b, c2, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
-    tris = np.concatenate([np.stack([a, c2, b], -1).reshape(-1, 3), np.stack([b, c2, d], -1).reshape(-1, 3)])
-    return verts, tris.astype(np.uint32)
-
-
-def ellipse_strips(G: np.ndarray, centres: np.ndarray, size: float, segments: int = 32) -> np.ndarray:
-    """Outlines of {c + δ : δᵀ G δ = s²} for G: (k, 2, 2) SPD and centres (k, 2): (k, segments+1, 2).
-    One s for all, chosen so the largest semi-axis, 1/√λ_min, is ``size``."""
-    lam, V = np.linalg.eigh(G)
-    semi = 1.0 / np.sqrt(np.clip(lam, 1e-300, None))  # (k, 2)
-    s = size / float(semi.max())
-    a = np.linspace(0.0, 2 * np.pi, segments + 1)
-    u = np.stack([np.cos(a), np.sin(a)], -1)  # (segments+1, 2)
-    return centres[:, None, :] + s * np.einsum("kij,kj,pj->kpi", V, semi, u)
-
-
-def circle(r: float, segments: int = 96) -> np.ndarray:
-    a = np.linspace(0.0, 2 * np.pi, segments + 1)
-    return r * np.stack([np.cos(a), np.sin(a)], -1)
-
-
-def crossing_radius(r: np.ndarray, g: np.ndarray) -> float | None:
-    """Outermost sign change of g(r) by linear interpolation, or None (as the training probe)."""
-    s = np.sign(g)
-    idx = np.nonzero(s[1:] * s[:-1] < 0)[0]
-    if len(idx) == 0:
-        return None
-    i = int(idx[-1])
-    return float(r[i] - g[i] * (r[i + 1] - r[i]) / (g[i + 1] - g[i]))
-
-
-# ---------------------------------------------------------------- the observer
 
 def _finite_numbers(metrics: dict) -> dict[str, float]:
     out = {}
@@ -189,25 +82,71 @@ def _entity(key: str) -> str:
     return "metrics/" + "".join(ch if ch.isalnum() or ch in "_-" else "_" for ch in key)
 
 
+def evaluate_G(field, fmap: torch.Tensor, x: np.ndarray) -> np.ndarray:
+    """G at the points x: (..., n) float64 → (..., n, n) float64 (no gradients)."""
+    with torch.no_grad():
+        return field.evaluate(torch.from_numpy(np.ascontiguousarray(x)).to(fmap.device), fmap).G.cpu().numpy()
+
+
 class TrainingRecorder(Observer):
     """Writes ``path`` (an .rrd file) and optionally streams to a viewer (``spawn`` a new one, or
-    ``connect`` to the gRPC URL of a running one, e.g. rerun+http://127.0.0.1:9876/proxy)."""
+    ``connect`` to the gRPC URL of a running one, e.g. rerun+http://127.0.0.1:9876/proxy).
+
+    On its own it records the metrics, the configuration, the scene and the sampled paths; a
+    regime's subclass adds its field views."""
 
     def __init__(self, path: str | Path, cfg: Any, task: Any = None, spawn: bool = False,
                  connect: str | None = None, every: int | None = None, resolution: int = 48,
-                 sample_paths: int = 6, ellipses: int = 12):
+                 sample_paths: int = 6):
         self.path, self.cfg, self.task = Path(path), cfg, task
         self.spawn, self.connect = spawn, connect
         epochs = cfg.train.epochs
         self.every = max(1, int(every) if every else math.ceil(epochs / 40))
-        self.resolution, self.sample_paths, self.ellipses = resolution, sample_paths, ellipses
-        self.sig = cfg.field.sig
+        self.resolution, self.sample_paths = resolution, sample_paths
+        self.n = cfg.field.n
         self.lo, self.hi = (float(b) for b in cfg.field.box)
         self.rec = None
         self._blueprint_sent = False
         self._keys: set[str] = set()  # logged (finite at least once)
         self._seen: set[str] = set()  # numeric metrics, NaN included (e.g. horizon_r before a horizon)
         self._last_view = None
+
+    # -- what a regime's recorder draws (the defaults draw no field view)
+    def log_field(self, field, fmap: torch.Tensor) -> None:
+        """Log the field views at the current epoch (the time is set)."""
+
+    def log_paths(self, strips: list[np.ndarray], colors: list, labels: list[str]) -> None:
+        """Log the sampled paths, static: strips (points, n) float64 each."""
+        import rerun as rr
+
+        n = self.n
+        pts = [s[:, :3] if n >= 3 else np.concatenate([s, np.zeros((len(s), 3 - n))], -1) for s in strips]
+        self.rec.log("paths", rr.LineStrips3D(pts, colors=colors, radii=0.006, labels=labels,
+                                              show_labels=False), static=True)
+
+    def field_views(self) -> list:
+        """Blueprint views of the field, above the tabs."""
+        return []
+
+    def extra_tabs(self) -> list:
+        """Blueprint tabs before the paths (e.g. the rubber sheet)."""
+        return []
+
+    def paths_view(self):
+        import rerun.blueprint as rrb
+
+        return rrb.Spatial3DView(name="sampled paths", origin="/paths")
+
+    # -- helpers for subclasses
+    def log_plane(self, values: np.ndarray, rgb: np.ndarray) -> None:
+        """A (res, res) plane scalar: its colour image, the float64 values and the rubber sheet."""
+        import rerun as rr
+
+        self.rec.log("field/plane/value", rr.Image(rgb, draw_order=0.0))
+        self.rec.log("field/plane/values", rr.Tensor(values, dim_names=("row", "column")))
+        verts, tris = sheet_mesh(values, self.lo, self.hi)
+        self.rec.log("field/surface", rr.Mesh3D(vertex_positions=verts, triangle_indices=tris,
+                                                vertex_colors=rgb.reshape(-1, 3)))
 
     # -- set-up
     def _open(self) -> None:
@@ -233,8 +172,8 @@ class TrainingRecorder(Observer):
 
         self._open()
         rec = self.rec
-        lines = [f"# {self.cfg.regime}", "", f"signature {self.sig}, box [{self.lo}, {self.hi}]^{self.cfg.field.n}", "",
-                 "| key | value |", "|---|---|"]
+        lines = [f"# {self.cfg.regime}", "", f"signature {self.cfg.field.sig}, box [{self.lo}, {self.hi}]^{self.n}",
+                 "", "| key | value |", "|---|---|"]
         lines += [f"| `{k}` | `{v}` |" for k, v in describe(self.cfg)]
         rec.log("config", rr.TextDocument("\n".join(lines), media_type=rr.MediaType.MARKDOWN), static=True)
         for h in state.history:  # a resumed run: its earlier epochs from the checkpoint
@@ -290,86 +229,26 @@ class TrainingRecorder(Observer):
 
     @torch.no_grad()
     def _log_field(self, state: TrainState, epoch: int) -> None:
-        import rerun as rr
-
         field = state.field
         was_training = field.training
         field.eval()
         try:
             fmap = self._fmap(field)
             self.rec.set_time("epoch", sequence=int(epoch))
-            n, res = field.cfg.n, self.resolution
-            if self.sig.is_lorentzian:
-                r, g = radial_profile(field, fmap)
-                dr = float(r[1] - r[0])
-                self.rec.log("field/profile", rr.BarChart(g, abscissa=r, widths=np.full_like(r, 0.9 * dr)))
-                rh = crossing_radius(r, g)
-                if n >= 3:
-                    x = plane_points(n, (1, 2), self.lo, self.hi, res)
-                    values = field.evaluate(x.to(fmap.device), fmap).G[..., 0, 0].cpu().numpy()
-                    self._log_plane(values)
-                    if rh is not None:
-                        ring = to_pixels(circle(rh), self.lo, self.hi, res)
-                        self.rec.log("field/plane/horizon", rr.LineStrips2D([ring], colors=[HORIZON_COLOR],
-                                                                             radii=0.3, labels=[f"r_h = {rh:.3f}"]))
-                    else:
-                        self.rec.log("field/plane/horizon", rr.Clear(recursive=False))
-            elif n >= 2:
-                x = plane_points(n, (0, 1), self.lo, self.hi, res)
-                G = field.evaluate(x.to(fmap.device), fmap).G.cpu().numpy()
-                values = 0.5 * np.linalg.slogdet(G)[1]
-                self._log_plane(values)
-                k = self.ellipses
-                xe = plane_points(n, (0, 1), self.lo, self.hi, k)
-                Ge = field.evaluate(xe.to(fmap.device), fmap).G[..., :2, :2].cpu().numpy().reshape(-1, 2, 2)
-                cell = (self.hi - self.lo) / k
-                strips = ellipse_strips(Ge, xe[..., :2].reshape(-1, 2).numpy(), 0.45 * cell)
-                self.rec.log("field/plane/ellipses", rr.LineStrips2D(to_pixels(strips, self.lo, self.hi, res),
-                                                                     colors=[(20, 20, 20)], radii=0.15))
+            self.log_field(field, fmap)
             self._last_view = epoch
         finally:
             field.train(was_training)
 
-    def _log_plane(self, values: np.ndarray) -> None:
-        """G_tt (Lorentzian): diverging SymLog colours around 0; ½ log det G (Riemannian): viridis."""
-        import rerun as rr
-
-        rgb = symlog_rgb(values) if self.sig.is_lorentzian else sequential_rgb(values)
-        self.rec.log("field/plane/value", rr.Image(rgb, draw_order=0.0))
-        self.rec.log("field/plane/values", rr.Tensor(values, dim_names=("row", "column")))
-        verts, tris = sheet_mesh(values, self.lo, self.hi)
-        self.rec.log("field/surface", rr.Mesh3D(vertex_positions=verts, triangle_indices=tris,
-                                                vertex_colors=rgb.reshape(-1, 3)))
-
     def _log_paths(self) -> None:
-        import rerun as rr
-
         if self.task is None or self.sample_paths < 1:
             return
         gen = torch.Generator().manual_seed(int(self.cfg.train.seed) * 31 + 5)
         pos, neg = self.task.batch(gen)
         pos, neg = pos[: self.sample_paths].double().cpu().numpy(), neg[: self.sample_paths].double().cpu().numpy()
-        n = pos.shape[-1]
         colors = [POS_COLOR] * len(pos) + [NEG_COLOR] * len(neg)
         labels = ["positive"] * len(pos) + ["negative"] * len(neg)
-        strips = list(pos) + list(neg)
-        if self.sig.is_lorentzian:
-            if n >= 3:  # (x¹, x², t): time drawn upwards
-                pts = [s[:, [1, 2, 0]] for s in strips]
-                self.rec.log("paths", rr.LineStrips3D(pts, colors=colors, radii=0.006, labels=labels,
-                                                         show_labels=False), static=True)
-            else:
-                pts = [s[:, [1, 0]] * np.array([1.0, -1.0]) for s in strips]  # (x, t) with t up
-                self.rec.log("paths", rr.LineStrips2D(pts, colors=colors, radii=0.006, labels=labels,
-                                                         show_labels=False), static=True)
-        else:
-            if n >= 2:
-                pix = [to_pixels(s[:, :2], self.lo, self.hi, self.resolution) for s in strips]
-                self.rec.log("field/plane/paths", rr.LineStrips2D(pix, colors=colors, radii=0.25, labels=labels,
-                                                                  show_labels=False, draw_order=10.0), static=True)
-            pts = [s[:, :3] if n >= 3 else np.concatenate([s, np.zeros((len(s), 3 - n))], -1) for s in strips]
-            self.rec.log("paths", rr.LineStrips3D(pts, colors=colors, radii=0.006, labels=labels,
-                                                         show_labels=False), static=True)
+        self.log_paths(list(pos) + list(neg), colors, labels)
 
     def _log_scene(self) -> None:
         import rerun as rr
@@ -395,21 +274,9 @@ class TrainingRecorder(Observer):
         if rest:
             series.append(rrb.TimeSeriesView(name="other metrics", origin="/metrics",
                                              contents=[f"+ /{_entity(k)}" for k in rest]))
-        views = []
-        if self.sig.is_lorentzian:
-            views.append(rrb.BarChartView(name="G_tt(r), t = 0 (median over directions)", origin="/field/profile"))
-            if self.cfg.field.n >= 3:
-                views.append(rrb.Spatial2DView(name="G_tt over (x¹, x²), t = 0", origin="/field/plane"))
-        elif self.cfg.field.n >= 2:
-            views.append(rrb.Spatial2DView(name="½ log det G and unit-cost ellipses", origin="/field/plane"))
-        tabs = []
-        if self.cfg.field.n >= 2 and not (self.sig.is_lorentzian and self.cfg.field.n < 3):
-            tabs.append(rrb.Spatial3DView(name="rubber sheet", origin="/field/surface"))
-        tabs.append(rrb.Spatial3DView(name="sampled paths (x¹, x², t)" if self.sig.is_lorentzian else "sampled paths",
-                                      origin="/paths") if not (self.sig.is_lorentzian and self.cfg.field.n < 3)
-                    else rrb.Spatial2DView(name="sampled paths (x, t)", origin="/paths"))
-        tabs.append(rrb.TextDocumentView(name="configuration", origin="/config"))
-        views.append(rrb.Tabs(*tabs))
+        tabs = [*self.extra_tabs(), self.paths_view(),
+                rrb.TextDocumentView(name="configuration", origin="/config")]
+        views = [*self.field_views(), rrb.Tabs(*tabs)]
         half = (len(series) + 1) // 2
         columns = [rrb.Vertical(*part) for part in (series[:half], series[half:]) if part]
         columns.append(rrb.Vertical(*views))
@@ -419,12 +286,9 @@ class TrainingRecorder(Observer):
         self._blueprint_sent = True
 
 
-# ---------------------------------------------------------------- command-line wiring
-
-def recorder_factory(out_dir: Path, cfg: Any, options: dict) -> TrainingRecorder | None:
-    """A regime's recorder: DIR/train.rrd unless options['rerun'] is False."""
+def recorder_options(options: dict) -> dict | None:
+    """The recorder keyword arguments of a run's options, or None when options['rerun'] is False."""
     if options.get("rerun", True) is False:
         return None
-    return TrainingRecorder(Path(out_dir) / "train.rrd", cfg, task=options.get("task"),
-                            spawn=bool(options.get("rerun_spawn")), connect=options.get("rerun_connect"),
-                            every=options.get("rerun_every"))
+    return dict(task=options.get("task"), spawn=bool(options.get("rerun_spawn")), connect=options.get("rerun_connect"),
+                every=options.get("rerun_every"))
