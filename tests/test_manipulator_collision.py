@@ -9,7 +9,8 @@ import pytest
 import torch
 
 from robotics.manipulator6d.collision import ArmCollision, densify, resample, segment_point_distance
-from robotics.manipulator6d.paths import random_free, resample_keep_vertices, straight
+from lorentz.geometry.cost import straight_paths
+from robotics.manipulator6d.paths import random_free, resample_keep_vertices
 from robotics.manipulator6d.kinematics import PAPER_ARM
 from robotics.manipulator6d.scene import SceneError, Sphere, SphereScene, load_scene, scene_from_dict, t1
 
@@ -54,7 +55,7 @@ def test_labels_and_dense_check():
     expect = chk.collides(lines[:, :1] + t[None, :, None] * (lines[:, 1:] - lines[:, :1])).any(-1)
     assert torch.equal(lab, expect) and lab.any() and (~lab).any()
     # a 20-point path is labelled like the equivalent 2-point straight line
-    assert torch.equal(chk.label(torch.from_numpy(straight(a[:20], b[:20], 20))), lab[:20])
+    assert torch.equal(chk.label(torch.from_numpy(straight_paths(a[:20], b[:20], 20))), lab[:20])
     # dense: every step ≤ 0.01 rad, vertices kept; a labelled collision is a dense collision
     d = densify(lines[0], 0.01)
     assert float((d[1:] - d[:-1]).abs().max()) <= 0.01 + 1e-15

@@ -327,26 +327,38 @@ def polyline_length(points: np.ndarray) -> float:
 
 def polyline_cost(metric: Metric, points: np.ndarray | torch.Tensor) -> float:
     """Σ sqrt(δᵀ G(m) δ) of one polyline (K+1, d), float64."""
-    p = torch.as_tensor(np.asarray(points), dtype=torch.float64)
+    return float(polyline_costs(metric, torch.as_tensor(np.asarray(points), dtype=torch.float64)[None])[0])
+
+
+def polyline_costs(metric: Metric, paths: torch.Tensor) -> torch.Tensor:
+    """The metric lengths Σ sqrt(δᵀ G(m) δ) (P,) of polylines (P, K+1, d), float64, without
+    gradient.  Unlike the training cost (``lorentz.geometry.cost.path_costs``) no ε enters: the
+    planners compare these with exact lengths."""
     with torch.no_grad():
-        return float(_segment_q(metric, p).clamp_min(0).sqrt().sum())
+        return _segment_q(metric, paths.to(torch.float64)).clamp_min(0).sqrt().sum(-1)
 
 
 def _segment_q(metric: Metric, p: torch.Tensor) -> torch.Tensor:
-    d = p[1:] - p[:-1]
-    G = metric(0.5 * (p[1:] + p[:-1])).to(torch.float64)
-    return torch.einsum("ki,kij,kj->k", d, G, d)
+    """δᵀ G(m) δ per segment of polylines (..., K+1, d) → (..., K)."""
+    d = p[..., 1:, :] - p[..., :-1, :]
+    G = metric(0.5 * (p[..., 1:, :] + p[..., :-1, :])).to(torch.float64)
+    return torch.einsum("...ki,...kij,...kj->...k", d, G, d)
 
 
-def resample_polyline(points: np.ndarray, count: int) -> np.ndarray:
-    """count ≥ 2 points at equal arc-length spacing along a polyline (K+1, d), ends kept."""
-    p = np.asarray(points, dtype=np.float64)
-    seg = np.linalg.norm(np.diff(p, axis=0), axis=-1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    if s[-1] == 0:
-        return np.repeat(p[:1], count, axis=0)
-    t = np.linspace(0.0, s[-1], count)
-    return np.stack([np.interp(t, s, p[:, a]) for a in range(p.shape[1])], axis=-1)
+def resample_polyline(points, count: int):
+    """``count`` ≥ 2 points at equal arc-length spacing along a polyline (K+1, d), ends kept: a
+    tensor for a tensor (its dtype and device), else a float64 numpy array."""
+    p = points if isinstance(points, torch.Tensor) else torch.as_tensor(np.asarray(points, dtype=np.float64))
+    seg = (p[1:] - p[:-1]).norm(dim=-1)
+    s = torch.cat([seg.new_zeros(1), seg.cumsum(0)])
+    if s[-1] <= 0:
+        out = p[:1].expand(count, -1).clone()
+    else:
+        u = torch.linspace(0.0, float(s[-1]), count, dtype=p.dtype, device=p.device)
+        k = torch.searchsorted(s, u, right=True).clamp(1, len(p) - 1) - 1
+        frac = ((u - s[k]) / torch.where(seg[k] > 0, seg[k], torch.ones_like(seg[k]))).clamp(0, 1)
+        out = p[k] + frac.unsqueeze(-1) * (p[k + 1] - p[k])
+    return out if isinstance(points, torch.Tensor) else out.numpy()
 
 
 @dataclass

@@ -28,6 +28,7 @@ import math
 import numpy as np
 import torch
 
+from robotics.common.planning import resample_polyline as resample  # the label's resampling (recorder.py imports it too)
 from robotics.manipulator6d.kinematics import PAPER_ARM, DHArm
 from robotics.manipulator6d.scene import LINK_RADIUS, SphereScene
 
@@ -44,18 +45,6 @@ def segment_point_distance(p0: torch.Tensor, p1: torch.Tensor, c: torch.Tensor) 
     t = torch.where(dd > 0, t, torch.zeros_like(t)).clamp(0.0, 1.0)
     closest = p0.unsqueeze(-2) + t.unsqueeze(-1) * d.unsqueeze(-2)
     return (c - closest).norm(dim=-1)
-
-
-def resample(path: torch.Tensor, count: int) -> torch.Tensor:
-    """``count`` points equally spaced in joint-space arc length along a polyline (K+1, n)."""
-    seg = (path[1:] - path[:-1]).norm(dim=-1)
-    s = torch.cat([seg.new_zeros(1), seg.cumsum(0)])
-    if s[-1] <= 0:
-        return path[:1].expand(count, -1).clone()
-    u = torch.linspace(0.0, float(s[-1]), count, dtype=path.dtype, device=path.device)
-    k = torch.searchsorted(s, u, right=True).clamp(1, len(path) - 1) - 1
-    frac = ((u - s[k]) / torch.where(seg[k] > 0, seg[k], torch.ones_like(seg[k]))).clamp(0, 1)
-    return path[k] + frac.unsqueeze(-1) * (path[k + 1] - path[k])
 
 
 def densify(path: torch.Tensor, max_step: float = DENSE_STEP) -> torch.Tensor:

@@ -9,23 +9,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import torch
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-
-from robotics.manipulator6d.collision import resample  # noqa: E402
-from robotics.manipulator6d.kinematics import PAPER_ARM  # noqa: E402
-from robotics.manipulator6d.scene import SphereScene  # noqa: E402
+from robotics.common.figures import write_panel_grid
+from robotics.common.planning import resample_polyline
+from robotics.manipulator6d.kinematics import PAPER_ARM
+from robotics.manipulator6d.scene import SphereScene
 
 
 def arm_origins(path: np.ndarray, poses: int) -> tuple[np.ndarray, np.ndarray]:
     """(poses along the path (poses, 7, 3), tip trace (200, 3)) for a joint path (K+1, 6)."""
     p = torch.from_numpy(np.asarray(path, dtype=np.float64))
-    sel = resample(p, poses)
-    dense = resample(p, 200)
+    sel = resample_polyline(p, poses)
+    dense = resample_polyline(p, 200)
     return PAPER_ARM.origins(sel).numpy(), PAPER_ARM.origins(dense)[:, -1].numpy()
 
 
@@ -54,25 +51,7 @@ def draw_panel(ax, scene: SphereScene, path: np.ndarray, title: str, poses: int 
 
 def write_panels(items: list[dict], out: str | Path, prefix: str = "fig3") -> list[Path]:
     """items: dicts with scene, path (K+1, 6), title → OUT/fig3_a.png … and the strip OUT/fig3.png."""
-    out = Path(out)
-    paths = []
-    for k, it in enumerate(items):
-        fig = plt.figure(figsize=(4.2, 4.2))
-        ax = fig.add_subplot(projection="3d")
-        draw_panel(ax, it["scene"], it["path"], it["title"])
-        fig.tight_layout()
-        p = out / f"{prefix}_{'abcd'[k]}.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        paths.append(p)
-    if items:
-        fig = plt.figure(figsize=(4.2 * len(items), 4.4))
-        for k, it in enumerate(items):
-            ax = fig.add_subplot(1, len(items), k + 1, projection="3d")
-            draw_panel(ax, it["scene"], it["path"], it["title"])
-        fig.tight_layout()
-        p = out / f"{prefix}.png"
-        fig.savefig(p, dpi=100)
-        plt.close(fig)
-        paths.append(p)
-    return paths
+    return write_panel_grid(items, out, prefix, lambda fig, ax, it, strip, k: draw_panel(ax, it["scene"], it["path"],
+                                                                                          it["title"]),
+                            panel_size=(4.2, 4.2), panel_dpi=110, strip_panel=(4.2, 4.4), strip_dpi=100,
+                            projection="3d")

@@ -36,6 +36,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from lorentz.geometry.cost import straight_paths
+
 from robotics.manipulator6d.collision import ArmCollision
 
 TWO_PI = 2 * math.pi
@@ -55,12 +57,6 @@ def random_free(checker: ArmCollision, rng: np.random.Generator, count: int, bat
     raise RuntimeError("the scene leaves almost no collision-free configurations")
 
 
-def straight(a: np.ndarray, b: np.ndarray, points: int) -> np.ndarray:
-    """Straight segments a → b, (P, 6) each → (P, points, 6)."""
-    t = np.linspace(0.0, 1.0, points)[None, :, None]
-    return a[:, None, :] + t * (b - a)[:, None, :]
-
-
 def colliding_lines(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20,
                     min_length: float = 0.0) -> np.ndarray:
     """count straight paths (count, points, 6) between free configurations whose label collides."""
@@ -70,7 +66,7 @@ def colliding_lines(checker: ArmCollision, rng: np.random.Generator, count: int,
         keep = np.linalg.norm(b - a, axis=-1) >= min_length
         a, b = a[keep], b[keep]
         lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1))).numpy()
-        out.append(straight(a[lab], b[lab], points))
+        out.append(straight_paths(a[lab], b[lab], points))
         have += int(lab.sum())
         if have >= count:
             return np.concatenate(out)[:count]
@@ -112,7 +108,7 @@ def free_lines(checker: ArmCollision, rng: np.random.Generator, count: int, poin
         lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1))).numpy()
         for i in np.nonzero(~lab)[0]:
             if checker.dense_free(torch.from_numpy(np.stack([a[i], b[i]]))):
-                out.append(straight(a[i:i + 1], b[i:i + 1], points)[0])
+                out.append(straight_paths(a[i:i + 1], b[i:i + 1], points)[0])
                 if len(out) == count:
                     break
     return np.stack(out)

@@ -54,10 +54,12 @@ from dataclasses import dataclass, field as dc_field
 import numpy as np
 import torch
 
+from lorentz.geometry.cost import straight_paths
 from lorentz.geometry.metric import MIN_EIGENVALUE
 
 from robotics.common.lattice import lattice_shortest_path
-from robotics.common.planning import Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost, refine_geodesic
+from robotics.common.planning import (Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost,
+                                      polyline_costs, refine_geodesic)
 
 LIMIT = math.pi
 SEARCHES = ("via", "astar", "lattice")
@@ -190,16 +192,10 @@ def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, piec
     n_u = count // 2
     v = np.concatenate([mid[None], rng.uniform(-limit, limit, (n_u, 6)),
                         np.clip(mid + rng.normal(0.0, 1.0, (count - n_u, 6)), -limit, limit)])
-    t = np.linspace(0.0, 1.0, pieces + 1)[None, :, None]
-    leg1 = start + t * (v[:, None] - start)
-    leg2 = v[:, None] + t * (goal - v[:, None])
+    leg1 = straight_paths(np.broadcast_to(start, v.shape), v, pieces + 1)
+    leg2 = straight_paths(v, np.broadcast_to(goal, v.shape), pieces + 1)
     paths = np.concatenate([leg1, leg2[:, 1:]], axis=1)
-    P = torch.from_numpy(paths)
-    d = P[:, 1:] - P[:, :-1]
-    with torch.no_grad():
-        G = metric(0.5 * (P[:, 1:] + P[:, :-1])).to(torch.float64)
-        q = torch.einsum("pki,pkij,pkj->pk", d, G, d)
-    return paths, q.clamp_min(0).sqrt().sum(-1).numpy()
+    return paths, polyline_costs(metric, torch.from_numpy(paths)).numpy()
 
 
 def grid_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):

@@ -53,7 +53,7 @@ from lorentz.field.metric_field import MetricField
 from lorentz.geometry.cost import path_costs
 
 from robotics.manipulator6d.collision import ArmCollision, joint_path_length
-from robotics.manipulator6d.paths import random_free, straight
+from robotics.manipulator6d.paths import random_free
 from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
 from robotics.common.planning import polyline_cost
 from robotics.common.suites import Level, Stat, TABLE1, level_seed, select_levels
@@ -179,7 +179,7 @@ class Evaluator6D:
         rng = np.random.default_rng(case.seed + 1)
         n = self.opts.test_paths
         a, b = random_free(checker, rng, n), random_free(checker, rng, n)
-        lines = torch.from_numpy(straight(a, b, 20))
+        lines = torch.from_numpy(straight_paths(a, b, 20))
         lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1)))
         return lines[~lab], lines[lab]
 
@@ -247,7 +247,7 @@ class Evaluator6D:
         row["test_pos"], row["test_neg"] = len(pos), len(neg)
         row["pos_cost"] = float(cp.mean()) if len(cp) else math.nan
         row["neg_cost"] = float(cn.mean()) if len(cn) else math.nan
-        row["separation"] = row["neg_cost"] / row["pos_cost"] if len(cp) and len(cn) else math.nan
+        row["separation"] = separation(cp, cn) if len(cp) and len(cn) else math.nan
         self.plans[(case.level, case.index)] = {"scene": case.scene, "start": case.start, "goal": case.goal,
                                                 "learned": plan.points, "astar": plan.astar_points,
                                                 "rrt": rrt.path}

@@ -17,16 +17,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from robotics.common.figures import write_panel_grid
 from robotics.planar2d.scene import WORLD, Scene
-
-
-def _mpl():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def sample_metric(metric, n: int, world=WORLD) -> tuple[np.ndarray, np.ndarray]:
@@ -90,31 +82,17 @@ def panel(ax, scene: Scene, metric, start, goal, paths: dict, title: str = "", l
     return im
 
 
+def _draw(fig, ax, it: dict, strip: bool, k: int) -> None:
+    im = panel(ax, it["scene"], it["metric"], it["start"], it["goal"], it["paths"], it.get("title", ""))
+    if not strip:
+        fig.colorbar(im, ax=ax, fraction=0.046, pad=0.02, label="½·log10 λmax(G)")
+        ax.legend(loc="best", fontsize=6, framealpha=0.6)
+    elif k == 0:
+        ax.legend(loc="lower left", fontsize=6, framealpha=0.6)
+
+
 def write_panels(items: list[dict], out_dir: str | Path, prefix: str = "fig2") -> list[Path]:
     """items: dicts with scene, metric, start, goal, paths, title.  Writes one PNG per panel
     (prefix_a.png …) and a 1 × k strip (prefix.png); returns the paths written."""
-    plt = _mpl()
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for k, it in enumerate(items):
-        fig, ax = plt.subplots(figsize=(4.2, 4.2), dpi=120)
-        im = panel(ax, it["scene"], it["metric"], it["start"], it["goal"], it["paths"], it.get("title", ""))
-        fig.colorbar(im, ax=ax, fraction=0.046, pad=0.02, label="½·log10 λmax(G)")
-        ax.legend(loc="best", fontsize=6, framealpha=0.6)
-        fig.tight_layout()
-        p = out_dir / f"{prefix}_{chr(ord('a') + k)}.png"
-        fig.savefig(p)
-        plt.close(fig)
-        written.append(p)
-    if items:
-        fig, axes = plt.subplots(1, len(items), figsize=(4.0 * len(items), 4.2), dpi=110, squeeze=False)
-        for ax, it in zip(axes[0], items):
-            panel(ax, it["scene"], it["metric"], it["start"], it["goal"], it["paths"], it.get("title", ""))
-        axes[0][0].legend(loc="lower left", fontsize=6, framealpha=0.6)
-        fig.tight_layout()
-        p = out_dir / f"{prefix}.png"
-        fig.savefig(p, bbox_inches="tight")  # keep the two-line titles of the square panels
-        plt.close(fig)
-        written.append(p)
-    return written
+    return write_panel_grid(items, out_dir, prefix, _draw, panel_size=(4.2, 4.2), panel_dpi=120,
+                            strip_panel=(4.0, 4.2), strip_dpi=110, tight_strip=True)

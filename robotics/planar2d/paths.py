@@ -24,6 +24,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
+from lorentz.geometry.cost import straight_paths
+
 from robotics.planar2d.collision import path_collides, point_distance, segments_within
 from robotics.common.planning import (Grid, Metric, SearchResult, cost_per_length, edge_table, euclidean_cost, grid_path,
                        metric_cost, neighbour_table, polyline_cost, polyline_length, primitive_offsets,
@@ -88,12 +90,6 @@ def sample_free_points(scene: Scene, n: int, rng: np.random.Generator, clearance
     raise ValueError("the scene leaves (almost) no free space to sample from")
 
 
-def straight_lines(a: np.ndarray, b: np.ndarray, segments: int) -> np.ndarray:
-    """(P, K+1, 2) straight lines from a (P, 2) to b (P, 2)."""
-    t = np.linspace(0.0, 1.0, segments + 1)[None, :, None]
-    return a[:, None, :] + t * (b - a)[:, None, :]
-
-
 def penetrating_lines(scene: Scene, n: int, segments: int, rng: np.random.Generator,
                       endpoint_clearance: float = 0.0) -> np.ndarray:
     """n straight lines between free points that meet an obstacle: (n, K+1, 2)."""
@@ -105,7 +101,7 @@ def penetrating_lines(scene: Scene, n: int, segments: int, rng: np.random.Genera
         a = sample_free_points(scene, 256, rng, endpoint_clearance)
         b = sample_free_points(scene, 256, rng, endpoint_clearance)
         hit = segments_within(scene, a, b, 0.0)
-        got.append(straight_lines(a[hit], b[hit], segments))
+        got.append(straight_paths(a[hit], b[hit], segments + 1))
         total += int(hit.sum())
         if total >= n:
             return np.concatenate(got)[:n]

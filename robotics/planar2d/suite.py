@@ -35,7 +35,7 @@ import numpy as np
 import torch
 
 from lorentz.field.metric_field import MetricField
-from lorentz.geometry.cost import path_costs
+from lorentz.geometry.cost import path_costs, separation
 
 from robotics.planar2d.collision import path_clearance, path_collides, point_distance, segment_distance
 from robotics.planar2d.paths import (Roadmap, euclidean_costs, free_paths, occupancy_costs, penetrating_lines, plan_baseline,
@@ -266,7 +266,7 @@ class Evaluator2D:
         cp = path_costs(metric, pos)
         cn = path_costs(metric, neg)
         row["pos_cost"], row["neg_cost"] = float(cp.mean()), float(cn.mean())
-        row["separation"] = float(cn.mean() / cp.mean())
+        row["separation"] = separation(cp, cn)
         self.plans[(case.level, case.index)] = {
             "scene": case.scene, "start": case.start, "goal": case.goal, "learned": learned.points,
             "refined": refined_pts, "oracle": oracle.points, "euclid": eu.points}
