@@ -1,7 +1,7 @@
 """Matplotlib figures of a sampled field and of a training history, as embeddable PNGs.
 
 Every function takes arrays (float64) and returns a ``matplotlib.figure.Figure`` built without
-pyplot's global state; ``png_base64`` turns one into the text of a ``data:`` URL.
+pyplot's global state; ``lorentz.viz.html.img`` embeds one in a page.
 
 * ``profiles_figure``: G_tt(r) per time slice (angular medians), the median over time, the
   horizon radii and reference fits, on a symmetric-log axis (G_tt spans ±e^{2L}).
@@ -14,21 +14,13 @@ pyplot's global state; ``png_base64`` turns one into the text of a ``data:`` URL
 
 from __future__ import annotations
 
-import base64
-import io
 import math
 
 import numpy as np
 from matplotlib.colors import SymLogNorm
 from matplotlib.figure import Figure
 
-LINTHRESH = 0.05
-
-
-def png_base64(fig: Figure, dpi: int = 110) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight", facecolor="white")
-    return base64.b64encode(buf.getvalue()).decode("ascii")
+from lorentz.viz.colours import LINTHRESH
 
 
 def _symlog_axis(ax, values: np.ndarray) -> None:

@@ -24,6 +24,64 @@ import numpy as np
 from scipy.optimize import OptimizeWarning, curve_fit
 
 
+# ---------------------------------------------------------------- the fitted forms (one copy)
+
+def g_tt_btz(r, M, inv_l2):
+    """BTZ: G_tt = M − r²/ℓ²."""
+    return M - inv_l2 * r**2
+
+
+def g_tt_schwarzschild(r, alpha, r_s):
+    """Schwarzschild with t rescaled by √α: G_tt = −α(1 − r_s/r)."""
+    return -alpha * (1.0 - r_s / r)
+
+
+def g_tt_reissner_nordstrom(r, alpha, M, Q2):
+    """Reissner–Nordström with t rescaled by √α: G_tt = −α(1 − 2M/r + Q²/r²)."""
+    return -alpha * (1.0 - 2.0 * M / r + Q2 / r**2)
+
+
+def fit_g_tt(fit: dict, r: np.ndarray) -> np.ndarray | None:
+    """G_tt(r) of a fit dict (``reference_fits``' entries: model and params), or None."""
+    p, m = fit.get("params") or {}, fit.get("model")
+    with np.errstate(all="ignore"):
+        if m == "btz" and p.get("inv_l2") is not None:
+            return g_tt_btz(r, p["M"], p["inv_l2"])
+        if m == "schwarzschild":
+            return g_tt_schwarzschild(r, p["alpha"], p["r_s"])
+        if m == "reissner-nordstrom":
+            return g_tt_reissner_nordstrom(r, p["alpha"], p["M"], p["Q2"])
+    return None
+
+
+def result_fits(result: dict) -> list[dict]:
+    """The fit dicts of an analysis result (``result['references']['fits']``)."""
+    refs = result.get("references") or {}
+    return [f for f in (refs.get("fits") or []) if isinstance(f, dict)]
+
+
+def fit_curves(result: dict, r: np.ndarray | None = None, points: int = 200) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(label, r, G_tt) of each fit of an analysis result over its own radial range (that of the
+    profile radii ``r`` for a fit without one)."""
+    curves = []
+    for fit in result_fits(result):
+        if fit.get("r_range"):
+            lo, hi = fit["r_range"]
+        elif r is not None and len(r):
+            lo, hi = float(np.min(r)), float(np.max(r))
+        else:
+            continue
+        rr = np.linspace(max(lo, 1e-6), hi, points)
+        g = fit_g_tt(fit, rr)
+        if g is not None:
+            rel = fit.get("relative_residual")
+            rel = "—" if rel is None or not math.isfinite(float(rel)) else f"{float(rel):.6g}"
+            curves.append((f"{fit['model']} fit (rel. residual {rel})", rr, g))
+    return curves
+
+
+# ---------------------------------------------------------------- fitting
+
 
 def _summary(model: str, r: np.ndarray, f: np.ndarray, pred: np.ndarray, params: dict, horizons: list[float],
              crossings: list[float], reference: str | None, inv_r: np.ndarray | None, r_max: float | None = None) -> dict:
@@ -98,14 +156,14 @@ def fit_btz(r: np.ndarray, f: np.ndarray, crossings: list[float], inv_r: np.ndar
     if len(r) < 3:
         return None
     c = np.polyfit(r**2, f, 1)  # start: linear in r²
-    p = _curve_fit(lambda rr, M, b: M - b * rr**2, r, f, [c[1], -c[0]])
+    p = _curve_fit(g_tt_btz, r, f, [c[1], -c[0]])
     if p is None:
         return None
     M, b = float(p[0]), float(p[1])
     ell = 1.0 / math.sqrt(b) if b > 0 else None
     horizons = [ell * math.sqrt(M)] if ell is not None and M > 0 else []
     ref = f"btz:M={M:.17g},l={ell:.17g}" if ell is not None else None
-    return _summary("btz", r, f, M - b * r**2, {"M": M, "l": ell, "inv_l2": b}, horizons, crossings, ref, inv_r, r_max)
+    return _summary("btz", r, f, g_tt_btz(r, M, b), {"M": M, "l": ell, "inv_l2": b}, horizons, crossings, ref, inv_r, r_max)
 
 
 def fit_schwarzschild(r: np.ndarray, f: np.ndarray, crossings: list[float], r_core: float,
@@ -117,13 +175,13 @@ def fit_schwarzschild(r: np.ndarray, f: np.ndarray, crossings: list[float], r_co
     # start: f = −α + α r_s / r is linear in 1/r
     c = np.polyfit(1.0 / rr, ff, 1)
     alpha0 = -c[1] if c[1] != 0 else 1.0
-    p = _curve_fit(lambda x, a, rs: -a * (1.0 - rs / x), rr, ff, [alpha0, c[0] / alpha0])
+    p = _curve_fit(g_tt_schwarzschild, rr, ff, [alpha0, c[0] / alpha0])
     if p is None:
         return None
     a, rs = float(p[0]), float(p[1])
     horizons = [rs] if rs > 0 else []
     ref = f"schwarzschild:M={rs / 2:.17g}" if rs >= 0 else None
-    out = _summary("schwarzschild", rr, ff, -a * (1.0 - rs / rr), {"alpha": a, "r_s": rs, "M": rs / 2}, horizons,
+    out = _summary("schwarzschild", rr, ff, g_tt_schwarzschild(rr, a, rs), {"alpha": a, "r_s": rs, "M": rs / 2}, horizons,
                    crossings, ref, inv_r, r_max)
     out["r_core"] = r_core
     return out
@@ -137,14 +195,14 @@ def fit_reissner_nordstrom(r: np.ndarray, f: np.ndarray, crossings: list[float],
         return None
     c = np.polyfit(1.0 / rr, ff, 2)  # f = −α + 2αM/r − αQ²/r²
     a0 = -c[2] if c[2] != 0 else 1.0
-    p = _curve_fit(lambda x, a, M, q2: -a * (1.0 - 2 * M / x + q2 / x**2), rr, ff, [a0, c[1] / (2 * a0), -c[0] / a0])
+    p = _curve_fit(g_tt_reissner_nordstrom, rr, ff, [a0, c[1] / (2 * a0), -c[0] / a0])
     if p is None:
         return None
     a, M, q2 = (float(v) for v in p)
     disc = M * M - q2
     horizons = sorted(v for v in ([M - math.sqrt(disc), M + math.sqrt(disc)] if disc >= 0 else []) if v > 0)
     ref = f"reissner-nordstrom:M={M:.17g},Q={math.sqrt(q2):.17g}" if q2 >= 0 and M >= 0 else None
-    pred = -a * (1.0 - 2 * M / rr + q2 / rr**2)
+    pred = g_tt_reissner_nordstrom(rr, a, M, q2)
     out = _summary("reissner-nordstrom", rr, ff, pred, {"alpha": a, "M": M, "Q2": q2,
                                                          "Q": math.sqrt(q2) if q2 >= 0 else None},
                    horizons, crossings, ref, inv_r, r_max)

@@ -440,11 +440,13 @@ def main(argv: list[str] | None = None) -> int:
         if args.html is not None:
             import shlex
 
-            from analysis.report import field_report, write_html
+            from lorentz.train.files import write_text_atomic
+
+            from analysis.field_page import field_report
 
             argv_used = sys.argv[1:] if argv is None else list(argv)
-            write_html(field_report(str(args.source), res, sf, command=shlex.join(
-                ["python", "-m", "analysis.horizon", *argv_used])), Path(args.html))
+            write_text_atomic(Path(args.html), field_report(str(args.source), res, sf, command=shlex.join(
+                ["python", "-m", "analysis.horizon", *argv_used])))
     except (FieldError, ReferenceError, CheckpointError, ConfigError) as e:
         print(f"error: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}", file=sys.stderr)
         return 2

@@ -191,3 +191,24 @@ def g_tt_profiles(sf: SampledField, rel_tol: float = REL_TOL, bins: RadialBins |
             "per_slice": per_slice, "over_time": ot.to_dict(), "verdict": verdict, "horizons": ot.horizons,
             "g_tt_center": float(over[0]), "g_tt_center_r": float(bins.r[0]), "g_tt_far": far,
             "far_range": list(far_range), "bin_width": bins.width}
+
+
+def plane_of(sf: SampledField, t_index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, str]:
+    """(x¹, x², G on the plane (N1, N2, d, d), spatial x (N1, N2, d−1), description) at slice t_index;
+    further spatial coordinates at their node nearest 0."""
+    d = sf.d
+    G = sf.G[t_index]
+    idx, fixed = [], []
+    for k in range(3, d):
+        j = int(np.argmin(np.abs(sf.axes[k])))
+        idx.append(j)
+        fixed.append(f"x{k} = {sf.axes[k][j]:.3g}")
+    for j in idx:
+        G = G[:, :, j]
+    x1, x2 = sf.axes[1], sf.axes[2]
+    X = np.stack(np.meshgrid(x1, x2, indexing="ij"), -1)
+    if d > 3:
+        X = np.concatenate([X, np.broadcast_to(np.array([sf.axes[k][j] for k, j in zip(range(3, d), idx)]),
+                                               X.shape[:2] + (d - 3,))], -1)
+    what = f"t = {sf.times[t_index]:.3g}" + (", " + ", ".join(fixed) if fixed else "")
+    return x1, x2, G, X, what

@@ -70,8 +70,8 @@ def log_analysis(result: dict, sf, path: str | Path, source: str = "", spawn: bo
     import rerun.blueprint as rrb
 
     from analysis.figures import cross_parts, signature_counts
-    from analysis.profiles import g_tt_profiles
-    from analysis.report import fit_curves, plane_of
+    from analysis.fits import fit_curves
+    from analysis.profiles import g_tt_profiles, plane_of
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -90,7 +90,7 @@ def log_analysis(result: dict, sf, path: str | Path, source: str = "", spawn: bo
     rec.log("verdict", rr.TextDocument(summary_markdown(result, source), media_type=rr.MediaType.MARKDOWN), static=True)
     rec.log("profile/over_time", rr.BarChart(np.asarray(prof["g_tt_over_time"]), abscissa=r, widths=widths,
                                              color=(200, 200, 200)), static=True)
-    fits = fit_curves(result, r, sf.d)
+    fits = fit_curves(result, r)
     for k, (label, rf, gf) in enumerate(fits):
         fw = np.full_like(rf, 0.9 * (rf[1] - rf[0]) if len(rf) > 1 else 1.0)
         rec.log(f"profile/fit/{k}", rr.BarChart(gf, abscissa=rf, widths=fw, color=(230, 120, 20)), static=True)

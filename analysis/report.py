@@ -19,113 +19,18 @@ shows ½·log det G over the plane with unit-cost ellipses of G⁻¹ instead.
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
-import html
 import json
-import math
-import platform
 import shlex
-from importlib import metadata
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from lorentz.train.files import write_text_atomic
+from lorentz.viz.html import img, page
 
 from analysis import figures as F
-
-E = html.escape
-SOFTWARE = ("lorentz", "torch", "numpy", "scipy", "sympy", "matplotlib", "rerun-sdk")
-
-CSS = """
-body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:0;color:#1b1f24;background:#f6f7f9}
-main{max-width:1180px;margin:0 auto;padding:18px 26px 40px;background:#fff}
-h1{font-size:1.5em;margin:.2em 0}h2{font-size:1.15em;border-bottom:1px solid #d0d7de;padding-bottom:4px;margin-top:1.6em}
-table{border-collapse:collapse;font-size:.88em;margin:.5em 0}td,th{border:1px solid #d0d7de;padding:3px 8px;text-align:left;vertical-align:top}
-th{background:#f0f3f6}td.num{text-align:right;font-variant-numeric:tabular-nums}
-.verdict{display:inline-block;padding:4px 12px;border-radius:14px;font-weight:600;margin-right:8px}
-.good{background:#d9f2df;color:#1a5e2a}.bad{background:#fde2e1;color:#8a1c17}.neutral{background:#e8ecf0;color:#333}
-img{max-width:100%;height:auto;display:block;margin:.4em 0}pre{background:#f0f3f6;padding:8px;overflow-x:auto;font-size:.82em}
-.note{color:#57606a;font-size:.9em}code{background:#f0f3f6;padding:0 3px}
-.findings li{background:#fff4d6;border-left:4px solid #d4a017;margin:3px 0;padding:3px 8px;list-style:none}
-"""
-
-
-# ---------------------------------------------------------------- formatting
-
-def fmt(v: Any) -> str:
-    """A value as report text (not yet escaped)."""
-    if v is None:
-        return "—"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        return "—" if not math.isfinite(float(v)) else f"{float(v):.6g}"
-    if isinstance(v, (list, tuple)):
-        return "—" if len(v) == 0 else ", ".join(fmt(x) for x in v)
-    if isinstance(v, dict):
-        return json.dumps(v, default=str)
-    return str(v)
-
-
-class Link:
-    """A table cell that links to a relative path (both escaped)."""
-
-    def __init__(self, href: str, text: str):
-        self.href, self.text = href, text
-
-
-def table(rows: list[tuple], header: tuple | None = None) -> str:
-    out = ["<table>"]
-    if header:
-        out.append("<tr>" + "".join(f"<th>{E(str(h))}</th>" for h in header) + "</tr>")
-    for row in rows:
-        cells = []
-        for c in row:
-            if isinstance(c, Link):
-                cells.append(f'<td><a href="{E(c.href)}">{E(c.text)}</a></td>')
-                continue
-            raw = c if isinstance(c, str) else fmt(c)
-            cls = ' class="num"' if isinstance(c, (int, float, np.number)) and not isinstance(c, bool) else ""
-            cells.append(f"<td{cls}>{E(raw)}</td>")
-        out.append("<tr>" + "".join(cells) + "</tr>")
-    out.append("</table>")
-    return "\n".join(out)
-
-
-def img(fig, alt: str) -> str:
-    return f'<img alt="{E(alt)}" src="data:image/png;base64,{F.png_base64(fig)}">'
-
-
-def page(title: str, body: list[str]) -> str:
-    stamp = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
-    return ("<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><title>{E(title)}</title>"
-            f"<style>{CSS}</style></head><body><main>\n" + "\n".join(body) +
-            f"\n<p class=\"note\">Generated {E(stamp)} by analysis.report.</p></main></body></html>\n")
-
-
-def software_versions() -> dict[str, str]:
-    out = {"python": platform.python_version(), "platform": platform.platform()}
-    for name in SOFTWARE:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
-
-
-def flatten(d: Any, prefix: str = "") -> list[tuple[str, Any]]:
-    if isinstance(d, dict):
-        out = []
-        for k, v in d.items():
-            out += flatten(v, f"{prefix}.{k}" if prefix else str(k))
-        return out
-    return [(prefix, d)]
-
+from analysis.field_page import (E, Link, field_report, field_sections, flatten, fmt, generated_note,  # noqa: F401
+                                 json_section, software_versions, table, verdict_section)
 
 # ---------------------------------------------------------------- run facts (no analysis needed)
 
@@ -167,159 +72,6 @@ def analyse_source(source: str, resolution: int | None = None, slices: int | Non
 
     opts = {k: v for k, v in (("resolution", resolution), ("slices", slices)) if v is not None}
     return horizon.analyse_field(source, **opts)
-
-
-# ---------------------------------------------------------------- sections
-
-def verdict_section(result: dict) -> list[str]:
-    v = result.get("verdict", "—")
-    genuine = result.get("genuine_horizon")
-    cls = "good" if genuine else ("bad" if genuine is False else "neutral")
-    reason = result.get("genuine_reason") or ""
-    out = ["<h2>Verdict</h2>",
-           f'<p><span class="verdict {cls}">{E(str(v))}</span>'
-           f'genuine horizon: <b>{E(fmt(genuine))}</b> — {E(str(reason))}</p>']
-    notes = [str(n) for n in result.get("notes") or []]
-    if notes:  # the validator's plain-language findings: saturated clamp, time dependence, violations, …
-        out.append('<ul class="findings">' + "".join(f"<li>{E(n)}</li>" for n in notes) + "</ul>")
-    clamp = result.get("clamp") or {}
-    if clamp.get("note") and clamp["note"] not in notes:
-        out.append(f'<p class="note">clamp: {E(clamp["note"])}</p>')
-    keys = [("verdict", "verdict"), ("horizons", "horizons (median radii about the centre)"),
-            ("static_limit", "static limit G_tt = 0 (radii)"), ("centre", "centre"),
-            ("black_hole_horizon", "black-hole horizon on every slice"), ("g_tt_center", "G_tt at the centre"),
-            ("g_tt_far", "G_tt far (median)"), ("genuine_horizon", "genuine horizon"),
-            ("signature.violations", "signature violations"), ("signature.points", "points checked"),
-            ("signature.degenerate", "degenerate points"), ("static.is_stationary", "stationary"),
-            ("static.is_static", "static (stationary, twist-free)"),
-            ("static.max_local_change", "largest local relative change over time"), ("static.twist", "twist of ξ = G_tμ"),
-            ("static.separation.fresh", "separation, fresh paths"),
-            ("static.separation.frozen_t0", "separation, field frozen at t = 0"),
-            ("static.separation.t_reversed", "separation, t reversed"),
-            ("clamp.saturated_share", "clamp saturation share"), ("clamp.center_at_ceiling", "centre at clamp ceiling"),
-            ("cross_terms.max_abs", "max |G_ti|"), ("cross_terms.radial_max", "max radial G_ti"),
-            ("cross_terms.tangential_max", "max tangential G_ti"), ("cross_terms.far_relative", "far |G_ti| / |G_tt|"),
-            ("symmetry.anisotropy", "anisotropy (median)")]
-    flat = dict(flatten(result))
-    rows = [(label, flat[k]) for k, label in keys if k in flat]
-    out.append(table(rows, ("quantity", "value")))
-    surfaces = result.get("horizon_surfaces") or []
-    if surfaces:
-        out.append("<h3>Horizon surfaces (median-over-time field)</h3>")
-        out.append(table([(s.get("kind"), s.get("method"), s.get("r_median"), s.get("r_min"), s.get("r_max"),
-                           s.get("area"), s.get("resolved"), s.get("converged")) for s in surfaces],
-                         ("kind", "method", "r median", "r min", "r max", "area", "resolved", "converged")))
-    per = result.get("per_slice") or []
-    if per:
-        out.append("<h3>Per time slice</h3>")
-        out.append(table([(p.get("t"), p.get("verdict"), p.get("centre"),
-                           ", ".join(f"{s.get('kind')} {fmt(s.get('r_median'))}" for s in p.get("horizon_surfaces") or []),
-                           p.get("static_limit"), p.get("g_tt_center"), p.get("g_tt_far")) for p in per],
-                         ("t", "verdict", "centre", "horizon surfaces", "static limit", "G_tt(0)", "G_tt far")))
-    return out
-
-
-def reference_fits(result: dict) -> list[dict]:
-    refs = result.get("references") or {}
-    return [f for f in (refs.get("fits") or []) if isinstance(f, dict)]
-
-
-def fit_model(fit: dict, r: np.ndarray) -> np.ndarray | None:
-    """G_tt(r) of a fitted model of ``analysis.fits`` (its own parameters, time rescaling α included)."""
-    p, m = fit.get("params") or {}, fit.get("model")
-    with np.errstate(all="ignore"):
-        if m == "btz" and p.get("inv_l2") is not None:
-            return p["M"] - p["inv_l2"] * r**2
-        if m == "schwarzschild":
-            return -p["alpha"] * (1.0 - p["r_s"] / r)
-        if m == "reissner-nordstrom":
-            return -p["alpha"] * (1.0 - 2.0 * p["M"] / r + p["Q2"] / r**2)
-    return None
-
-
-def fit_curves(result: dict, r: np.ndarray, d: int) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(label, r, G_tt) of each fit over its own radial range."""
-    curves = []
-    for fit in reference_fits(result):
-        lo, hi = fit.get("r_range") or (float(r.min()), float(r.max()))
-        rr = np.linspace(max(lo, 1e-6), hi, 200)
-        g = fit_model(fit, rr)
-        if g is not None:
-            curves.append((f"{fit['model']} fit (rel. residual {fmt(fit.get('relative_residual'))})", rr, g))
-    return curves
-
-
-def references_section(result: dict) -> list[str]:
-    fits = reference_fits(result)
-    out = []
-    if fits:
-        out += ["<h3>Reference fits</h3>",
-                table([(f.get("model"), fmt({k: round(v, 6) if isinstance(v, float) else v
-                                             for k, v in (f.get("params") or {}).items()}),
-                        f.get("horizons"), f.get("crossings"), f.get("horizon_minus_crossing"),
-                        f.get("residual_rms"), f.get("relative_residual"), f.get("r_range"), f.get("reference"))
-                       for f in fits],
-                      ("model", "parameters", "fitted horizons", "crossings", "horizon − crossing", "RMS residual",
-                       "relative residual", "r range", "as reference"))]
-    inv = (result.get("references") or {}).get("invariants") or {}
-    if inv.get("r") and (inv.get("ricci") or inv.get("kretschmann")):
-        fig = F.invariants_figure(np.asarray(inv["r"], dtype=float), inv.get("ricci"), inv.get("kretschmann"),
-                                  [(f["model"], f.get("ricci"), f.get("kretschmann")) for f in fits])
-        out += ["<h3>Curvature invariants</h3>",
-                f"<p class=\"note\">The field's own Ricci and Kretschmann scalars ({E(str(inv.get('method', '')))}, "
-                f"slice t = {E(fmt(inv.get('t')))}) beside those of the fitted references.</p>",
-                img(fig, "Ricci and Kretschmann scalars")]
-    return out
-
-
-def plane_of(sf, t_index: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, str]:
-    """(x¹, x², G on the plane (N1, N2, d, d), spatial x (N1, N2, d−1), description) at slice t_index;
-    further spatial coordinates at their node nearest 0."""
-    d = sf.d
-    G = sf.G[t_index]
-    idx, fixed = [], []
-    for k in range(3, d):
-        j = int(np.argmin(np.abs(sf.axes[k])))
-        idx.append(j)
-        fixed.append(f"x{k} = {sf.axes[k][j]:.3g}")
-    for j in idx:
-        G = G[:, :, j]
-    x1, x2 = sf.axes[1], sf.axes[2]
-    X = np.stack(np.meshgrid(x1, x2, indexing="ij"), -1)
-    if d > 3:
-        X = np.concatenate([X, np.broadcast_to(np.array([sf.axes[k][j] for k, j in zip(range(3, d), idx)]),
-                                               X.shape[:2] + (d - 3,))], -1)
-    what = f"t = {sf.times[t_index]:.3g}" + (", " + ", ".join(fixed) if fixed else "")
-    return x1, x2, G, X, what
-
-
-def field_sections(result: dict, sf) -> list[str]:
-    prof = result.get("profile") or {}
-    if "g_tt" not in prof:
-        from analysis.profiles import g_tt_profiles
-
-        prof = g_tt_profiles(sf)
-    prof = {k: np.asarray(prof[k], dtype=np.float64) for k in ("r", "g_tt", "g_tt_over_time")}
-    out = ["<h2>G_tt(r) per time slice</h2>",
-           "<p class=\"note\">Angular medians over shells of one grid spacing; the black line is the median over time; "
-           "dotted red lines mark the horizon radii of the validator; dashed lines are the fitted references.</p>"]
-    horizons = result.get("horizons") or []
-    fig = F.profiles_figure(prof["r"], prof["g_tt"], sf.times, prof["g_tt_over_time"], horizons,
-                            fit_curves(result, prof["r"], sf.d))
-    out.append(img(fig, "G_tt(r) per time slice"))
-    out += references_section(result)
-    if sf.d >= 3:
-        t0 = int(np.argmin(np.abs(sf.times)))
-        shown = sorted({0, t0, len(sf.times) - 1})  # first, t ≈ 0, last: a static field looks the same in each
-        sheets = []
-        for k in shown:
-            x1, x2, G, X, what = plane_of(sf, k)
-            sheets.append((f"G_tt over (x¹, x²), {what}", G[..., 0, 0]))
-        x1, x2, G, X, what = plane_of(sf, t0)
-        out += ["<h2>Rubber sheet</h2>", img(F.sheet_figure(x1, x2, sheets), "rubber-sheet surface of G_tt")]
-        out += ["<h2>Signature and cross terms</h2>",
-                img(F.maps_figure(x1, x2, G, X, f"slice {what}"), "signature and cross-term maps")]
-    return out
 
 
 def riemannian_sections(field, cfg) -> list[str]:
@@ -398,24 +150,7 @@ def run_report(ckpt: Path, resolution: int | None = None, slices: int | None = N
     else:
         body += riemannian_sections(field, cfg)
     body += training_sections(data, run_dir)
-    return page(title, body)
-
-
-def json_section(result: dict) -> str:
-    return ("<h2>All numbers</h2><details><summary>analysis JSON</summary><pre>" +
-            E(json.dumps(result, indent=1, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o))) +
-            "</pre></details>")
-
-
-def field_report(source: str, result: dict, sf, command: str | None = None) -> str:
-    """Report of any analysed source (``analysis.horizon … --html``): verdict, figures, numbers."""
-    title = f"analysis of {Path(source).name if Path(source).exists() else source}"
-    body = [f"<h1>{E(title)}</h1>", f"<p class=\"note\">source {E(str(source))}</p>"]
-    body += verdict_section(result) + field_sections(result, sf) + [json_section(result)]
-    body.append("<h2>Software</h2>" + table(list(software_versions().items()), ("package", "version")))
-    if command:
-        body.append("<h2>Reproduce</h2><pre>" + E(command) + "</pre>")
-    return page(title, body)
+    return page(title, body, footer=generated_note())
 
 
 # ---------------------------------------------------------------- several runs
@@ -519,7 +254,7 @@ def multi_report(directory: Path, analyse: bool = True, resolution: int | None =
                 "at the last epoch. The paper's values are from its Tables 2 and 3.</p>")
     body.append("<h2>Software</h2>" + table(list(software_versions().items()), ("package", "version")))
     body.append("<h2>Reproduce</h2><pre>" + E(f"python -m analysis.report {directory} --out report.html") + "</pre>")
-    return page(title, body)
+    return page(title, body, footer=generated_note())
 
 
 # ---------------------------------------------------------------- command line
