@@ -60,7 +60,7 @@ def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
     written, and the final path's pass is that of the search whose path it is (the cheaper)."""
     import json
 
-    from robotics.manipulator6d.cli import main
+    from robotics.__main__ import main
 
     cfg, task, state, d = small_run
     ckpt = save_checkpoint(state, d / "ckpt_suite.pt")
@@ -79,4 +79,4 @@ def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
     assert "lattice alone: pass (%)" in (out / "table.txt").read_text()
     assert row["test_pos"] + row["test_neg"] == 40
     page = (out / "report.html").read_text()
-    assert "lattice alone: pass (%)" in page and "python -m robotics.cli6d suite6d" in page
+    assert "lattice alone: pass (%)" in page and "python -m robotics suite6d" in page

@@ -301,3 +301,92 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
     secs = {"field": field_search, "search": t_search - field_search, "graph": lattice_secs.get("graph", 0.0),
             "refine": t_ref, "refine_field": field_refine, "total": time.perf_counter() - t_all}
     return Plan6D(final, cost, init_pts, init_cost, refined, expanded, secs, "", priced, calls, source, best)
+
+
+# --- the plan6d command (python -m robotics plan6d …) and the planner options it shares with suite6d ---
+
+SEARCH_HELP = ("initial paths: via (via-point candidates), astar (lazy grid A*), lattice (whole grid "
+               "tabulated, exact shortest path), or several joined by '+', e.g. lattice+via (default via)")
+
+PLAN_HELP = ("override a planner setting (robotics.manipulator6d.plan.PlanConfig), e.g. --plan via_pieces=32; "
+             "repeatable")
+
+
+def add_plan_arguments(p) -> None:
+    """--search and --plan, as plan6d and suite6d take them."""
+    p.add_argument("--search", default="via", help=SEARCH_HELP)
+    p.add_argument("--plan", action="append", default=[], metavar="KEY=VALUE", help=PLAN_HELP)
+
+
+def plan_config(args, **given) -> PlanConfig:
+    """PlanConfig from the command line: the named options, then each --plan key=value."""
+    from lorentz.train.config import apply_overrides
+
+    return apply_overrides(PlanConfig(search=args.search, **given), args.plan)
+
+
+def add_command(sub) -> None:
+    p = sub.add_parser("plan6d", help="plan a joint path on a trained manipulator6d field (no collision info)")
+    p.add_argument("ckpt")
+    p.add_argument("--scene", required=True, help="sphere scene JSON file or a built-in name (T1)")
+    p.add_argument("--start", required=True, metavar="Q1,…,Q6")
+    p.add_argument("--goal", required=True, metavar="Q1,…,Q6")
+    p.add_argument("--neighbours", default="pairs", choices=["axis", "pairs", "full"])
+    p.add_argument("--nodes", type=int, default=9, help="joint grid nodes per axis (default 9)")
+    p.add_argument("--no-refine", action="store_true", help="skip the geodesic refinement")
+    add_plan_arguments(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(run=plan6d)
+
+
+def joints(text: str, what: str) -> np.ndarray:
+    try:
+        q = np.array([float(t) for t in text.split(",")], dtype=np.float64)
+    except ValueError:
+        raise ValueError(f"{what} takes six joint angles q1,…,q6 in radians, got {text!r}") from None
+    if q.shape != (6,) or not np.all(np.isfinite(q)):
+        raise ValueError(f"{what} takes six joint angles q1,…,q6 in radians, got {text!r}")
+    if np.any(np.abs(q) > math.pi):
+        raise ValueError(f"{what} has a joint outside [-pi, pi]: {text}")
+    return q
+
+
+def plan6d(args) -> int:
+    import json
+    import sys
+
+    from robotics.common.suite_report import load_regime_field
+    from robotics.manipulator6d.collision import ArmCollision, joint_path_length
+    from robotics.manipulator6d.scene import resolve_scene, voxelize
+
+    start, goal = joints(args.start, "--start"), joints(args.goal, "--goal")
+    scene = resolve_scene(args.scene)
+    checker = ArmCollision(scene)
+    for q, what in ((start, "--start"), (goal, "--goal")):
+        if bool(checker.collides(torch.from_numpy(q))):
+            print(f"warning: {what} configuration collides with the scene", file=sys.stderr)
+    field, cfg, _ = load_regime_field(args.ckpt, "manipulator6d")
+    with torch.no_grad():
+        fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
+        plan = plan_joint_path(lambda x: field(x, fmap), start, goal,
+                               plan_config(args, nodes=args.nodes, neighbours=args.neighbours,
+                                           refine=not args.no_refine))
+    if plan.points is None:
+        raise ValueError(f"no joint path found ({plan.reason})")
+    free = checker.dense_free(torch.from_numpy(plan.points))
+    out = {"start": start.tolist(), "goal": goal.tolist(), "path": plan.points.tolist(), "cost": plan.cost,
+           "astar_cost": plan.astar_cost, "refined": plan.refined,
+           "length": joint_path_length(torch.from_numpy(plan.points)), "expanded": plan.expanded,
+           "collision_free": bool(free), "seconds": plan.seconds}
+    if args.json:
+        json.dump(out, sys.stdout, allow_nan=False, default=float)
+        sys.stdout.write("\n")
+        return 0
+    print(f"path       {len(plan.points)} configurations, cost {plan.cost:.6g} "
+          f"(metric; initial {plan.source} path {plan.astar_cost:.6g}), joint length {out['length']:.4f}, "
+          f"refined {plan.refined}")
+    print(f"check      {'collision-free' if free else 'COLLIDES'} (dense, joint steps <= 0.01 rad, after planning)")
+    print("time       " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.seconds.items()))
+    for q in plan.points:
+        print(",".join(f"{v:.5f}" for v in q))
+    return 0

@@ -1,78 +1,78 @@
-"""Wiring for the 6D suite: run it with a trained field and write DIR/suite.json (every row,
-the aggregated table, options, timings), DIR/rows.jsonl (each row as it is finished),
-DIR/table.md / table.txt, DIR/suite.md, DIR/report.html (one offline page: the table, the
-panels, the failing cases), DIR/scenes/L?_i.json (each case's scene, for plan6d) and the four
-Fig. 3 panels DIR/fig3_[a-d].png (+ the strip DIR/fig3.png)."""
+"""The 6D suite as data for the shared wiring (``robotics.common.suite_report``): run it with a
+trained field and write DIR/suite.json (every row, the aggregated table, options, timings),
+DIR/rows.jsonl (each row as it is finished), DIR/table.md / table.txt, DIR/suite.md,
+DIR/report.html (one offline page: the table, the panels, the failing cases), DIR/scenes/L?_i.json
+(each case's scene, for plan6d) and the four Fig. 3 panels DIR/fig3_[a-d].png (+ the strip
+DIR/fig3.png)."""
 
 from __future__ import annotations
 
-import dataclasses
-import json
-import sys
-import time
 from pathlib import Path
 
-from lorentz.train.checkpoint import load_field
-
-from robotics.common.suites import aggregate, run_suite, table_lines, write_suite_files
+from robotics.common.suite_report import SuiteSpec, load_regime_field, print_table
+from robotics.manipulator6d.plan import add_plan_arguments, plan_config
+from robotics.manipulator6d.suite import PAPER, Evaluator6D, SuiteOptions6D, figure_cases, suite_stats
 
 
 def load_manipulator_field(ckpt):
-    field, cfg, data = load_field(ckpt)
-    if data["regime"] != "manipulator6d":
-        raise ValueError(f"{ckpt} holds a {data['regime']} run; this command needs a manipulator6d checkpoint")
-    return field, cfg, data
+    return load_regime_field(ckpt, "manipulator6d")
 
 
-def suite_report(ckpt, out, opts, figures: bool = True, quiet: bool = False, extra: dict | None = None,
-                 command: str | None = None) -> dict:
+def _figures(ev: Evaluator6D, rows: list[dict], out: Path) -> tuple[list[Path], dict]:
     from robotics.manipulator6d.figures import write_panels
-    from robotics.manipulator6d.suite import PAPER, Evaluator6D, figure_cases, suite_stats
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    field, cfg, data = load_manipulator_field(ckpt)
-    levels = opts.levels_used()
-    ev = Evaluator6D(field, opts)
-    stream = (out / "rows.jsonl").open("w", encoding="utf-8")
-
-    def progress(done, total, row):
-        stream.write(json.dumps(row, default=float) + "\n")
-        stream.flush()
-        if not quiet:
-            print(f"[{done}/{total}] {row['level']}#{row['index']} {'pass' if row['pass'] else 'FAIL'} "
-                  f"(initial path {'pass' if row['pass_astar'] else 'fail'}) sep {row['separation']:.3g} "
-                  f"rrt {'ok' if row['rrt_pass'] else 'no'} {row['case_seconds']:.1f}s", file=sys.stderr, flush=True)
-
-    t0 = time.perf_counter()
-    rows = run_suite(levels, ev.case, ev, progress)
-    stream.close()
-    suite_s = time.perf_counter() - t0
-    stats = suite_stats(opts.compare, opts.plan.search)
-    agg = aggregate(rows, levels, stats)
-    result = {"format": "robotics-suite6d", "version": 1, "checkpoint": str(ckpt), "epoch": int(data["epoch"]),
-              "train_scene": cfg.scene, "options": dataclasses.asdict(opts),
-              "levels": [dataclasses.asdict(lv) for lv in levels], "table": agg, "paper": PAPER, "rows": rows,
-              "seconds": {"suite": suite_s, **(extra or {})}, "figures": []}
-    if figures and rows:
-        items = []
-        for level, idx in figure_cases(rows):
-            pl = ev.plans[(level, idx)]
-            row = next(r for r in rows if r["level"] == level and r["index"] == idx)
-            if pl["learned"] is None:
-                continue
-            items.append({"scene": pl["scene"], "path": pl["learned"],
-                          "title": f"{level}#{idx}, {row['spheres']} sphere(s): "
-                                   f"{'pass' if row['pass'] else 'FAIL'}, sep {row['separation']:.3g}x"})
-        result["figures"] = [p.name for p in write_panels(items, out)]
-    write_suite_files(out, result, stats, "6D zero-shot suite",
-                      command or f"python -m robotics suite6d {ckpt} --out {out}")
-    return result
+    items = []
+    for level, idx in figure_cases(rows):
+        pl = ev.plans[(level, idx)]
+        row = next(r for r in rows if r["level"] == level and r["index"] == idx)
+        if pl["learned"] is None:
+            continue
+        items.append({"scene": pl["scene"], "path": pl["learned"],
+                      "title": f"{level}#{idx}, {row['spheres']} sphere(s): "
+                               f"{'pass' if row['pass'] else 'FAIL'}, sep {row['separation']:.3g}x"})
+    return write_panels(items, out), {}
 
 
-def print_table(result: dict) -> None:
-    from robotics.manipulator6d.suite import PAPER, suite_stats
+def _progress_line(done: int, total: int, row: dict) -> str:
+    return (f"[{done}/{total}] {row['level']}#{row['index']} {'pass' if row['pass'] else 'FAIL'} "
+            f"(initial path {'pass' if row['pass_astar'] else 'fail'}) sep {row['separation']:.3g} "
+            f"rrt {'ok' if row['rrt_pass'] else 'no'} {row['case_seconds']:.1f}s")
 
-    stats = suite_stats(tuple(result["options"]["compare"]), result["options"]["plan"]["search"])
-    print("\n".join(table_lines(result["table"], stats, PAPER)))
+
+def _add_arguments(p) -> None:
+    p.add_argument("--test-paths", type=int, default=1000, help="straight test paths per scene (separation)")
+    p.add_argument("--rrt-seconds", type=float, default=10.0, help="RRTConnect baseline budget per query")
+    p.add_argument("--certify-checks", type=int, default=250_000,
+                   help="collision checks the certifying RRTConnect may spend per query (0: 2 s of wall time)")
+    p.add_argument("--compare", default="", help="other neighbour sets to run A* with, e.g. axis")
+    p.add_argument("--max-expansions", type=int, default=5000, help="A* expansion limit per query")
+    add_plan_arguments(p)
+
+
+def _options(args, levels: tuple[str, ...], counts: tuple[int, ...]) -> SuiteOptions6D:
+    from robotics.manipulator6d.plan import neighbour_offsets
+
+    if args.test_paths < 2 or args.rrt_seconds <= 0:
+        raise ValueError("--test-paths must be >= 2 and --rrt-seconds > 0")
+    compare = tuple(x.strip() for x in args.compare.split(",") if x.strip())
+    for k in compare:
+        neighbour_offsets(k)
+    if args.certify_checks < 0:
+        raise ValueError("--certify-checks must be >= 0")
+    return SuiteOptions6D(seed=args.suite_seed, levels=levels, counts=counts, test_paths=args.test_paths,
+                          certify_checks=args.certify_checks, rrt_seconds=args.rrt_seconds, compare=compare,
+                          plan=plan_config(args, max_expansions=args.max_expansions))
+
+
+def _print_result(result: dict, out: Path, train_seconds: float | None) -> None:
+    print_table(SUITE, result)
     print("seconds: " + ", ".join(f"{k} {v:.1f}" for k, v in result["seconds"].items()))
+
+
+SUITE = SuiteSpec(
+    regime="manipulator6d", format="robotics-suite6d", title="6D zero-shot suite", command="suite6d",
+    levels=SuiteOptions6D().levels, counts=SuiteOptions6D().counts, paper=PAPER,
+    stats=lambda options: suite_stats(tuple(options["compare"]), options["plan"]["search"]),
+    evaluator=lambda field, cfg, opts: Evaluator6D(field, opts),
+    figures=_figures, progress_line=_progress_line, rows_file=True,
+    add_arguments=_add_arguments, options=_options, print_result=_print_result, reproduce_dir="suite")

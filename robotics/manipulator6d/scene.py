@@ -29,7 +29,7 @@ import torch
 
 from lorentz.train.files import read_json
 
-from robotics.planar2d.scene import SceneError  # one error type for every scene file
+from robotics.common.errors import SceneError  # one error type for every scene file
 
 WORKSPACE_BOX = (-0.75, 0.75)
 VOXELS = 32

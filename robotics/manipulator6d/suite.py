@@ -50,7 +50,7 @@ import numpy as np
 import torch
 
 from lorentz.field.metric_field import MetricField
-from lorentz.geometry.cost import path_costs
+from lorentz.geometry.cost import path_costs, separation, straight_paths
 
 from robotics.manipulator6d.collision import ArmCollision, joint_path_length
 from robotics.manipulator6d.paths import random_free

@@ -1,86 +1,77 @@
-"""Wiring for the planar suite: run it with a trained field, write DIR/suite.json (every row,
-the aggregated table, options, timings), DIR/table.md / table.txt, DIR/suite.md (table and
-figures), DIR/report.html (one offline page), DIR/scenes/L?_i.json (each case's scene, for plan2d) and the four Fig. 2 panels
-DIR/fig2_[a-d].png (+ the strip DIR/fig2.png)."""
+"""The planar suite as data for the shared wiring (``robotics.common.suite_report``): run it with a
+trained field, write DIR/suite.json (every row, the aggregated table, options, timings),
+DIR/table.md / table.txt, DIR/suite.md (table and figures), DIR/report.html (one offline page),
+DIR/scenes/L?_i.json (each case's scene, for plan2d) and the four Fig. 2 panels DIR/fig2_[a-d].png
+(+ the strip DIR/fig2.png)."""
 
 from __future__ import annotations
 
-import dataclasses
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
-from lorentz.train.checkpoint import load_field
-
-from robotics.planar2d.figures import write_panels
+from robotics.common.suite_report import SuiteSpec, ints, load_regime_field, print_table
 from robotics.planar2d.suite import PAPER, STATS, Evaluator2D, SuiteOptions, hard_cases
-from robotics.common.suites import aggregate, run_suite, write_suite_files
 
 
 def load_planar_field(ckpt: str | Path):
-    field, cfg, data = load_field(ckpt)
-    if data["regime"] != "planar2d":
-        raise ValueError(f"{ckpt} holds a {data['regime']} run; this command needs a planar2d checkpoint")
-    return field, cfg, data
+    return load_regime_field(ckpt, "planar2d")
 
 
-def _progress(quiet: bool):
-    if quiet:
-        return None
+def _figures(ev: Evaluator2D, rows: list[dict], out: Path) -> tuple[list[Path], dict]:
+    from robotics.planar2d.figures import write_panels
 
-    def show(done, total, row):
-        mark = "pass" if row["pass"] else "FAIL"
-        print(f"\r[{done}/{total}] {row['level']}#{row['index']} {mark} sep {row['separation']:.3g}   ",
-              end="" if done < total else "\n", file=sys.stderr, flush=True)
+    picks = hard_cases(rows)
+    items = []
+    for level, idx in picks:
+        pl = ev.plans[(level, idx)]
+        metric, _ = ev.metric_of(pl["scene"])
+        row = next(r for r in rows if r["level"] == level and r["index"] == idx)
+        kinds = ", ".join(sorted(set(row["kinds"])))
+        straight = np.stack([pl["start"], pl["goal"]])
+        items.append({"scene": pl["scene"], "metric": metric, "start": pl["start"], "goal": pl["goal"],
+                      "paths": {"learned": pl["learned"], "refined": pl["refined"], "oracle": pl["oracle"],
+                                "straight": straight},
+                      "title": f"{level}#{idx}: {kinds}\n{'pass' if row['pass'] else 'FAIL'}, "
+                               f"separation {row['separation']:.3g}×"})
+    return write_panels(items, out), {"figure_cases": [{"level": lv, "index": i} for lv, i in picks]}
 
-    return show
+
+def _progress_line(done: int, total: int, row: dict) -> str:
+    mark = "pass" if row["pass"] else "FAIL"
+    return f"[{done}/{total}] {row['level']}#{row['index']} {mark} sep {row['separation']:.3g}   "
 
 
-def suite_report(ckpt: str | Path, out: str | Path, opts: SuiteOptions = SuiteOptions(), figures: bool = True,
-                 quiet: bool = False, extra: dict | None = None, command: str | None = None) -> dict:
-    """Run the suite with the field in ``ckpt``; write the outputs into ``out``; return suite.json's dict."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    field, cfg, data = load_planar_field(ckpt)
-    levels = opts.levels_used()
-    ev = Evaluator2D(field, opts, cfg.pools.clearance)
-    opts = ev.opts
-    t0 = time.perf_counter()
-    rows = run_suite(levels, ev.case, ev, _progress(quiet))
-    suite_seconds = time.perf_counter() - t0
-    agg = aggregate(rows, levels, STATS)
-    result = {
-        "format": "robotics-suite2d", "version": 1,
-        "checkpoint": str(Path(ckpt)), "epoch": int(data["epoch"]), "train_scene": cfg.scene,
-        "options": dataclasses.asdict(opts),
-        "levels": [dataclasses.asdict(lv) for lv in levels],
-        "table": agg, "paper": PAPER, "rows": rows,
-        "seconds": {"suite": suite_seconds, **(extra or {}).get("seconds", {})},
-        "figures": [],
-    }
-    if figures and rows:
-        picks = hard_cases(rows)
-        items = []
-        for level, idx in picks:
-            pl = ev.plans[(level, idx)]
-            metric, _ = ev.metric_of(pl["scene"])
-            row = next(r for r in rows if r["level"] == level and r["index"] == idx)
-            kinds = ", ".join(sorted(set(row["kinds"])))
-            straight = np.stack([pl["start"], pl["goal"]])
-            items.append({"scene": pl["scene"], "metric": metric, "start": pl["start"], "goal": pl["goal"],
-                          "paths": {"learned": pl["learned"], "refined": pl["refined"], "oracle": pl["oracle"],
-                                    "straight": straight},
-                          "title": f"{level}#{idx}: {kinds}\n{'pass' if row['pass'] else 'FAIL'}, "
-                                   f"separation {row['separation']:.3g}×"})
-        result["figures"] = [p.name for p in write_panels(items, out)]
-        result["figure_cases"] = [{"level": lv, "index": i} for lv, i in picks]
-    write_suite_files(out, result, STATS, "Planar zero-shot suite",
-                      command or f"python -m robotics suite {ckpt} --out {out}")
-    return result
+def _add_arguments(p) -> None:
+    p.add_argument("--test-paths", default="100,200", metavar="POS,NEG", help="test paths per scene")
+    p.add_argument("--no-refine", action="store_true", help="skip the geodesic refinement column")
+
+
+def _options(args, levels: tuple[str, ...], counts: tuple[int, ...]) -> SuiteOptions:
+    tp = ints(args.test_paths, "--test-paths")
+    if len(tp) != 2 or min(tp) < 1:
+        raise ValueError("--test-paths takes POS,NEG (two positive integers)")
+    return SuiteOptions(seed=args.suite_seed, levels=levels, counts=counts, test_pos=tp[0], test_neg=tp[1],
+                        refine=not args.no_refine)
 
 
 def failing_rows(result: dict) -> list[str]:
     return [f"{r['level']}#{r['index']} (seed {r['seed']}): start {r['start']}, goal {r['goal']}"
             for r in result["rows"] if not r["pass"]]
+
+
+def _print_result(result: dict, out: Path, train_seconds: float | None) -> None:
+    print_table(SUITE, result)
+    fails = failing_rows(result)
+    if fails:
+        print("failed scenes: " + "; ".join(fails))
+    train = "" if train_seconds is None else f"train {train_seconds:.1f} s, "
+    print(f"{train}suite {result['seconds']['suite']:.1f} s; wrote {out / 'suite.json'}")
+
+
+SUITE = SuiteSpec(
+    regime="planar2d", format="robotics-suite2d", title="Planar zero-shot suite", command="suite",
+    levels=SuiteOptions().levels, counts=SuiteOptions().counts, paper=PAPER, stats=lambda options: STATS,
+    evaluator=lambda field, cfg, opts: Evaluator2D(field, opts, cfg.pools.clearance),
+    figures=_figures, progress_line=_progress_line, overwrite=True,
+    add_arguments=_add_arguments, options=_options, print_result=_print_result)

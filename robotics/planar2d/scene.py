@@ -32,11 +32,9 @@ import numpy as np
 
 from lorentz.train.files import read_json
 
+from robotics.common.errors import SceneError
+
 WORLD = (-1.5, 1.5)
-
-
-class SceneError(ValueError):
-    """A scene (file) that cannot be used; the message is one line for the user."""
 
 
 def _rotation(angle_deg: float) -> np.ndarray:

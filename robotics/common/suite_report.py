@@ -1,0 +1,165 @@
+"""One wiring for both zero-shot suites: load the field, run the suite, write DIR/suite.json (every
+row, the aggregated table, options, timings), DIR/table.md / table.txt, DIR/suite.md,
+DIR/report.html, DIR/scenes/L?_i.json and the figure panels.
+
+What differs per regime is data, a ``SuiteSpec`` (``robotics.planar2d.reproduce.SUITE``,
+``robotics.manipulator6d.reproduce.SUITE``): the evaluator, the paper's values, the statistics,
+the figure writer, the progress line, the command-line options of its suite command.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+from lorentz.train.checkpoint import load_field
+
+from robotics.common.suites import aggregate, run_suite, table_lines, write_suite_files
+
+
+def load_regime_field(ckpt, regime: str):
+    """(field, config, checkpoint data) of ``ckpt``, which must hold a ``regime`` run."""
+    field, cfg, data = load_field(ckpt)
+    if data["regime"] != regime:
+        raise ValueError(f"{ckpt} holds a {data['regime']} run; this command needs a {regime} checkpoint")
+    return field, cfg, data
+
+
+@dataclass(frozen=True)
+class SuiteSpec:
+    """A regime's suite, as data.
+
+    regime / train_scene: the checkpoint's regime, and the scene its reproduce command trains on.
+    format / title / command: suite.json's "format", the page title, the suite command's name.
+    levels / counts: the default levels and scenes per level of the command line.
+    paper: the paper's values per level; stats(options): the table's statistics, for the
+    suite's options as a dict (as in suite.json).
+    evaluator(field, cfg, opts): an object with ``opts``, ``case(level, index)`` and ``__call__(case)``.
+    figures(evaluator, rows, out): (written figure paths, extra suite.json keys).
+    progress_line(done, total, row): one progress line; overwrite: redraw it in place (\\r).
+    rows_file: also stream every row into DIR/rows.jsonl as it is finished.
+    add_arguments(parser) / options(args, levels, counts): the regime's own suite options.
+    print_result(result, out, train_seconds): what the suite commands print at the end.
+    reproduce_dir: where reproduce writes the suite, relative to --out ("" = --out itself)."""
+
+    regime: str
+    format: str
+    title: str
+    command: str
+    levels: tuple[str, ...]
+    counts: tuple[int, ...]
+    paper: dict
+    stats: Callable[[dict], tuple]
+    evaluator: Callable[[Any, Any, Any], Any]
+    figures: Callable[[Any, list, Path], tuple[list[Path], dict]]
+    progress_line: Callable[[int, int, dict], str]
+    add_arguments: Callable[[Any], None]
+    options: Callable[[Any, tuple[str, ...], tuple[int, ...] | None], Any]
+    print_result: Callable[[dict, Path, float | None], None]
+    overwrite: bool = False
+    rows_file: bool = False
+    train_scene: str = "T1"
+    reproduce_dir: str = ""
+
+    @property
+    def default_counts(self) -> dict[str, int]:
+        return dict(zip(self.levels, self.counts))
+
+    def counts_for(self, levels: tuple[str, ...], counts: tuple[int, ...] | None) -> tuple[int, ...]:
+        """The given counts, or the defaults of the named levels (10 for a level without one)."""
+        return counts if counts is not None else tuple(self.default_counts.get(lv, 10) for lv in levels)
+
+
+def _progress(spec: SuiteSpec, out: Path, quiet: bool):
+    stream = (out / "rows.jsonl").open("w", encoding="utf-8") if spec.rows_file else None
+
+    def show(done, total, row):
+        if stream is not None:
+            stream.write(json.dumps(row, default=float) + "\n")
+            stream.flush()
+        if not quiet:
+            line = spec.progress_line(done, total, row)
+            if spec.overwrite:
+                print("\r" + line, end="" if done < total else "\n", file=sys.stderr, flush=True)
+            else:
+                print(line, file=sys.stderr, flush=True)
+
+    if stream is None and quiet:
+        return None, None
+    return show, stream
+
+
+def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: bool = False,
+                 train_seconds: float | None = None, command: str | None = None) -> dict:
+    """Run ``spec``'s suite with the field in ``ckpt``; write the outputs into ``out``; return
+    suite.json's dict."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    field, cfg, data = load_regime_field(ckpt, spec.regime)
+    levels = opts.levels_used()
+    ev = spec.evaluator(field, cfg, opts)
+    opts = ev.opts
+    show, stream = _progress(spec, out, quiet)
+    t0 = time.perf_counter()
+    try:
+        rows = run_suite(levels, ev.case, ev, show)
+    finally:
+        if stream is not None:
+            stream.close()
+    seconds = {"suite": time.perf_counter() - t0}
+    if train_seconds is not None:
+        seconds["train"] = train_seconds
+    stats = spec.stats(dataclasses.asdict(opts))
+    result = {"format": spec.format, "version": 1, "checkpoint": str(Path(ckpt)), "epoch": int(data["epoch"]),
+              "train_scene": cfg.scene, "options": dataclasses.asdict(opts),
+              "levels": [dataclasses.asdict(lv) for lv in levels], "table": aggregate(rows, levels, stats),
+              "paper": spec.paper, "rows": rows, "seconds": seconds, "figures": []}
+    if figures and rows:
+        written, extra = spec.figures(ev, rows, out)
+        result["figures"] = [p.name for p in written]
+        result.update(extra)
+    write_suite_files(out, result, stats, spec.title,
+                      command or f"python -m robotics {spec.command} {ckpt} --out {out}")
+    return result
+
+
+def print_table(spec: SuiteSpec, result: dict) -> None:
+    print("\n".join(table_lines(result["table"], spec.stats(result["options"]), spec.paper)))
+
+
+# --- the suite commands' arguments, shared by suite / suite6d / reproduce2d / reproduce6d ------
+
+def ints(text: str, what: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(t) for t in text.split(",") if t.strip())
+    except ValueError:
+        raise ValueError(f"{what} takes comma-separated integers, got {text!r}") from None
+
+
+def add_suite_arguments(p, spec: SuiteSpec, out: bool = True) -> None:
+    """The suite options of ``spec`` on parser ``p``; out: also --out, --threads and --quiet (a
+    reproduce command has them from training)."""
+    if out:
+        p.add_argument("--out", required=True, help="output directory (suite.json, table.md, figures)")
+    p.add_argument("--levels", default=",".join(spec.levels))
+    p.add_argument("--counts", default=None, help="scenes per level, default " + ",".join(map(str, spec.counts)))
+    p.add_argument("--suite-seed", type=int, default=0)
+    spec.add_arguments(p)
+    p.add_argument("--no-figures", action="store_true")
+    if out:
+        p.add_argument("--threads", type=int, default=1)
+        p.add_argument("--quiet", action="store_true")
+
+
+def suite_options(spec: SuiteSpec, args):
+    """The suite options from the arguments of ``add_suite_arguments`` (validated)."""
+    levels = tuple(x.strip() for x in args.levels.split(",") if x.strip())
+    counts = spec.counts_for(levels, ints(args.counts, "--counts") if args.counts else None)
+    opts = spec.options(args, levels, counts)
+    opts.levels_used()  # validates
+    return opts
