@@ -111,7 +111,7 @@ def test_scene_file_round_trip_and_missing(tmp_path):
 
 
 def test_cli_scene_error_is_one_line(tmp_path, capsys):
-    from robotics.manipulator6d.cli import main
+    from robotics.__main__ import main
 
     f = tmp_path / "bad.json"
     f.write_text('{"spheres": [{"center": [0.0, 0.1, 0.2], "radius": 0.1}]}')
