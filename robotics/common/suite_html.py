@@ -5,24 +5,15 @@ Every string that comes from a result goes through ``html.escape``."""
 
 from __future__ import annotations
 
-import base64
-import html
 import json
 import math
+import os
 from pathlib import Path
-from typing import Iterable
+from typing import Any, Iterable
 
-from robotics.common.suites import Stat, table_rows
+from lorentz.viz.html import E, img_file, page, write_page
 
-E = html.escape
-
-CSS = ("body{font-family:system-ui,sans-serif;margin:0;color:#1b1f24;background:#f6f7f9}"
-       "main{max-width:1180px;margin:0 auto;padding:18px 26px 40px;background:#fff}"
-       "table{border-collapse:collapse;font-size:.88em;margin:.5em 0}"
-       "td,th{border:1px solid #d0d7de;padding:3px 8px}td.num{text-align:right;font-variant-numeric:tabular-nums}"
-       "tr.paper td{color:#57606a;font-style:italic}th{background:#f0f3f6}"
-       "img{max-width:100%;height:auto;display:block;margin:.4em 0}"
-       "pre{background:#f0f3f6;padding:8px;overflow-x:auto;font-size:.82em}")
+from robotics.common.suite_tables import table_rows
 
 
 def _table(header: list[str], rows: list[list[str]]) -> str:
@@ -35,17 +26,12 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
     return "<table>" + head + "".join(body) + "</table>"
 
 
-def _figure(path: Path) -> str:
-    data = base64.b64encode(path.read_bytes()).decode()
-    return f'<img src="data:image/png;base64,{data}" alt="{E(path.name)}">'
-
-
 def _case(r: dict) -> str:
     return f"{r['level']}#{r['index']} (seed {r['seed']})"
 
 
-def suite_html(result: dict, stats: Iterable[Stat], title: str, directory: Path, command: str) -> str:
-    """The page of ``result`` (suite.json's dict); figures are read from ``directory``."""
+def suite_body(result: dict, stats: Iterable[Any], title: str, directory: Path, command: str) -> list[str]:
+    """The body parts of the page of ``result`` (suite.json's dict); figures are read from ``directory``."""
     agg = result["table"]
     # a statistic no row carries (a result written before it existed) is left out, not shown as dashes
     stats = [st for st in stats if any(math.isfinite(agg[c].get(st.label, math.nan)) for c in agg)]
@@ -60,7 +46,7 @@ def suite_html(result: dict, stats: Iterable[Stat], title: str, directory: Path,
     strips = [f for f in figures if "_" not in f.stem]  # fig3.png holds the panels fig3_[a-d].png
     figures = strips or figures
     if figures:
-        body.append("<h2>Figures</h2>" + "".join(_figure(f) for f in figures))
+        body.append("<h2>Figures</h2>" + "".join(img_file(f) for f in figures))
     failing = [_case(r) for r in result["rows"] if not r["pass"]]
     body.append(f"<h2>Failing cases ({len(failing)} of {len(result['rows'])})</h2>"
                 + ("<p>" + E(", ".join(failing)) + "</p>" if failing else "<p>none</p>")
@@ -70,5 +56,15 @@ def suite_html(result: dict, stats: Iterable[Stat], title: str, directory: Path,
     body.append(f"<h2>Time</h2><p>{E(secs)}</p>")
     body.append("<h2>Reproduce</h2><pre>" + E(command) + "</pre>")
     body.append("<h2>Options</h2><pre>" + E(json.dumps(result["options"], indent=1, default=str)) + "</pre>")
-    return (f"<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{E(title)}</title>"
-            f"<style>{CSS}</style></head><body><main>" + "\n".join(body) + "</main></body></html>\n")
+    return body
+
+
+def suite_html(result: dict, stats: Iterable[Any], title: str, directory: Path, command: str) -> str:
+    """The page of ``result`` as text."""
+    return page(title, suite_body(result, stats, title, directory, command))
+
+
+def write_suite_page(path: str | os.PathLike, result: dict, stats: Iterable[Any], title: str, directory: Path,
+                     command: str) -> Path:
+    """The page of ``result`` written atomically to ``path``."""
+    return write_page(path, title, suite_body(result, stats, title, directory, command))

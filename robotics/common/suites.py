@@ -17,14 +17,14 @@ Statistics (``Stat.how``):
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Callable, Iterable
 
 import numpy as np
+
+from robotics.common.suite_tables import markdown_table, table_lines, table_rows  # noqa: F401  (their old home)
 
 
 @dataclass(frozen=True)
@@ -76,39 +76,6 @@ def aggregate(rows: list[dict], levels: Iterable[Level], stats: Iterable[Stat] =
     return cols
 
 
-def _fmt(v: Any, digits: int) -> str:
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "–"
-    return f"{v:.{digits}f}"
-
-
-def table_rows(agg: dict[str, dict[str, float]], stats: Iterable[Stat],
-               paper: dict[str, dict[str, float]] | None = None) -> tuple[list[str], list[list[str]]]:
-    """(header, rows) with each paper row right below the matching measured row."""
-    cols = list(agg)
-    header = [""] + cols
-    out = [["Scenes"] + [str(int(agg[c]["scenes"])) for c in cols]]
-    for s in stats:
-        out.append([s.label] + [_fmt(agg[c].get(s.label), s.digits) for c in cols])
-        if paper and s.label in paper:
-            out.append([f"  paper: {s.label}"] + [_fmt(paper[s.label].get(c), s.digits) for c in cols])
-    return header, out
-
-
-def table_lines(agg, stats, paper=None) -> list[str]:
-    header, rows = table_rows(agg, stats, paper)
-    widths = [max(len(r[i]) for r in [header] + rows) for i in range(len(header))]
-    line = lambda r: "  ".join(c.ljust(widths[0]) if i == 0 else c.rjust(widths[i]) for i, c in enumerate(r))
-    return [line(header)] + [line(r) for r in rows]
-
-
-def markdown_table(agg, stats, paper=None) -> str:
-    header, rows = table_rows(agg, stats, paper)
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
-
-
 def run_suite(levels: Iterable[Level], make_case: Callable[[Level, int], Any], evaluate: Callable[[Any], dict],
               progress: Callable[[int, int, dict], None] | None = None) -> list[dict]:
     """Evaluate every case of every level; each row gets level, index and seconds."""
@@ -148,31 +115,12 @@ def level_seed(base: int, level_index: int, case_index: int) -> int:
     return int(np.random.SeedSequence([base, level_index, case_index]).generate_state(1)[0])
 
 
-def write_suite_files(out: Path, result: dict, stats: Iterable[Stat], title: str, command: str) -> None:
-    """A finished suite's outputs in ``out``: table.txt, table.md, scenes/<level>_<index>.json
-    (any case can be replayed with plan2d / plan6d --scene), suite.json (every row), suite.md
-    and report.html (``suite_html``; figures already written into ``out``)."""
-    from lorentz.train.files import write_json, write_text_atomic
+def write_suite_files(out, result: dict, stats: Iterable[Stat], title: str, command: str) -> None:
+    """Deprecated here (kept until its callers import it from ``robotics.common.suite_files``):
+    the suite runner does not write pages."""
+    from robotics.common.suite_files import write_suite_files as write
 
-    from robotics.common.suite_html import suite_html
-
-    stats = list(stats)
-    agg, paper = result["table"], result.get("paper")
-    write_text_atomic(out / "table.txt", "\n".join(table_lines(agg, stats, paper)) + "\n")
-    md = markdown_table(agg, stats, paper)
-    write_text_atomic(out / "table.md", md + "\n")
-    scenes = out / "scenes"
-    scenes.mkdir(exist_ok=True)
-    for r in result["rows"]:
-        write_text_atomic(scenes / f"{r['level']}_{r['index']}.json", json.dumps(r["scene"], indent=1) + "\n")
-    write_json(out / "suite.json", result)
-    figs = "\n".join(f"![{f}]({f})" for f in result["figures"])
-    secs = "\n".join(f"- {k}: {v:.1f} s" for k, v in result["seconds"].items())
-    write_text_atomic(out / "suite.md", f"# {title}\n\ncheckpoint `{result['checkpoint']}` (epoch {result['epoch']}), "
-                                        f"training scene {result['train_scene']}, suite seed "
-                                        f"{result['options']['seed']}\n\n{md}\n\n{secs}\n\n{figs}\n\n"
-                                        f"```\n{command}\n```\n")
-    write_text_atomic(out / "report.html", suite_html(result, stats, title, out, command))
+    write(out, result, stats, title, command)
 
 
 def query_key(row: dict) -> tuple:

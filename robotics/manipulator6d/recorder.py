@@ -1,7 +1,7 @@
 """Training outputs of the 6D regime: a Rerun recording and an HTML report.
 
-``ArmRecorder`` (an Observer) writes DIR/train.rrd (DIR/arm.rrd when the core's recorder is
-also attached and owns train.rrd):
+``ArmRecorder`` (an Observer) writes DIR/arm.rrd, beside the field recorder's DIR/train.rrd
+(``robotics.planar2d.recorder``):
   metrics/<key>         Scalars of every finite metric, on the ``epoch`` timeline
   world/spheres         the training scene's spheres (Points3D with radii), static
   world/positive/i      the arm (LineStrips3D through the frame origins) at 8 configurations
@@ -12,9 +12,6 @@ loss and separation curves, and the arm along two training paths (figures embedd
 
 from __future__ import annotations
 
-import base64
-import html
-import io
 import math
 from pathlib import Path
 from typing import Any
@@ -22,8 +19,9 @@ from typing import Any
 
 from lorentz.train.config import describe
 from lorentz.train.loop import Observer
+from lorentz.viz.html import E, img, write_page
 
-from robotics.manipulator6d.collision import resample
+from robotics.common.planning import resample_polyline
 from robotics.manipulator6d.kinematics import PAPER_ARM
 
 
@@ -44,7 +42,7 @@ class ArmRecorder(Observer):
         for name, paths, color in (("positive", self.task.pool_pos, [40, 170, 60]),
                                    ("negative", self.task.pool_neg, [210, 50, 50])):
             for i in range(min(self.sample_paths, len(paths))):
-                poses = PAPER_ARM.origins(resample(paths[i], 8)).numpy()
+                poses = PAPER_ARM.origins(resample_polyline(paths[i], 8)).numpy()
                 rec.log(f"world/{name}/{i}", rr.LineStrips3D(list(poses), colors=color), static=True)
         rec.log("config", rr.TextDocument("\n".join(f"{k} = {v}" for k, v in describe(self.cfg))), static=True)
 
@@ -69,15 +67,6 @@ def recorder_factory(out_dir: Path, cfg: Any, options: dict):
     return ArmRecorder(Path(out_dir) / "arm.rrd", cfg, options.get("task"))
 
 
-def _png(fig) -> str:
-    import matplotlib.pyplot as plt
-
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90)
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode()
-
-
 def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
     """The manipulator6d run report: DIR/report.html."""
     if options.get("report", True) is False:
@@ -85,10 +74,7 @@ def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
     from lorentz.train.checkpoint import config_of, read_checkpoint
 
     data = read_checkpoint(ckpt)
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from robotics.manipulator6d.figures import draw_panel
     from robotics.manipulator6d.regime import run_scene
@@ -96,7 +82,8 @@ def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
     cfg = config_of(data)
     hist = data["history"]
     ep = [h["epoch"] for h in hist]
-    fig, axs = plt.subplots(1, 2, figsize=(10, 3.4))
+    fig = Figure(figsize=(10, 3.4))
+    axs = fig.subplots(1, 2)
     axs[0].plot(ep, [h["loss"] for h in hist])
     axs[0].set_title("causal contrastive loss")
     axs[1].plot(ep, [h["train_separation"] for h in hist], label="batch")
@@ -108,7 +95,7 @@ def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
     for a in axs:
         a.set_xlabel("epoch")
     fig.tight_layout()
-    curves = _png(fig)
+    curves = img(fig, "loss and separation over epochs", dpi=90)
     task = options.get("task")
     if task is None and cfg.paths.pool_dir and Path(cfg.paths.pool_dir).exists():
         from robotics.manipulator6d.regime import Manipulator6DTask
@@ -116,24 +103,22 @@ def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
         task = Manipulator6DTask(cfg)  # the pools are cached there: a fast load
     panels = ""
     if task is not None:
-        fig = plt.figure(figsize=(9, 4.4))
+        fig = Figure(figsize=(9, 4.4))
         for k, (paths, name) in enumerate(((task.pool_pos, "positive (RRTConnect)"),
                                            (task.pool_neg, "negative (straight, collides)"))):
             ax = fig.add_subplot(1, 2, k + 1, projection="3d")
             draw_panel(ax, run_scene(cfg), paths[0].numpy(), f"training {name}")
         fig.tight_layout()
-        panels = f'<img src="data:image/png;base64,{_png(fig)}">'
+        panels = img(fig, "the arm along a positive and a negative training path", dpi=90)
     info = ""
     if task is not None:
-        info = "<ul>" + "".join(f"<li>{html.escape(k)}: {html.escape(str(v))}</li>"
+        info = "<ul>" + "".join(f"<li>{E(k)}: {E(str(v))}</li>"
                                 for k, v in {**getattr(task, "pool_info", {})}.items()) + "</ul>"
     last = hist[-1]
-    rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(str(v))}</td></tr>" for k, v in describe(cfg))
-    body = (f"<h1>manipulator6d training run</h1><p>checkpoint {html.escape(str(ckpt))}, epoch {data['epoch']}, "
-            f"final loss {last['loss']:.4g}, held-out separation {last.get('separation', float('nan')):.4g}</p>"
-            f"<h2>Pools</h2>{info}<h2>Curves</h2><img src=\"data:image/png;base64,{curves}\">"
-            f"<h2>Training paths</h2>{panels}<h2>Configuration</h2><table>{rows}</table>")
-    target = Path(out_dir) / "report.html"
-    target.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>manipulator6d</title></head>"
-                      f"<body>{body}</body></html>", encoding="utf-8")
-    return target
+    rows = "".join(f"<tr><td>{E(k)}</td><td>{E(str(v))}</td></tr>" for k, v in describe(cfg))
+    body = ["<h1>manipulator6d training run</h1>",
+            f"<p>checkpoint {E(str(ckpt))}, epoch {data['epoch']}, final loss {last['loss']:.4g}, "
+            f"held-out separation {last.get('separation', float('nan')):.4g}</p>",
+            f"<h2>Pools</h2>{info}", f"<h2>Curves</h2>{curves}", f"<h2>Training paths</h2>{panels}",
+            f"<h2>Configuration</h2><table>{rows}</table>"]
+    return write_page(Path(out_dir) / "report.html", "manipulator6d", body)
