@@ -29,6 +29,7 @@ from lorentz.train.loop import TrainConfig
 
 sys.path.insert(0, str(Path(__file__).parent))
 from browser import chromium, inspect_page  # noqa: E402
+from figure_checks import colours, drawn_share  # noqa: E402
 
 FAST = ["n_pos=24", "n_neg=48", "eval_paths=32", "segments=8", "cnn_hidden=8", "mlp_hidden=16", "feature_dim=8"]
 OFF = {"rerun": False, "report": False}
@@ -119,6 +120,8 @@ def test_riemannian_run_report(plane_run):
     state, ckpt, text = plane_run
     c = parse(text)
     assert len(c.images) == 2 and all(s.startswith("data:image/png;base64,") for s in c.images)
+    for src in c.images:  # drawn figures (a colour map, ellipses, curves, text), not blank canvases
+        assert drawn_share(src) > 0.05 and colours(src) > 50
     assert "½ log det G" in text and "Verdict" not in text  # no horizon analysis for a Riemannian field
     cells = {r[0]: r[1:] for r in c.rows if r}
     assert cells["train.epochs"] == ["3"] and cells["field.signature"] == ["riemannian"]
@@ -193,6 +196,8 @@ def test_field_report_figures(reference_report):
     text = path.read_text()
     c = parse(text)
     assert len(c.images) == 3  # profiles, rubber sheet, signature/cross-term maps
+    for src in c.images:
+        assert drawn_share(src) > 0.05 and colours(src) > 50
     cells = {r[0]: r[1:] for r in c.rows if r}
     assert cells["verdict"] == ["black_hole"]
     assert float(cells["horizons (median radii about the centre)"][0]) == pytest.approx(np.sqrt(0.2), abs=0.5 * 2 / 33)
@@ -223,6 +228,7 @@ def test_train_writes_recording_and_report(cli_run):
     text = (out / "report.html").read_text()
     c = parse(text)
     assert len(c.images) == 5  # profiles, curvature invariants, rubber sheet, maps, training curves
+    assert all(drawn_share(src) > 0.02 and colours(src) > 20 for src in c.images)
     cells = {r[0]: r[1:] for r in c.rows if r}
     result = json.loads(c.pre[0])  # the validator's JSON, embedded whole
     assert result["schema"] == "lorentz-horizon/2" and result["source"]["name"] == str(out / "ckpt.pt")

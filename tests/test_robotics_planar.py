@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import torch
 
+from figure_checks import colours, drawn_share
 from lorentz.train.checkpoint import load_field
 from lorentz.cli import run_training
 from lorentz.geometry.cost import path_costs
@@ -124,7 +125,8 @@ def test_suite_command_writes_json_table_and_figures(ckpt, tmp_path, capsys):
         assert path_collides(sc, np.array([r["start"], r["goal"]]))
     assert res["table"]["All"]["scenes"] == 2
     assert set(res["figures"]) == {"fig2_a.png", "fig2.png"}  # panels come from L4/L5 only
-    assert all((out / f).stat().st_size > 1000 for f in res["figures"])
+    for f in res["figures"]:  # drawn panels (scene, paths, colour map), not blank canvases
+        assert drawn_share(out / f) > 0.05 and colours(out / f) > 50, f
     assert (out / "table.md").exists() and (out / "scenes" / "L4_0.json").exists()
     page = (out / "report.html").read_text()
     # one offline page: the figure strip embedded, the failing cases listed, the command that made it

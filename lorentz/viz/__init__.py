@@ -1,1 +1,1 @@
-"""Drawing and reporting, attached by the command line: progress bar, Rerun recording, colour maps, the run report."""
+"""Drawing and reporting on plain arrays, attached by the command line: progress bar, the shared Rerun recorder (regimes subclass it), colour maps, plot geometry, the one HTML page writer, the run report hook."""
