@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import torch
 
-from robotics.manipulator6d.collision import ArmCollision, densify, resample, segment_point_distance
+from robotics.common.planning import resample_polyline
+from robotics.manipulator6d.collision import ArmCollision, densify, segment_point_distance
 from lorentz.geometry.cost import straight_paths
 from robotics.manipulator6d.paths import random_free, resample_keep_vertices
 from robotics.manipulator6d.kinematics import PAPER_ARM
@@ -78,7 +79,7 @@ def test_resampling_keeps_the_polyline():
         assert np.any(np.all(np.isclose(R, v, atol=1e-15), axis=1))
     # same polyline: same length, and points share out ~1:2 over the two segments
     assert np.isclose(np.linalg.norm(np.diff(R, axis=0), axis=1).sum(), 3.0, atol=1e-12)
-    r = resample(torch.from_numpy(P), 31)
+    r = resample_polyline(torch.from_numpy(P), 31)
     assert torch.allclose((r[1:] - r[:-1]).norm(dim=-1), torch.full((30,), 0.1, dtype=torch.float64), atol=1e-12)
 
 

@@ -1,6 +1,6 @@
 """The metric tabulated on a whole grid, and the exact shortest path of its graph (any d).
 
-A lazy A* (``planning.astar`` with ``LazyEdgeCosts``) prices only the nodes it expands; on a
+A lazy A* (``robotics.common.planning.astar`` with ``LazyEdgeCosts``) prices only the nodes it expands; on a
 learned metric whose cheap regions lure it sideways it can expand much of the grid one batch
 at a time.  When the grid is small enough to tabulate (at most 9⁶ = 531 441 joint configurations), it
 is cheaper to price it all at once and let a compiled Dijkstra search the whole graph:
@@ -15,11 +15,10 @@ is cheaper to price it all at once and let a compiled Dijkstra search the whole 
            the one an A* with an admissible heuristic returns, at C speed
 
 The node-averaged rule stands in for the midpoint rule sqrt(δᵀ G(m) δ), m = x_v + δ/2, of
-``planning.metric_cost``: it needs G at the nodes only (size evaluations instead of one per
+``robotics.common.planning.metric_cost``: it needs G at the nodes only (size evaluations instead of one per
 edge, ~36× fewer for the 6D ``pairs`` set).  Both are one-point-per-end quadratures of the
 same edge integral; they agree to O(|δ|²) where G is smooth, and neither sees an obstacle that
-lies wholly between two nodes.  ``benchmarks/bench_lattice6d.py`` measures how far apart
-they are on the learned 6D field.
+lies wholly between two nodes.
 """
 
 from __future__ import annotations

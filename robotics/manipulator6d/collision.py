@@ -28,7 +28,7 @@ import math
 import numpy as np
 import torch
 
-from robotics.common.planning import resample_polyline as resample  # the label's resampling (recorder.py imports it too)
+from robotics.common.planning import resample_polyline
 from robotics.manipulator6d.kinematics import PAPER_ARM, DHArm
 from robotics.manipulator6d.scene import LINK_RADIUS, SphereScene
 
@@ -106,7 +106,7 @@ class ArmCollision:
             t = torch.linspace(0.0, 1.0, points, dtype=torch.float64)
             pts = paths[:, :1] + t[None, :, None] * (paths[:, 1:] - paths[:, :1])
         else:
-            pts = torch.stack([resample(p, points) for p in paths])
+            pts = torch.stack([resample_polyline(p, points) for p in paths])
         return self.collides(pts).any(-1)
 
     def min_clearance(self, path: torch.Tensor, max_step: float = DENSE_STEP, chunk: int = 20_000) -> float:

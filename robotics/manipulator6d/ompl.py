@@ -38,14 +38,6 @@ def _ompl():
     return ob, og
 
 
-def ompl_available() -> bool:
-    try:
-        _ompl()
-        return True
-    except OMPLMissing:
-        return False
-
-
 @dataclass
 class PlanResult:
     path: np.ndarray | None  # (K+1, 6) from start to goal, None when unsolved

@@ -1,21 +1,21 @@
 """Joint-space planning on a learned 6D metric: initial paths priced by the metric (via-point
 candidates and/or A* on a joint grid), then geodesic refinement, with no collision information
-anywhere (the generic machinery is ``planning``); the path of least metric length wins.
+anywhere (the generic machinery is ``robotics.common.planning``); the path of least metric length wins.
 
 Via-point search (search 'via', the default).  Candidates are the straight segment and
 ``via`` = 512 two-leg polylines start → v → goal (v seeded: half uniform in [−π, π]⁶, half
 N(mid, 1 rad²) around the midpoint), each leg cut into ``via_pieces`` = 8 pieces and priced by
 the midpoint rule Σ sqrt(δᵀ G(m) δ) in one field call (513·16 points); the ``via_refine``
 cheapest are refined.  Why: on the joint grid (below) the learned metric's cheap regions lure
-A* into expanding thousands of nodes (5 000 on 9 of 12 suite queries, ~2 ms each in field
-calls), while one batched call prices 513 whole paths in ~0.13 s.
+A* into expanding thousands of nodes (the expansion limit on most suite queries), while one
+batched field call prices all 513 whole paths.
 
 Lattice search (search 'lattice').  The same grid, tabulated whole: G at every node in
 chunked field calls (8⁶ = 262 144 nodes when the start is off the symmetric grid, up to
-9⁶; ~4.5 s at ~17 µs a point), edge weights by the
-node-averaged rule sqrt(δᵀ ½(G_p + G_q) δ), and scipy's Dijkstra from the start (the
-graph's exact shortest path, which A* with an admissible heuristic would also return); see
-``lattice``.  It always finishes, where lazy A* (below) hits its expansion limit.
+9⁶), edge weights by the node-averaged rule sqrt(δᵀ ½(G_p + G_q) δ), and scipy's Dijkstra
+from the start (the graph's exact shortest path, which A* with an admissible heuristic would
+also return); see ``robotics.common.lattice``.  It always finishes, where lazy A* (below) hits
+its expansion limit.
 
 Searches combine: 'lattice+via' keeps the candidates of both and the path of least metric
 length wins (``Plan6D.per_search`` holds each search's own best final path).

@@ -20,11 +20,11 @@ coefficients need.  A readout at q itself (a 6D grid) could not transfer to new 
 the scene lives in 3D.  FK is exact and differentiable, so ∂G/∂q exists for the geodesic
 refinement.
 
-Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``arm_paths``),
+Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``robotics.manipulator6d.paths``),
 cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect paths are
 planned for moving links inflated by c, so they keep a distance ≥ c from the spheres (negatives and
 labels unchanged; c = 0, the default, is the paper); with ``paths.perturbed_negatives`` = f > 0 a
-share f of the training negatives are positives bent until they collide (``arm_paths``; the
+share f of the training negatives are positives bent until they collide (``robotics.manipulator6d.paths``; the
 held-out pools stay as in the paper, so ``separation`` compares across runs); 80 and 160 drawn
 per epoch without replacement;
 ``evaluate`` reports held-out costs and ``separation`` (mean negative / mean positive cost).
@@ -175,7 +175,7 @@ def make_field(cfg: Manipulator6DRun) -> MetricField:
 
 
 def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> dict:
-    """Everything that determines a pool, hashed into its cache key (``arm_paths.cache_key``)."""
+    """Everything that determines a pool, hashed into its cache key (``robotics.manipulator6d.paths.cache_key``)."""
     pc = cfg.paths
     seed = pc.seed(which)
     payload = {"scene": run_scene(cfg).to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg,

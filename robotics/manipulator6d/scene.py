@@ -18,7 +18,6 @@ a voxel still leaves a trace).  Shape (1, N, N, N), float32.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass
@@ -128,12 +127,6 @@ def resolve_scene(text: str) -> SphereScene:
     if text in BUILTIN:
         return BUILTIN[text]()
     return load_scene(text)
-
-
-def save_scene(scene: SphereScene, path: str | os.PathLike) -> Path:
-    path = Path(path)
-    path.write_text(json.dumps(scene.to_dict(), indent=1))
-    return path
 
 
 def grid_axis(n: int = VOXELS, box: tuple[float, float] = WORKSPACE_BOX) -> np.ndarray:

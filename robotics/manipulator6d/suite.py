@@ -1,5 +1,5 @@
 """The 6D zero-shot suite: L0–L5 sphere scenes from seeds, the learned planner, and the
-RRTConnect and straight-line baselines on the same queries (generic runner: ``suites``).
+RRTConnect and straight-line baselines on the same queries (generic runner: ``robotics.common.suites``).
 
 Levels (paper, section 6D; radii r ∈ [0.08, 0.18] unless stated):
   L0 baseline      T1 itself                                                        1
@@ -12,8 +12,7 @@ Sphere centers lie in the box with the whole sphere inside it, clear of the base
 
 A query (start, goal): two collision-free configurations whose straight joint path collides
 (dense check), and for which a collision-free path is known to exist: RRTConnect (seed of the
-case) finds one within ``certify_checks`` = 250 000 collision-checked configurations, about 2 s
-here (115 000–160 000 checks/s measured).  A budget of work rather than time makes the suite's queries the same
+case) finds one within ``certify_checks`` = 250 000 collision-checked configurations.  A budget of work rather than time makes the suite's queries the same
 on a fast or a loaded machine (a 2 s wall-clock budget, ``certify_checks`` = 0 with
 ``certify_seconds``, accepted another query for 1 of 91 cases in 7 of 13 runs on a loaded one).  About 12 % of T1's free configurations cannot reach an
 upright pose at all (joint limits without wrap-around split the free space), so an
@@ -21,7 +20,7 @@ uncertified "hard" query is most often unsolvable by any planner; scene and quer
 redrawn until certified, and the number of draws is recorded.
 
 Per scene:
-  pass            the learned planner's final path (``plan6d``: via-point candidates or A*, then
+  pass            the learned planner's final path (``robotics.manipulator6d.plan``: via-point candidates or A*, then
                   refinement; no collision information) is collision-free at joint steps ≤ 0.01 rad
   pass_20pt       the final path passes the paper's check: collision-free at 20 configurations
                   equally spaced in joint arc length (the training label; reported beside the

@@ -2,7 +2,7 @@
 
 Every obstacle is a closed set described either as a disk (``circles()``: (centre, radius)
 pairs) or as a union of simple polygons (``polygons()``: arrays (V, 2), counter-clockwise).
-The exact geometry on these two primitives lives in ``collision.py``.
+The exact geometry on these two primitives lives in ``robotics.planar2d.collision``.
 
 Obstacle types and their JSON form (angles in degrees, counter-clockwise, about the centre
 for rectangles, about the corner for L-shapes):
