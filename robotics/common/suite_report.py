@@ -19,7 +19,9 @@ from typing import Any, Callable
 
 from lorentz.train.checkpoint import load_field
 
-from robotics.common.suites import aggregate, run_suite, table_lines, write_suite_files
+from robotics.common.suite_files import write_suite_files
+from robotics.common.suite_tables import table_lines
+from robotics.common.suites import aggregate, run_suite
 
 
 def load_regime_field(ckpt, regime: str):
