@@ -18,7 +18,7 @@ import pytest
 from analysis.expansions import expansions, expansions_3p1
 from analysis.horizons import trapped_surfaces
 from analysis.references import parse_reference
-from analysis.sampled import SampledField, grid_axes, grid_points, sample_reference
+from analysis.sampled import SampledField, grid_axes, sample_reference
 from analysis.slicing import LiveGeometry, SliceGeometry
 from analysis.surfaces import StarSurface, basis, directions
 from analysis.validate import analyse_horizons

@@ -4,8 +4,8 @@
     regimes    lorentz.spacetime, robotics.*                        import the engine (and drawing)
     drawing    lorentz.viz                                          imports the engine
     analysis   analysis.*                                           imports the engine, regimes, drawing
-    commands   modules run as programs (a ``__main__`` block or ``__main__.py``) and the command-line
-               plumbing ``lorentz.cli``: only commands import them.
+    commands   modules run as programs (a ``__main__`` block or ``__main__.py``), the command-line
+               plumbing ``lorentz.cli`` and the scan command ``lorentz.scan``: only commands import them.
 
 No cycles; a regime imports no other regime (robotics.common is shared by both robot regimes).
 """
@@ -65,7 +65,7 @@ GRAPH = _graph()
 
 
 def _is_command(name: str) -> bool:
-    if name.endswith("__main__") or name == "lorentz.cli":
+    if name.endswith("__main__") or name in ("lorentz.cli", "lorentz.scan"):
         return True
     tree = ast.parse(MODULES[name].read_text())
     return any(isinstance(n, ast.If) and isinstance(n.test, ast.Compare) and isinstance(n.test.left, ast.Name)

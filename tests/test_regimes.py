@@ -33,7 +33,7 @@ TINY = {
                          "--set", "feature_dim=4", "--set", "epochs=2"],
                         [sys.executable, "-m", "analysis.horizon", "{ckpt}", "--resolution", "9", "--slices", "2",
                          "--json", "{out}/horizon.json"]),
-    "planar2d": (["--scene", "T1", "--set", "n_pos=40", "--set", "n_neg=80", "--set", "batch_pos=20", "--set", "batch_neg=40",
+    "planar2d": (["--scene", "T1", "--set", "batch_pos=20", "--set", "batch_neg=40", "--set", "n_pos=40", "--set", "n_neg=80",
                   "--set", "eval_pos=10", "--set", "eval_neg=20", "--set", "epochs=2"],
                  [sys.executable, "-m", "robotics", "suite", "{ckpt}", "--out", "{out}/suite", "--levels", "L1",
                   "--counts", "1", "--test-paths", "10,10", "--no-figures"]),
@@ -41,7 +41,7 @@ TINY = {
                        "--set", "n_neg=48", "--set", "eval_pos=12", "--set", "eval_neg=24", "--set", "epochs=2",
                        "--set", "plan_seconds=0.2", "--set", "simplify_seconds=0.02"],
                       [sys.executable, "-m", "robotics", "suite6d", "{ckpt}", "--out", "{out}/suite", "--levels", "L0",
-                       "--counts", "1", "--test-paths", "10,10", "--no-figures"]),
+                       "--counts", "1", "--test-paths", "10", "--no-figures"]),
 }
 
 

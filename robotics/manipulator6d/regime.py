@@ -231,6 +231,6 @@ class Manipulator6DTask(PooledTask):
 MANIPULATOR6D = Regime("manipulator6d", Manipulator6DRun, manipulator6d, Manipulator6DTask, make_field,
                        "6D Riemannian joint space of a 6-DOF arm, zero-shot sphere avoidance from one scene",
                        program="robotics",
-                       recorders=("robotics.planar2d.recorder:recorder_factory", "robotics.manipulator6d.recorder:recorder_factory"),
+                       recorders=("robotics.common.recorder:recorder_factory", "robotics.manipulator6d.recorder:recorder_factory"),
                        report="robotics.manipulator6d.recorder:write_report",
                        scene_option="robotics.manipulator6d.regime:scene_spec", run_sets=("paths.pool_dir={out}/pools",))

@@ -115,5 +115,5 @@ class Planar2DTask(PooledTask):
 
 PLANAR2D = Regime("planar2d", Planar2DRun, planar2d, Planar2DTask, make_field,
                   "2D Riemannian, zero-shot obstacle avoidance from one scene",
-                  program="robotics", recorders=("robotics.planar2d.recorder:recorder_factory",),
+                  program="robotics", recorders=("robotics.common.recorder:recorder_factory",),
                   report="lorentz.viz.report:write_report", scene_option="robotics.planar2d.scene:scene_spec")

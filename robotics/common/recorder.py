@@ -1,5 +1,5 @@
-"""The Rerun recorder of a Riemannian configuration space (the planar 2D regime; the 6D arm's
-joint-space field uses it too): what ``lorentz.viz.recording.TrainingRecorder`` records, and
+"""The Rerun recorder of a Riemannian configuration space (the planar 2D regime and the 6D arm's
+joint-space field): what ``lorentz.viz.recording.TrainingRecorder`` records, and
 
   field/plane/value     ``Image`` of ½·log det G over (x⁰, x¹) (viridis; the other coordinates
                         0), its float64 ``Tensor`` and the rubber sheet
