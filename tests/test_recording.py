@@ -21,7 +21,7 @@ from lorentz.spacetime.paths import PathConfig, ingoing_paths, outgoing_paths  #
 from lorentz.spacetime.recorder import SpacetimeRecorder  # noqa: E402
 from lorentz.train.loop import TrainConfig, new_state, train  # noqa: E402
 from rerun_reader import read_recording  # noqa: E402
-from robotics.planar2d.recorder import PlanarRecorder  # noqa: E402
+from robotics.common.recorder import PlanarRecorder  # noqa: E402
 
 FAST = ["n_pos=24", "n_neg=48", "eval_paths=32", "segments=8", "cnn_hidden=8", "mlp_hidden=16",
         "feature_dim=8"]

@@ -5,7 +5,7 @@ and draws its own field views (``log_field``), sampled paths (``log_paths``) and
 views (``field_views`` / ``extra_tabs`` / ``paths_view``):
 
   lorentz.spacetime.recorder     Lorentzian spacetimes: G_tt(r) profile, G_tt plane, horizon ring
-  robotics.planar2d.recorder     Riemannian configuration spaces: ½ log det G, unit-cost ellipses
+  robotics.common.recorder       Riemannian configuration spaces: ½ log det G, unit-cost ellipses
 
 One ``rr.RecordingStream`` per run (application id ``lorentz``).  Everything is logged on
 the sequence timeline ``epoch`` (epochs completed; 0 is the field before training):

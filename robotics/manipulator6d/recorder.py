@@ -1,7 +1,7 @@
 """Training outputs of the 6D regime: a Rerun recording and an HTML report.
 
 ``ArmRecorder`` (an Observer) writes DIR/arm.rrd, beside the field recorder's DIR/train.rrd
-(``robotics.planar2d.recorder``):
+(``robotics.common.recorder``):
   metrics/<key>         Scalars of every finite metric, on the ``epoch`` timeline
   world/spheres         the training scene's spheres (Points3D with radii), static
   world/positive/i      the arm (LineStrips3D through the frame origins) at 8 configurations
