@@ -172,14 +172,9 @@ def run_row(ckpt: Path, validator: dict | None) -> dict:
 
 
 def paper_row(row: dict):
-    from lorentz.spacetime.paper import PAPER_DECAY, PAPER_LC
+    from lorentz.spacetime.paper import paper_row as lookup
 
-    c = row["clamp"]
-    if row["regime"] == "btz3d" and c.get("L_c") == 6.0 and c.get("L_f") == 0.5:
-        return "decay", PAPER_DECAY.get((c.get("w"), c.get("r_tr")))
-    if row["regime"] == "schwarzschild4d" and c.get("w") == 0.01 and c.get("r_tr") == 0.2 and c.get("L_f") == 0.5:
-        return "lc", PAPER_LC.get(c.get("L_c"))
-    return None, None
+    return lookup(row["regime"], row["clamp"])
 
 
 def _ours(row: dict) -> tuple:
