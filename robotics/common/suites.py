@@ -17,6 +17,7 @@ Statistics (``Stat.how``):
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable
@@ -110,3 +111,29 @@ def select_levels(known: Iterable[Level], names: Iterable[str], counts: Iterable
 def level_seed(base: int, level_index: int, case_index: int) -> int:
     """The seed of one case: independent streams per (suite seed, level, case)."""
     return int(np.random.SeedSequence([base, level_index, case_index]).generate_state(1)[0])
+
+
+def query_key(row: dict) -> tuple:
+    """What makes two suite rows the same query: level, index, start, goal."""
+    return row["level"], row["index"], tuple(row["start"]), tuple(row["goal"])
+
+
+def compare_results(results: dict[str, dict]) -> tuple[int, list[dict]]:
+    """Suite results (suite.json dicts) side by side: (number of queries common to all, one
+    summary per result: queries, passes, pass rate, and pass rate on the common queries).
+    Queries are certified by RRTConnect within a wall-clock budget, so a loaded machine can
+    accept a different query for a case; comparisons of variants are fair on the common ones."""
+    if not results:
+        raise ValueError("give at least one suite result")
+    common = set.intersection(*[{query_key(r) for r in res["rows"]} for res in results.values()])
+    out = []
+    for name, res in results.items():
+        rows = res["rows"]
+        on = [r for r in rows if query_key(r) in common]
+        sep = [r["separation"] for r in rows if math.isfinite(r.get("separation", math.nan))]
+        out.append({"name": name, "queries": len(rows), "pass": sum(bool(r["pass"]) for r in rows),
+                    "pass_pct": 100.0 * float(np.mean([bool(r["pass"]) for r in rows])) if rows else math.nan,
+                    "common_pass": sum(bool(r["pass"]) for r in on),
+                    "common_pct": 100.0 * float(np.mean([bool(r["pass"]) for r in on])) if on else math.nan,
+                    "median_sep": float(np.median(sep)) if sep else math.nan})
+    return len(common), out
