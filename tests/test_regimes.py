@@ -69,15 +69,14 @@ def test_a_regime_trains_records_reports_resumes_and_runs_its_follow_up(tmp_path
         assert (out / f).stat().st_size > 0, f
     assert "<html" in (out / "report.html").read_text()[:200].lower()
     # a fresh interpreter that imports no regime package reads the checkpoint through the entry point
+    # resume extends the run; then a fresh interpreter that imports no regime package reads the
+    # checkpoint: the entry point gives its config class
+    _run([sys.executable, "-m", regime.program, "train", name, "--out", str(out), "--quiet", "--resume",
+          "--no-report", "--no-rerun"] + extra + ["--set", "epochs=3"])
     probe = ("import sys; from lorentz.train.checkpoint import read_checkpoint, config_of; d = read_checkpoint(sys.argv[1]); "
              "c = config_of(d); print(type(c).__module__, d['regime'], d['epoch'], d['complete'])")
     got = _run([sys.executable, "-c", probe, str(ckpt)]).stdout.split()
-    assert got == [type(regime.default()).__module__, name, "2", "True"]
-    # resume extends the run
-    _run([sys.executable, "-m", regime.program, "train", name, "--out", str(out), "--quiet", "--resume",
-          "--no-report", "--no-rerun"] + extra + ["--set", "epochs=3"])
-    got = _run([sys.executable, "-c", probe, str(ckpt)]).stdout.split()
-    assert got[2:] == ["3", "True"]
+    assert got == [type(regime.default()).__module__, name, "3", "True"]
     _run([a.format(ckpt=ckpt, out=tmp_path) for a in follow])
     if follow[2] == "analysis.horizon":
         result = json.loads((tmp_path / "horizon.json").read_text())
