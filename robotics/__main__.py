@@ -18,28 +18,11 @@ import json
 import os
 import shlex
 import sys
-import time
-from functools import partial
 from pathlib import Path
 
 from lorentz.cli import add_train_arguments, guarded, run_sets, run_training, summary_lines, train_options
 from lorentz.train.config import describe
-from lorentz.train.regime import get_regime
-
-from robotics.common.suite_report import SuiteSpec, add_suite_arguments, suite_options, suite_report
-from robotics.manipulator6d import plan as plan6d
-from robotics.manipulator6d.reproduce import SUITE as SUITE6D
-from robotics.planar2d import plan as plan2d
-from robotics.planar2d.reproduce import SUITE as SUITE2D
-
-# (suite command, its help, reproduce command, its help, the suite) for each robot regime
-SUITES = (
-    ("suite", "the planar zero-shot suite L1-L5 with baselines and Fig. 2",
-     "reproduce2d", "train planar2d on T1 (paper settings) and run the suite", SUITE2D),
-    ("suite6d", "the 6D zero-shot suite L0-L5 with the RRTConnect baseline and Fig. 3",
-     "reproduce6d", "train manipulator6d on T1 (paper settings), then suite6d", SUITE6D),
-)
-
+from lorentz.train.regime import get_regime, load_object, regime_names
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m robotics", description=__doc__,
@@ -51,17 +34,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_train_arguments(t)
     t.set_defaults(run=_train_command)
 
-    plan2d.add_command(sub)
-    plan6d.add_command(sub)
-    for suite_cmd, suite_help, reproduce_cmd, reproduce_help, spec in SUITES:
-        s = sub.add_parser(suite_cmd, help=suite_help)
-        s.add_argument("ckpt")
-        add_suite_arguments(s, spec)
-        s.set_defaults(run=partial(_suite, spec))
-        r = sub.add_parser(reproduce_cmd, help=reproduce_help)
-        add_train_arguments(r)
-        add_suite_arguments(r, spec, out=False)
-        r.set_defaults(run=partial(_reproduce, spec))
+    host = argparse.Namespace(train=_train, print_run=_print_run, add_train_arguments=add_train_arguments)
+    for name in regime_names():  # each robot regime adds its own plan / suite / reproduce commands
+        regime = get_regime(name)
+        if regime.program == "robotics":
+            for ref in regime.commands:
+                load_object(ref)(sub, host)
 
     cm = sub.add_parser("compare", help="suite results side by side, with pass rates on the queries they share")
     cm.add_argument("suites", nargs="+", metavar="SUITE", help="a suite directory (suite.json) or suite.json")
@@ -91,28 +69,6 @@ def _train_command(args) -> int:
     get_regime(args.regime)
     state, ckpt = _train(args.regime, args, args.scene)
     _print_run(state, ckpt)
-    return 0
-
-
-def _suite(spec: SuiteSpec, args) -> int:
-    out = Path(args.out)
-    result = suite_report(spec, args.ckpt, out, suite_options(spec, args), figures=not args.no_figures,
-                          quiet=args.quiet, command=args.command_line)
-    spec.print_result(result, out, None)
-    return 0
-
-
-def _reproduce(spec: SuiteSpec, args) -> int:
-    """Train the spec's regime on its scene (paper settings), then its suite into OUT/reproduce_dir."""
-    opts = suite_options(spec, args)
-    t0 = time.perf_counter()
-    state, ckpt = _train(spec.regime, args, spec.train_scene)
-    train_s = time.perf_counter() - t0
-    _print_run(state, ckpt)
-    out = Path(args.out) / spec.reproduce_dir
-    result = suite_report(spec, ckpt, out, opts, figures=not args.no_figures, quiet=args.quiet,
-                          train_seconds=train_s, command=args.command_line)
-    spec.print_result(result, out, train_s)
     return 0
 
 

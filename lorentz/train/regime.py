@@ -46,7 +46,10 @@ class Regime:
     report: ``"module:function"``; function(out_dir, ckpt, options) → Path | None, after training.
     scene_option: ``"module:function"`` translating ``--scene VALUE`` into the config's ``scene``.
     run_sets: ``--set`` values that depend on the run directory, formatted with ``out``
-    (e.g. ``"paths.pool_dir={out}/pools"``)."""
+    (e.g. ``"paths.pool_dir={out}/pools"``).
+    commands: ``"module:function"``; function(subparsers, host) adds the regime's own subcommands
+    (plan, suite, reproduce) to its program's command line; host gives the program's ``train`` and
+    ``print_run``."""
 
     name: str
     config_cls: type
@@ -59,11 +62,12 @@ class Regime:
     report: str | None = None
     scene_option: str | None = None
     run_sets: tuple[str, ...] = ()
+    commands: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.isidentifier():
             raise ValueError(f"a regime name must be an identifier, got {self.name!r}")
-        for ref in self.recorders + tuple(r for r in (self.report, self.scene_option) if r):
+        for ref in self.recorders + self.commands + tuple(r for r in (self.report, self.scene_option) if r):
             if ":" not in ref:
                 raise ValueError(f"regime {self.name}: {ref!r} is not of the form 'module:attribute'")
 

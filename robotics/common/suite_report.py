@@ -37,7 +37,8 @@ class SuiteSpec:
     """A regime's suite, as data.
 
     regime / train_scene: the checkpoint's regime, and the scene its reproduce command trains on.
-    format / title / command: suite.json's "format", the page title, the suite command's name.
+    format / title / command: suite.json's "format", the page title, the suite command's name;
+    help / reproduce_command / reproduce_help: the command-line help and the reproduce command.
     levels / counts: the default levels and scenes per level of the command line.
     paper: the paper's values per level; stats(options): the table's statistics, for the
     suite's options as a dict (as in suite.json).
@@ -63,6 +64,9 @@ class SuiteSpec:
     add_arguments: Callable[[Any], None]
     options: Callable[[Any, tuple[str, ...], tuple[int, ...] | None], Any]
     print_result: Callable[[dict, Path, float | None], None]
+    help: str = ""
+    reproduce_command: str = ""
+    reproduce_help: str = ""
     overwrite: bool = False
     rows_file: bool = False
     train_scene: str = "T1"
@@ -165,3 +169,40 @@ def suite_options(spec: SuiteSpec, args):
     opts = spec.options(args, levels, counts)
     opts.levels_used()  # validates
     return opts
+
+
+# --- the suite and reproduce commands of a regime ------------------------------------------------
+
+def add_suite_commands(sub, spec: SuiteSpec, host) -> None:
+    """``spec.command CKPT --out DIR …`` and ``spec.reproduce_command --out DIR …`` on the
+    subparsers ``sub``; host: the program's ``train(regime, args, scene)`` and ``print_run``."""
+    s = sub.add_parser(spec.command, help=spec.help)
+    s.add_argument("ckpt")
+    add_suite_arguments(s, spec)
+    s.set_defaults(run=lambda args: _suite(spec, args))
+    r = sub.add_parser(spec.reproduce_command, help=spec.reproduce_help)
+    host.add_train_arguments(r)
+    add_suite_arguments(r, spec, out=False)
+    r.set_defaults(run=lambda args: _reproduce(spec, host, args))
+
+
+def _suite(spec: SuiteSpec, args) -> int:
+    out = Path(args.out)
+    result = suite_report(spec, args.ckpt, out, suite_options(spec, args), figures=not args.no_figures,
+                          quiet=args.quiet, command=args.command_line)
+    spec.print_result(result, out, None)
+    return 0
+
+
+def _reproduce(spec: SuiteSpec, host, args) -> int:
+    """Train the spec's regime on its scene (paper settings), then its suite into OUT/reproduce_dir."""
+    opts = suite_options(spec, args)
+    t0 = time.perf_counter()
+    state, ckpt = host.train(spec.regime, args, spec.train_scene)
+    train_s = time.perf_counter() - t0
+    host.print_run(state, ckpt)
+    out = Path(args.out) / spec.reproduce_dir
+    result = suite_report(spec, ckpt, out, opts, figures=not args.no_figures, quiet=args.quiet,
+                          train_seconds=train_s, command=args.command_line)
+    spec.print_result(result, out, train_s)
+    return 0

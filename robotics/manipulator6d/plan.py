@@ -325,7 +325,8 @@ def plan_config(args, **given) -> PlanConfig:
     return apply_overrides(PlanConfig(search=args.search, **given), args.plan)
 
 
-def add_command(sub) -> None:
+def add_command(sub, host=None) -> None:
+    """The plan command (``Regime.commands``; host unused)."""
     p = sub.add_parser("plan6d", help="plan a joint path on a trained manipulator6d field (no collision info)")
     p.add_argument("ckpt")
     p.add_argument("--scene", required=True, help="sphere scene JSON file or a built-in name (T1)")

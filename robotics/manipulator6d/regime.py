@@ -233,4 +233,5 @@ MANIPULATOR6D = Regime("manipulator6d", Manipulator6DRun, manipulator6d, Manipul
                        program="robotics",
                        recorders=("robotics.common.recorder:recorder_factory", "robotics.manipulator6d.recorder:recorder_factory"),
                        report="robotics.manipulator6d.recorder:write_report",
-                       scene_option="robotics.manipulator6d.regime:scene_spec", run_sets=("paths.pool_dir={out}/pools",))
+                       scene_option="robotics.manipulator6d.regime:scene_spec", run_sets=("paths.pool_dir={out}/pools",),
+                       commands=("robotics.manipulator6d.plan:add_command", "robotics.manipulator6d.reproduce:add_commands"))

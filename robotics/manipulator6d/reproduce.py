@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from robotics.common.suite_report import SuiteSpec, load_regime_field, print_table
+from robotics.common.suite_report import SuiteSpec, add_suite_commands, load_regime_field, print_table
 from robotics.manipulator6d.plan import add_plan_arguments, plan_config
 from robotics.manipulator6d.suite import PAPER, Evaluator6D, SuiteOptions6D, figure_cases, suite_stats
 
@@ -75,4 +75,11 @@ SUITE = SuiteSpec(
     stats=lambda options: suite_stats(tuple(options["compare"]), options["plan"]["search"]),
     evaluator=lambda field, cfg, opts: Evaluator6D(field, opts),
     figures=_figures, progress_line=_progress_line, rows_file=True,
-    add_arguments=_add_arguments, options=_options, print_result=_print_result, reproduce_dir="suite")
+    add_arguments=_add_arguments, options=_options, print_result=_print_result, reproduce_dir="suite",
+    help="the 6D zero-shot suite L0-L5 with the RRTConnect baseline and Fig. 3", reproduce_command="reproduce6d",
+    reproduce_help="train manipulator6d on T1 (paper settings), then suite6d")
+
+
+def add_commands(sub, host) -> None:
+    """This regime's suite and reproduce commands (``Regime.commands``)."""
+    add_suite_commands(sub, SUITE, host)

@@ -12,7 +12,8 @@ import torch
 from robotics.planar2d.scene import check_in_world, load_scene
 
 
-def add_command(sub) -> None:
+def add_command(sub, host=None) -> None:
+    """The plan command (``Regime.commands``; host unused)."""
     p = sub.add_parser("plan2d", help="plan a path on a trained planar field (no obstacle knowledge)")
     p.add_argument("ckpt")
     p.add_argument("--scene", required=True, help="scene JSON file or a built-in name (T1)")

@@ -116,4 +116,5 @@ class Planar2DTask(PooledTask):
 PLANAR2D = Regime("planar2d", Planar2DRun, planar2d, Planar2DTask, make_field,
                   "2D Riemannian, zero-shot obstacle avoidance from one scene",
                   program="robotics", recorders=("robotics.common.recorder:recorder_factory",),
-                  report="lorentz.viz.report:write_report", scene_option="robotics.planar2d.scene:scene_spec")
+                  report="lorentz.viz.report:write_report", scene_option="robotics.planar2d.scene:scene_spec",
+                  commands=("robotics.planar2d.plan:add_command", "robotics.planar2d.reproduce:add_commands"))

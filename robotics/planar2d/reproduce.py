@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from robotics.common.suite_report import SuiteSpec, ints, load_regime_field, print_table
+from robotics.common.suite_report import SuiteSpec, add_suite_commands, ints, load_regime_field, print_table
 from robotics.planar2d.suite import PAPER, STATS, Evaluator2D, SuiteOptions, hard_cases
 
 
@@ -74,4 +74,11 @@ SUITE = SuiteSpec(
     levels=SuiteOptions().levels, counts=SuiteOptions().counts, paper=PAPER, stats=lambda options: STATS,
     evaluator=lambda field, cfg, opts: Evaluator2D(field, opts, cfg.pools.clearance),
     figures=_figures, progress_line=_progress_line, overwrite=True,
-    add_arguments=_add_arguments, options=_options, print_result=_print_result)
+    add_arguments=_add_arguments, options=_options, print_result=_print_result,
+    help="the planar zero-shot suite L1-L5 with baselines and Fig. 2", reproduce_command="reproduce2d",
+    reproduce_help="train planar2d on T1 (paper settings) and run the suite")
+
+
+def add_commands(sub, host) -> None:
+    """This regime's suite and reproduce commands (``Regime.commands``)."""
+    add_suite_commands(sub, SUITE, host)
