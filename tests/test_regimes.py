@@ -1,7 +1,7 @@
 """One battery that every registered regime goes through, by its own documented commands.
 
 For each regime found through the ``lorentz.regimes`` entry points: ``python -m PROGRAM train``
-with tiny settings writes ckpt.pt, train.rrd and report.html; a fresh interpreter that imports no
+with tiny settings writes ckpt.pt, train.rrd (read back) and report.html; a fresh interpreter that imports no
 regime package loads the checkpoint (the entry point finds its config class) and rebuilds the same
 field; ``--resume --set epochs=…`` continues it; the follow-up command each regime documents runs
 on it (the validator for a spacetime, the zero-shot suite for a robot).  A new regime that is not
@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from lorentz.train.regime import get_regime, regime_names
+from rerun_reader import read_recording
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -68,6 +69,10 @@ def test_a_regime_trains_records_reports_resumes_and_runs_its_follow_up(tmp_path
     for f in ("ckpt.pt", "train.rrd", "report.html"):
         assert (out / f).stat().st_size > 0, f
     assert "<html" in (out / "report.html").read_text()[:200].lower()
+    # the recording read back: the loss of every epoch, 1 and 2, and a view of the field
+    rec = read_recording(out / "train.rrd")
+    assert [e for e, _ in rec["/metrics/loss"]["Scalars:scalars"]] == [1, 2]
+    assert any(path.startswith("/field") for path in rec)
     # a fresh interpreter that imports no regime package reads the checkpoint through the entry point
     # resume extends the run; then a fresh interpreter that imports no regime package reads the
     # checkpoint: the entry point gives its config class
