@@ -80,3 +80,22 @@ def test_cli_errors_are_one_line(tmp_path, args, msg):
     assert r.returncode == 2
     assert msg in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_the_scan_command_trains_validates_and_tabulates_its_cells(tmp_path, monkeypatch, capsys):
+    # one cell of Table 2 at tiny settings, through the scan's worker pool and the validator program
+    import json
+
+    from lorentz import __main__ as lorentz_main
+    from lorentz import scan
+
+    one = scan.decay_jobs([0])[:1]
+    monkeypatch.setattr(scan, "decay_jobs", lambda seeds: one)
+    assert lorentz_main.main(["scan", "decay", "--out", str(tmp_path), "--workers", "1"] +
+                             [a for s in FAST + ["epochs=2"] for a in ("--set", s)]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert len(table) == 2 and table[1].split()[:3] == ["0.08", "0.35", "0"]
+    result = json.loads((tmp_path / "scan.json").read_text())
+    (row,) = result["rows"]
+    assert row["tag"] == one[0].tag and row["validator"]["schema"] == "lorentz-horizon/2"
+    assert (tmp_path / one[0].tag / "ckpt.pt").exists()
