@@ -358,12 +358,6 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
 
 # ---------------------------------------------------------------- command line
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit 2
-        print(f"error: {message}", file=sys.stderr)
-        raise SystemExit(2)
-
-
 def _times(text: str) -> list[float]:
     try:
         return [float(v) for v in text.split(",") if v.strip()]
@@ -372,7 +366,9 @@ def _times(text: str) -> list[float]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m analysis.horizon", description="Validate a Lorentzian metric field: horizon verdict "
+    from lorentz.cli import Parser
+
+    p = Parser(prog="python -m analysis.horizon", description="Validate a Lorentzian metric field: horizon verdict "
                 "and physics checks for a checkpoint, a sampled field (.npz) or a named reference.")
     p.add_argument("source", help="checkpoint file, sampled field .npz, or reference e.g. schwarzschild-ks:M=0.15 "
                    f"(forms: {', '.join(sorted(FORMS))})")
@@ -417,42 +413,39 @@ def _check_options(args) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from lorentz.train.checkpoint import CheckpointError
-    from lorentz.train.config import ConfigError
+    """The command: one line ``error: …`` and exit 2 for any bad input (``lorentz.cli.guarded``)."""
+    from lorentz.cli import guarded
+
+    return guarded(_main)(argv)
+
+
+def _main(argv: list[str] | None) -> int:
+    from lorentz.train.files import write_text_atomic
 
     args = build_parser().parse_args(argv)
-    try:
-        import torch
+    import torch
 
-        torch.set_num_threads(max(1, args.threads))
-        _check_options(args)
-        res, sf = analyse_field(args.source, resolution=args.resolution, slices=args.slices, times=args.times,
-                                device=args.device, margin=args.margin, zero_tol=args.zero_tol,
-                                static_tol=args.static_tol, symmetry_samples=args.symmetry_samples, paths=args.paths,
-                                seed=args.seed, fit_core=args.fit_core, save_field=args.save_field)
-        text = json.dumps(res, indent=2, allow_nan=False)
-        if args.json_out not in (None, "-"):
-            Path(args.json_out).write_text(text + "\n")
-        if args.rerun is not None:
-            from analysis.recording import log_analysis
+    torch.set_num_threads(max(1, args.threads))
+    _check_options(args)
+    res, sf = analyse_field(args.source, resolution=args.resolution, slices=args.slices, times=args.times,
+                            device=args.device, margin=args.margin, zero_tol=args.zero_tol,
+                            static_tol=args.static_tol, symmetry_samples=args.symmetry_samples, paths=args.paths,
+                            seed=args.seed, fit_core=args.fit_core, save_field=args.save_field)
+    text = json.dumps(res, indent=2, allow_nan=False)
+    if args.json_out not in (None, "-"):
+        write_text_atomic(Path(args.json_out), text + "\n")
+    if args.rerun is not None:
+        from analysis.recording import log_analysis
 
-            log_analysis(res, sf, args.rerun, source=str(args.source))
-        if args.html is not None:
-            import shlex
+        log_analysis(res, sf, args.rerun, source=str(args.source))
+    if args.html is not None:
+        import shlex
 
-            from lorentz.train.files import write_text_atomic
+        from analysis.field_page import field_report
 
-            from analysis.field_page import field_report
-
-            argv_used = sys.argv[1:] if argv is None else list(argv)
-            write_text_atomic(Path(args.html), field_report(str(args.source), res, sf, command=shlex.join(
-                ["python", "-m", "analysis.horizon", *argv_used])))
-    except (FieldError, ReferenceError, CheckpointError, ConfigError) as e:
-        print(f"error: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}", file=sys.stderr)
-        return 2
-    except OSError as e:
-        print(f"error: {e.strerror or e}: {e.filename or ''}".rstrip(": "), file=sys.stderr)
-        return 2
+        argv_used = sys.argv[1:] if argv is None else list(argv)
+        write_text_atomic(Path(args.html), field_report(str(args.source), res, sf, command=shlex.join(
+            ["python", "-m", "analysis.horizon", *argv_used])))
     try:
         print(text if args.json_out == "-" else "\n".join(summary_lines(res)), flush=True)
     except BrokenPipeError:  # e.g. piped into head

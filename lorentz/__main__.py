@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from lorentz.cli import add_train_arguments, guarded, run_training, summary_lines, train_options
+from lorentz.cli import Parser, add_train_arguments, guarded, run_training, summary_lines, train_options
 from lorentz.train.config import describe
 from lorentz.train.regime import get_regime, regime_names
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m lorentz", description=__doc__)
+    p = Parser(prog="python -m lorentz", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a regime")
     t.add_argument("regime", help="one of: " + ", ".join(regime_names()))

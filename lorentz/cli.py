@@ -7,20 +7,24 @@ run's checkpoint is written atomically every ``checkpoint_every`` epochs.
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
+import signal
 import sys
+import threading
 from pathlib import Path
 from typing import Any, Callable
 
 
 from lorentz.train.checkpoint import CheckpointError, CheckpointWriter, build_field, read_checkpoint, resume_state, config_of
-from lorentz.train.config import ConfigError, apply_overrides
+from lorentz.train.config import ConfigError, apply_overrides, describe
+from lorentz.train.files import RunLock
 from lorentz.viz.progress import ProgressBar
 from lorentz.train.regime import get_regime, load_object
 from lorentz.train.loop import Observer, new_state, resolve_device, train
 
-USER_ERRORS = (CheckpointError, ConfigError, FileNotFoundError, ValueError, KeyError, FloatingPointError)
+USER_ERRORS = (CheckpointError, ConfigError, OSError, ValueError, KeyError, FloatingPointError, MemoryError)
 
 def fail(message: str, code: int = 2) -> None:
     print(f"error: {message}", file=sys.stderr)
@@ -30,20 +34,49 @@ def fail(message: str, code: int = 2) -> None:
 def user_error_text(e: BaseException) -> str:
     if isinstance(e, KeyError):
         return str(e.args[0]) if e.args else "unknown key"
+    if isinstance(e, OSError) and not isinstance(e, FileNotFoundError) and e.strerror:
+        return f"{e.filename}: {e.strerror}" if e.filename else e.strerror
+    if isinstance(e, MemoryError):
+        return "not enough memory for this request" + (f" ({e})" if str(e) else "")
     return str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse under the house rule: a usage error is one line ``error: …`` and exit 2 (no usage
+    block); sub-commands made by ``add_subparsers`` are Parsers too."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        fail(f"{self.prog}: {message}")
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise _Terminated()
+
+
 def guarded(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | None], int]:
-    """Wrap a CLI main: user errors become one line and exit 2; Ctrl-C exits 130."""
+    """Wrap a CLI main: user errors (bad values, files, memory) become one line and exit 2; Ctrl-C
+    exits 130 and SIGTERM 143, each with one line (the last checkpoint is complete: it is written
+    atomically)."""
 
     def run(argv=None) -> int:
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, _on_sigterm)
         try:
             return main(argv)
         except USER_ERRORS as e:
             fail(user_error_text(e))
-        except KeyboardInterrupt:
-            print("interrupted; the last checkpoint is kept (use --resume)", file=sys.stderr)
-            raise SystemExit(130)
+        except KeyboardInterrupt as e:
+            what = "terminated" if isinstance(e, _Terminated) else "interrupted"
+            print(f"{what}; the last checkpoint is kept (use --resume)", file=sys.stderr)
+            raise SystemExit(143 if isinstance(e, _Terminated) else 130)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
         return 0
 
     return run
@@ -99,21 +132,45 @@ def run_training(regime_name: str, out: str | os.PathLike, sets: list[str] = (),
     written after it where options["report"] is true (the command line's ``train_options``)."""
     options = dict(options or {})
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a directory")
+    with RunLock(out):
+        return _train_locked(regime_name, out, list(sets), resume, force, device, quiet, options, base_config)
+
+
+# keys --resume may change: they neither shape the weights nor change what the run means
+RESUMABLE = ("train.epochs", "train.checkpoint_every", "train.eval_every", "train.device", "paths.pool_dir")
+
+
+def resume_changes(old: Any, new: Any) -> list[str]:
+    """``key: old → new`` for every configuration leaf that differs and --resume may not change."""
+    before, after = dict(describe(old)), dict(describe(new))
+    return [f"{k}: {before.get(k)!r} → {after.get(k)!r}" for k in sorted(set(before) | set(after))
+            if before.get(k) != after.get(k) and k not in RESUMABLE]
+
+
+def _train_locked(regime_name, out: Path, sets, resume, force, device, quiet, options, base_config):
     ckpt = out / "ckpt.pt"
     if ckpt.exists() and not (resume or force):
         data = read_checkpoint(ckpt)
         raise ValueError(f"{ckpt} exists (epoch {data['epoch']}); pass --resume to continue or --force to start over")
-    if resume and ckpt.exists():
+    if resume and not ckpt.exists():
+        raise ValueError(f"--resume: there is no checkpoint {ckpt} to continue (leave out --resume to start a run)")
+    if resume:
         data = read_checkpoint(ckpt)
         if data["regime"] != regime_name:
             raise ValueError(f"{ckpt} holds a {data['regime']} run, not {regime_name}")
-        cfg = prepare_config(regime_name, list(sets), device, base=config_of(data))
+        old = config_of(data)
+        cfg = prepare_config(regime_name, sets, device, base=old)
+        changed = resume_changes(old, cfg)
+        if changed:
+            raise ValueError(f"--resume cannot change {'; '.join(changed)} (only {', '.join(RESUMABLE)} may change; "
+                             "start a new run in another --out)")
         state = resume_state(ckpt, resolve_device(cfg.train.device), cfg)
     else:
-        cfg = prepare_config(regime_name, list(sets), device, base=base_config)
+        cfg = prepare_config(regime_name, sets, device, base=base_config)
         dev = resolve_device(cfg.train.device)
         state = new_state(cfg, build_field(cfg), dev)
-    out.mkdir(parents=True, exist_ok=True)
     regime = get_regime(regime_name)
     task = regime.make_task(cfg)
     observers: list[Observer] = [ProgressBar(regime_name, disable=quiet),

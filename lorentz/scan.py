@@ -59,7 +59,7 @@ def _work(args) -> tuple[str, dict]:
         data = read_checkpoint(ckpt)
         if data.get("complete"):
             return job.tag, data["history"][-1]
-    state, _ = run_training(job.regime, ckpt.parent, list(job.sets) + list(extra), resume=True, quiet=True,
+    state, _ = run_training(job.regime, ckpt.parent, list(job.sets) + list(extra), resume=ckpt.exists(), quiet=True,
                             options={"rerun": False, "report": False})
     return job.tag, state.history[-1]
 

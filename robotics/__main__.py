@@ -20,12 +20,12 @@ import shlex
 import sys
 from pathlib import Path
 
-from lorentz.cli import add_train_arguments, guarded, run_sets, run_training, summary_lines, train_options
+from lorentz.cli import Parser, add_train_arguments, guarded, run_sets, run_training, summary_lines, train_options
 from lorentz.train.config import describe
 from lorentz.train.regime import get_regime, load_object, regime_names
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m robotics", description=__doc__,
+    p = Parser(prog="python -m robotics", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a robotics regime")

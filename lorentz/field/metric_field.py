@@ -8,6 +8,8 @@ G) everything is float64.  A field is rebuilt from its ``FieldConfig`` alone plu
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field as dc_field
 from typing import Callable, NamedTuple
 
@@ -53,6 +55,15 @@ class FieldConfig:
             raise ValueError(f"unknown readout {self.readout!r}; known: {sorted(READOUTS)}")
         if any(s < 2 for s in self.grid_shape):
             raise ValueError("every grid axis needs at least 2 nodes")
+        sizes = {"feature_dim": self.feature_dim, "cnn_hidden": self.cnn_hidden, "cnn_layers": self.cnn_layers,
+                 "mlp_hidden": self.mlp_hidden, "mlp_layers": self.mlp_layers, "grid_channels": self.grid_channels}
+        small = [k for k, v in sizes.items() if v < 1]
+        if small:
+            raise ValueError(f"{', '.join(small)} must be >= 1")
+        if self.pe_frequencies < 0:
+            raise ValueError("pe_frequencies must be >= 0")
+        if not all(math.isfinite(b) for b in self.box):
+            raise ValueError("box must be finite")
         if not self.box[0] < self.box[1]:
             raise ValueError("box must be (lo, hi) with lo < hi")
 

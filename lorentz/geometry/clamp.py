@@ -15,6 +15,8 @@ Lorentzian field coordinate 0 is time).
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import torch
@@ -51,11 +53,15 @@ class ClampConfig:
     def __post_init__(self) -> None:
         if self.kind not in ("uniform", "radial"):
             raise ValueError(f"clamp kind must be 'uniform' or 'radial', got {self.kind!r}")
+        if not all(math.isfinite(v) for v in (self.L, self.L_c, self.L_f, self.r_tr, self.w)):
+            raise ValueError("clamp values (L, L_c, L_f, r_tr, w) must be finite")
         if self.kind == "uniform" and not self.L > 0:
             raise ValueError("uniform clamp needs L > 0")
         if self.kind == "radial":
             if not (self.L_c > 0 and self.L_f > 0):
                 raise ValueError("radial clamp needs L_c > 0 and L_f > 0")
+            if self.L_c < self.L_f:
+                raise ValueError(f"radial clamp needs L_c >= L_f (the core bound is the larger), got L_c={self.L_c} < L_f={self.L_f}")
             if not self.w > 0:
                 raise ValueError("radial clamp needs w > 0")
 

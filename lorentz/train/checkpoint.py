@@ -11,12 +11,15 @@ Format (a dict, loadable with ``torch.load(weights_only=True)``):
   history  list of per-epoch metric dicts
   complete True once epoch == config.train.epochs
   software {"lorentz": …, "torch": …}
+  digest   SHA-256 of the model and optimizer tensors (dtype, shape and bytes, in key order):
+           loading recomputes it, so a damaged weight is refused (version 1 files have none)
 The file is written to a temporary name beside the target and renamed into place, so a
 killed run never leaves a half-written checkpoint.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import pickle
 import zipfile
@@ -33,11 +36,35 @@ from lorentz.train.regime import get_regime
 from lorentz.train.loop import TrainState, new_state
 
 FORMAT = "lorentz-checkpoint"
-VERSION = 1
+VERSION = 2
+READABLE = (1, 2)  # version 1: no digest
 
 
 class CheckpointError(Exception):
     """A checkpoint file that cannot be used; the message is one line for the user."""
+
+
+def tensor_digest(obj: Any) -> str:
+    """SHA-256 over every tensor in a nested dict/list (key order, dtype, shape, bytes) and its
+    other leaves (their repr)."""
+    h = hashlib.sha256()
+
+    def walk(o, key: str) -> None:
+        if isinstance(o, dict):
+            for k in sorted(o, key=str):
+                walk(o[k], f"{key}/{k}")
+        elif isinstance(o, (list, tuple)):
+            for i, v in enumerate(o):
+                walk(v, f"{key}/{i}")
+        elif isinstance(o, torch.Tensor):
+            t = o.detach().cpu().contiguous()
+            h.update(f"{key}:{t.dtype}:{tuple(t.shape)}".encode())
+            h.update(t.reshape(-1).view(torch.uint8).numpy().tobytes() if t.numel() else b"")
+        else:
+            h.update(f"{key}={o!r}".encode())
+
+    walk(obj, "")
+    return h.hexdigest()
 
 
 def save_checkpoint(state: TrainState, path: str | os.PathLike) -> Path:
@@ -55,6 +82,7 @@ def save_checkpoint(state: TrainState, path: str | os.PathLike) -> Path:
         "complete": state.epoch >= state.cfg.train.epochs,
         "software": {"lorentz": __version__, "torch": str(torch.__version__)},
     }
+    payload["digest"] = tensor_digest({"model": payload["model"], "optimizer": payload["optimizer"]})
     return atomic_write(path, lambda fh: torch.save(payload, fh))
 
 
@@ -68,11 +96,16 @@ def read_checkpoint(path: str | os.PathLike) -> dict:
         raise CheckpointError(f"{path} is not a readable lorentz checkpoint ({kind})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise CheckpointError(f"{path} is not a lorentz checkpoint (no '{FORMAT}' header)")
-    if data.get("version") != VERSION:
-        raise CheckpointError(f"{path} has checkpoint version {data.get('version')}, this lorentz reads {VERSION}")
-    for key in ("regime", "config", "model", "epoch", "history"):
+    if data.get("version") not in READABLE:
+        raise CheckpointError(f"{path} has checkpoint version {data.get('version')!r}, this lorentz reads "
+                              f"{', '.join(map(str, READABLE))}")
+    for key in ("regime", "config", "model", "epoch", "history") + (("digest",) if data["version"] >= 2 else ()):
         if key not in data:
             raise CheckpointError(f"{path} is damaged: missing '{key}'")
+    if data["version"] >= 2:
+        got = tensor_digest({"model": data["model"], "optimizer": data.get("optimizer")})
+        if got != data["digest"]:
+            raise CheckpointError(f"{path} is damaged: its tensors do not match the digest written with them")
     return data
 
 

@@ -61,3 +61,48 @@ def read_json(path: str | os.PathLike, what: str, error: type[Exception] = Value
         return json.loads(text)
     except json.JSONDecodeError as e:
         raise error(f"{path}: not valid JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
+
+
+class RunLocked(ValueError):
+    """Another process holds the run directory; the message is one line for the user."""
+
+
+class RunLock:
+    """One writer per run directory: an advisory lock (``fcntl.flock``) on ``DIR/.lock``, held
+    while a run writes DIR and released on any exit (the kernel drops it with the process, kill -9
+    included).  The file names its holder (pid, host, start time).  On entry, temporary files that
+    an interrupted atomic write left behind (``NAME.*.tmp``) are swept: nobody else writes here."""
+
+    def __init__(self, directory: str | os.PathLike):
+        self.dir = Path(directory)
+        self.path = self.dir / ".lock"
+        self.fd: int | None = None
+
+    def __enter__(self) -> "RunLock":
+        import fcntl
+        import socket
+        import time
+
+        self.dir.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 200).decode("utf-8", "replace").strip() or "another process"
+            os.close(fd)
+            raise RunLocked(f"{self.dir} is being written by another run ({holder}); wait for it or use another --out") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"pid {os.getpid()} on {socket.gethostname()} since {time.strftime('%Y-%m-%d %H:%M:%S')}\n".encode())
+        self.fd = fd
+        for tmp in self.dir.glob("*.*.tmp"):
+            if tmp.is_file():
+                tmp.unlink(missing_ok=True)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import fcntl
+
+        if self.fd is not None:
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+            os.close(self.fd)
+            self.fd = None

@@ -14,6 +14,8 @@ uninterrupted one would (on CPU).
 
 from __future__ import annotations
 
+import math
+
 import time
 from dataclasses import dataclass, field as dc_field
 from typing import Any, Protocol
@@ -23,6 +25,9 @@ import torch
 from lorentz.field.metric_field import MetricField
 from lorentz.train.loss import causal_contrastive_loss
 from lorentz.geometry.cost import midpoints_and_steps, path_costs, segment_costs, separation
+
+
+MAX_EPOCHS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -36,12 +41,14 @@ class TrainConfig:
     device: str = "auto"
 
     def __post_init__(self) -> None:
-        if self.epochs < 1:
-            raise ValueError("epochs must be >= 1")
-        if not self.lr > 0:
-            raise ValueError("lr must be > 0")
-        if self.grad_clip < 0:
-            raise ValueError("grad_clip must be >= 0")
+        if not 1 <= self.epochs <= MAX_EPOCHS:
+            raise ValueError(f"epochs must be in [1, {MAX_EPOCHS}]")
+        if not 0 < self.lr <= 1:
+            raise ValueError("lr must be in (0, 1]")
+        if not (math.isfinite(self.grad_clip) and self.grad_clip >= 0):
+            raise ValueError("grad_clip must be a finite number >= 0 (0: off)")
+        if self.seed < 0:
+            raise ValueError("seed must be >= 0")
         if self.checkpoint_every < 1 or self.eval_every < 1:
             raise ValueError("checkpoint_every and eval_every must be >= 1")
         if self.device not in ("auto", "cpu", "cuda") and not self.device.startswith("cuda:"):
