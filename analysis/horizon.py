@@ -117,6 +117,18 @@ def jsonable(x: Any) -> Any:
     return x
 
 
+def _within_budget(axes: tuple, opts: dict) -> None:
+    """Refuse a grid (and path and symmetry samples) the memory budget cannot hold, before sampling."""
+    from lorentz.train.budget import grid_bytes, require
+
+    d = len(axes)
+    shape = tuple(len(a) for a in axes)
+    samples = 2 * opts["paths"] + opts["symmetry_samples"]
+    need = grid_bytes(shape, d) + samples * 64 * d * d * 8.0 * 24
+    require(need, f"a {' × '.join(map(str, shape))} grid of {d} × {d} metrics "
+                  f"({opts['paths']} paths, {opts['symmetry_samples']} symmetry samples)")
+
+
 def load_source(source: Any, opts: dict) -> tuple[SampledField, LiveField | None, Any, str, str]:
     """(sampled field, live checkpoint or None, reference or None, kind, name)."""
     grid_opts = opts["resolution"] is not None or opts["times"] is not None or opts["slices"] != DEFAULTS["slices"]
@@ -133,11 +145,13 @@ def load_source(source: Any, opts: dict) -> tuple[SampledField, LiveField | None
             return SampledField.load(path), None, None, "sampled", str(path)
         live = LiveField(path, device=opts["device"], chunk=opts["chunk"])
         axes = grid_axes(live.d, live.box, opts["resolution"], opts["slices"], opts["times"])
+        _within_budget(axes, opts)
         return sample_live(live, axes), live, None, "checkpoint", str(path)
     if looks_like_reference(text):
         ref = parse_reference(text)
         include_origin = ref.regular_at_origin
         axes = grid_axes(ref.dimension, (-1.0, 1.0), opts["resolution"], opts["slices"], opts["times"], include_origin)
+        _within_budget(axes, opts)
         return sample_reference(ref, axes, opts["chunk"]), None, ref, "reference", ref.name
     if path.suffix or os.sep in text:
         raise FieldError(f"no such file: {text}")
@@ -395,6 +409,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--device", default="cpu", help="device for evaluating a checkpoint (default cpu)")
     p.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--max-memory", default=None, metavar="SIZE", help="refuse a request estimated above SIZE "
+                   "(e.g. 8G; default half the available memory)")
     return p
 
 
@@ -403,11 +419,15 @@ def _check_options(args) -> None:
         raise FieldError("--resolution must be at least 2")
     if args.slices < 1:
         raise FieldError("--slices must be at least 1")
+    if args.times is not None and args.slices != DEFAULTS["slices"]:
+        raise FieldError("--t names the time slices itself: give --t or --slices, not both")
+    if args.fit_core is not None and not (math.isfinite(args.fit_core) and args.fit_core > 0):
+        raise FieldError("--fit-core must be a positive number")
     if args.expect is not None and args.expect not in VERDICTS:
         raise FieldError(f"unknown verdict {args.expect!r} for --expect; known: {', '.join(VERDICTS)}")
     for name in ("margin", "zero_tol", "static_tol"):
-        if not getattr(args, name) >= 0:
-            raise FieldError(f"--{name.replace('_', '-')} must be >= 0")
+        if not (math.isfinite(getattr(args, name)) and getattr(args, name) >= 0):
+            raise FieldError(f"--{name.replace('_', '-')} must be a finite number >= 0")
     if args.symmetry_samples < 1 or args.paths < 1:
         raise FieldError("--symmetry-samples and --paths must be positive")
 
@@ -427,6 +447,10 @@ def _main(argv: list[str] | None) -> int:
 
     torch.set_num_threads(max(1, args.threads))
     _check_options(args)
+    if args.max_memory is not None:
+        from lorentz.train.budget import set_budget
+
+        set_budget(args.max_memory)
     res, sf = analyse_field(args.source, resolution=args.resolution, slices=args.slices, times=args.times,
                             device=args.device, margin=args.margin, zero_tol=args.zero_tol,
                             static_tol=args.static_tol, symmetry_samples=args.symmetry_samples, paths=args.paths,

@@ -21,6 +21,7 @@ it is time dependent, otherwise one slice repeated),
 from __future__ import annotations
 
 import json
+import math
 import os
 import zipfile
 from dataclasses import dataclass, field as dc_field
@@ -165,7 +166,14 @@ class SampledField:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "SampledField":
+        """Read an .npz written by ``save`` (or by hand), after checking the shapes its array
+        headers declare against the memory budget: nothing is inflated before that."""
         path = require_file(path, "sampled field", FieldError)
+        G_shape, total = npz_declared(path)
+        from lorentz.train.budget import grid_bytes, require
+
+        d = G_shape[-1] if len(G_shape) >= 2 else 1
+        require(max(total, grid_bytes(G_shape[:-2], d) if len(G_shape) >= 4 else 0.0), f"{path}")
         try:
             with np.load(path, allow_pickle=False) as z:
                 data = {k: z[k] for k in z.files}
@@ -209,6 +217,31 @@ class SampledField:
             raise FieldError(f"{path}: {e}") from None
 
 
+def npz_declared(path: Path) -> tuple[tuple[int, ...], int]:
+    """(shape of G, total bytes of every array) as the .npz's own headers declare them, read
+    without inflating any array; FieldError for a file that is not an .npz of plain arrays."""
+    total, G_shape = 0, ()
+    try:
+        with zipfile.ZipFile(path) as z:
+            for info in z.infolist():
+                with z.open(info) as fh:
+                    version = np.lib.format.read_magic(fh)
+                    read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+                    shape, _, dtype = read(fh, max_header_size=100_000)
+                if dtype.hasobject:
+                    raise FieldError(f"{path} holds objects that need pickle")
+                size = math.prod(shape) * dtype.itemsize
+                total += size
+                if info.filename in ("G.npy", "G"):
+                    G_shape = tuple(shape)
+    except FieldError:
+        raise
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as e:
+        raise FieldError(f"{path} is not a readable sampled field (not an .npz file, or damaged: "
+                         f"{str(e).splitlines()[0][:120] if str(e) else type(e).__name__})") from None
+    return G_shape, total
+
+
 # ---------------------------------------------------------------- grids
 
 def default_resolution(d: int, include_origin: bool = True) -> int:
@@ -228,11 +261,20 @@ def grid_axes(d: int, box: tuple[float, float] = (-1.0, 1.0), resolution: int | 
     if times is None:
         if slices < 1:
             raise FieldError("at least one time slice is needed")
-        t = np.array([0.5 * (lo + hi)]) if slices == 1 else np.linspace(lo, hi, slices)
+        count = slices
     else:
         t = np.unique(np.asarray(times, dtype=np.float64))
         if len(t) == 0 or not np.all(np.isfinite(t)):
             raise FieldError("time slices must be finite numbers")
+        if t.min() < lo or t.max() > hi:
+            raise FieldError(f"time slices must lie in the box [{lo:g}, {hi:g}], got {', '.join(f'{v:g}' for v in t)}")
+        count = len(t)
+    from lorentz.train.budget import grid_bytes, require
+
+    shape = (count,) + (resolution,) * (d - 1)
+    require(grid_bytes(shape, d), f"a {' × '.join(map(str, shape))} grid of {d} × {d} metrics")
+    if times is None:
+        t = np.array([0.5 * (lo + hi)]) if slices == 1 else np.linspace(lo, hi, slices)
     space = np.linspace(lo, hi, resolution)
     return (t,) + tuple(space.copy() for _ in range(d - 1))
 

@@ -19,6 +19,7 @@ from typing import Any, Callable
 
 from lorentz.train.checkpoint import CheckpointError, CheckpointWriter, build_field, read_checkpoint, resume_state, config_of
 from lorentz.train.config import ConfigError, apply_overrides, describe
+from lorentz.train.budget import require, set_budget, training_bytes
 from lorentz.train.files import RunLock
 from lorentz.viz.progress import ProgressBar
 from lorentz.train.regime import get_regime, load_object
@@ -95,10 +96,14 @@ def add_train_arguments(p) -> None:
     p.add_argument("--rerun-spawn", action="store_true", help="also stream to a newly spawned Rerun viewer")
     p.add_argument("--rerun-connect", default=None, metavar="URL", help="also stream to a running Rerun viewer")
     p.add_argument("--no-report", action="store_true", help="do not write OUT/report.html")
+    p.add_argument("--max-memory", default=None, metavar="SIZE", help="refuse a run estimated above SIZE "
+                   "(e.g. 8G; default half the available memory)")
 
 
 def train_options(args) -> dict:
     """Observer and hook options from the arguments of ``add_train_arguments``."""
+    if args.max_memory is not None:
+        set_budget(args.max_memory)
     return {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
             "rerun_connect": args.rerun_connect, "report": not args.no_report}
 
@@ -166,9 +171,11 @@ def _train_locked(regime_name, out: Path, sets, resume, force, device, quiet, op
         if changed:
             raise ValueError(f"--resume cannot change {'; '.join(changed)} (only {', '.join(RESUMABLE)} may change; "
                              "start a new run in another --out)")
+        require(training_bytes(cfg), f"this {regime_name} run")
         state = resume_state(ckpt, resolve_device(cfg.train.device), cfg)
     else:
         cfg = prepare_config(regime_name, sets, device, base=base_config)
+        require(training_bytes(cfg), f"this {regime_name} run")
         dev = resolve_device(cfg.train.device)
         state = new_state(cfg, build_field(cfg), dev)
     regime = get_regime(regime_name)

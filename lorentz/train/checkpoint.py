@@ -29,6 +29,7 @@ from typing import Any
 import torch
 
 from lorentz import __version__
+from lorentz.train.budget import field_bytes, require
 from lorentz.train.config import ConfigError, from_dict, to_dict
 from lorentz.field.metric_field import MetricField
 from lorentz.train.files import atomic_write, require_file
@@ -121,7 +122,9 @@ def config_of(data: dict) -> Any:
 
 
 def build_field(cfg: Any) -> MetricField:
-    """A freshly initialised field for cfg (weights seeded by cfg.train.seed)."""
+    """A freshly initialised field for cfg (weights seeded by cfg.train.seed); refused first when
+    its grid and activations would exceed the memory budget (``lorentz.train.budget``)."""
+    require(field_bytes(cfg.field), f"a {cfg.regime} field with grid {tuple(cfg.field.grid_shape)}")
     torch.manual_seed(cfg.train.seed)
     return get_regime(cfg.regime).make_field(cfg)
 
