@@ -87,7 +87,7 @@ from analysis.curvature import field_invariants
 from analysis.fits import reference_fits
 from analysis.profiles import REL_TOL, g_tt_profiles, radial_bins
 from analysis.references import FORMS, ReferenceError, looks_like_reference, parse_reference
-from analysis.sampled import FieldError, LiveField, SampledField, grid_axes, sample_live, sample_reference
+from analysis.sampled import MIN_NODES, FieldError, LiveField, SampledField, grid_axes, sample_live, sample_reference
 from analysis.stationarity import STATIONARY_TOL
 from analysis.validate import analyse_horizons, genuine_horizon
 from analysis.verdicts import VERDICTS
@@ -415,8 +415,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _check_options(args) -> None:
-    if args.resolution is not None and args.resolution < 2:
-        raise FieldError("--resolution must be at least 2")
+    if args.resolution is not None and args.resolution < MIN_NODES:
+        raise FieldError(f"--resolution must be at least {MIN_NODES}")
     if args.slices < 1:
         raise FieldError("--slices must be at least 1")
     if args.times is not None and args.slices != DEFAULTS["slices"]:
@@ -430,6 +430,12 @@ def _check_options(args) -> None:
             raise FieldError(f"--{name.replace('_', '-')} must be a finite number >= 0")
     if args.symmetry_samples < 1 or args.paths < 1:
         raise FieldError("--symmetry-samples and --paths must be positive")
+    from lorentz.train.files import require_writable
+
+    for flag, target in (("--json", args.json_out), ("--save-field", args.save_field), ("--rerun", args.rerun),
+                         ("--html", args.html)):
+        if target not in (None, "-"):
+            require_writable(target, flag, FieldError)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -51,11 +51,15 @@ class FormSpec:
 def read_values(spec: FormSpec, rest: str) -> dict[str, float]:
     """'M=0.1,a=0.05' → {M: 0.1, a: 0.05, + defaults}; ReferenceError on a bad item."""
     values = dict(spec.defaults)
+    given: set[str] = set()
     for item in filter(None, (s.strip() for s in rest.split(","))):
         key, eq, val = item.partition("=")
         key = key.strip()
         if not eq:
             raise ReferenceError(f"reference parameter {item!r} is not key=value")
+        if key in given:
+            raise ReferenceError(f"{spec.name} parameter {key} is given twice")
+        given.add(key)
         if key not in spec.params:
             raise ReferenceError(f"{spec.name} has no parameter {key!r}; it takes {', '.join(spec.params)}")
         try:

@@ -36,6 +36,8 @@ REQUIRED = ("G", "signature")
 OPTIONAL = ("meta", "mu", "clamp_L")
 SYMMETRY_RTOL = 1e-10
 VALIDATE_CHUNK = 65536  # nodes per block of the finiteness and symmetry checks
+DEGENERATE_DET = 0.0  # |det(G / max|G|)| at or below this is a degenerate node (exactly singular)
+MIN_NODES = 5  # per spatial axis: fourth-order differences and a surface between the faces
 
 
 class FieldError(ValueError):
@@ -56,8 +58,14 @@ class SampledField:
     clamp_L: np.ndarray | None = None  # (N_0, …)
 
     def __post_init__(self) -> None:
+        for k, a in enumerate(self.axes):
+            if not np.isrealobj(np.asarray(a)) or np.asarray(a).dtype.kind not in "iuf":
+                raise FieldError(f"axis_{k} must hold real numbers, got dtype {np.asarray(a).dtype}")
+        sig = np.asarray(self.signature).ravel()
+        if sig.dtype.kind not in "iuf" or not np.all(np.isin(sig, (-1, 1))):
+            raise FieldError(f"signature entries must be exactly -1 or +1, got {sig.tolist()}")
         object.__setattr__(self, "axes", tuple(np.asarray(a, dtype=np.float64) for a in self.axes))
-        object.__setattr__(self, "signature", tuple(int(s) for s in np.asarray(self.signature).ravel()))
+        object.__setattr__(self, "signature", tuple(int(s) for s in sig))
         self.validate()
 
     # ------------------------------------------------------------ validation
@@ -77,8 +85,11 @@ class SampledField:
                 raise FieldError(f"axis_{k} has non-finite coordinates")
             if len(a) > 1 and not np.all(np.diff(a) > 0):
                 raise FieldError(f"axis_{k} must be strictly increasing")
-            if k > 0 and (len(a) < 2 or not a[0] < 0 < a[-1]):
-                raise FieldError(f"spatial axis_{k} must have >= 2 nodes and contain the origin inside its range")
+            if k == 0 and len(a) < 1:
+                raise FieldError("the time axis (axis_0) has no slices")
+            if k > 0 and (len(a) < MIN_NODES or not a[0] < 0 < a[-1]):
+                raise FieldError(f"spatial axis_{k} must have >= {MIN_NODES} nodes (the validator's differences and "
+                                 "surfaces need them) and contain the origin inside its range")
         sig = self.signature
         if len(sig) != d or any(s not in (-1, 1) for s in sig):
             raise FieldError(f"signature must have {d} entries of ±1, got {list(sig)}")
@@ -97,6 +108,20 @@ class SampledField:
         if count:
             idx = np.unravel_index(first, lead)
             raise FieldError(f"G has {count} non-finite entries (first at node {_node(self.axes, idx)})")
+        degenerate, first = 0, None
+        for c in chunks:  # a metric is nondegenerate: |det G| > 0 relative to its scale
+            block = nodes[c]
+            scale = np.abs(block).max(axis=(-1, -2))
+            with np.errstate(all="ignore"):
+                det = np.abs(np.linalg.det(block / np.where(scale > 0, scale, 1.0)[:, None, None]))
+            bad = ~(det > DEGENERATE_DET) | (scale == 0)
+            if bad.any() and first is None:
+                first = c.start + int(np.argmax(bad))
+            degenerate += int(bad.sum())
+        if degenerate:
+            idx = np.unravel_index(first, lead)
+            raise FieldError(f"G is degenerate (det G = 0) at {degenerate} node(s), first at {_node(self.axes, idx)}: "
+                             "a metric must be invertible")
         worst, at = -np.inf, 0
         for c in chunks:
             block = nodes[c]
@@ -206,8 +231,8 @@ class SampledField:
                 raise FieldError(f"{path}: meta must be a JSON string")
             try:
                 meta = json.loads(str(m))
-            except json.JSONDecodeError:
-                raise FieldError(f"{path}: meta is not valid JSON") from None
+            except (json.JSONDecodeError, RecursionError):
+                raise FieldError(f"{path}: meta is not valid JSON (or nested too deeply)") from None
             if not isinstance(meta, dict):
                 raise FieldError(f"{path}: meta must be a JSON object")
         try:
@@ -256,8 +281,8 @@ def grid_axes(d: int, box: tuple[float, float] = (-1.0, 1.0), resolution: int | 
     lo, hi = box
     if resolution is None:
         resolution = default_resolution(d, include_origin)
-    if resolution < 2:
-        raise FieldError("the resolution needs at least 2 nodes per spatial axis")
+    if resolution < MIN_NODES:
+        raise FieldError(f"the resolution needs at least {MIN_NODES} nodes per spatial axis")
     if times is None:
         if slices < 1:
             raise FieldError("at least one time slice is needed")

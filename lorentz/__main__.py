@@ -28,9 +28,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _seeds(text: str) -> list[int]:
     try:
-        return [int(s) for s in text.split(",") if s.strip()]
+        seeds = [int(s) for s in text.split(",") if s.strip()]
     except ValueError:
         raise ValueError(f"--seeds takes comma-separated integers, got {text!r}") from None
+    if not seeds or min(seeds) < 0:
+        raise ValueError(f"--seeds takes comma-separated integers >= 0, got {text!r}")
+    return seeds
 
 
 @guarded
@@ -56,6 +59,9 @@ def main(argv=None) -> int:
         print(f"validate: python -m analysis.horizon {ckpt}")
         return 0
     from lorentz.scan import run_scan, table_lines
+
+    if args.workers < 1:
+        raise ValueError("--workers must be at least 1")
 
     rows = run_scan(args.kind, args.out, _seeds(args.seeds), args.workers, args.sets)
     print("\n".join(table_lines(args.kind, rows)))

@@ -22,7 +22,7 @@ from __future__ import annotations
 import hashlib
 import os
 import pickle
-import zipfile
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -91,8 +91,10 @@ def read_checkpoint(path: str | os.PathLike) -> dict:
     """The raw checkpoint dict, validated; CheckpointError for anything unusable."""
     path = require_file(path, "checkpoint", CheckpointError)
     try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
-    except (pickle.UnpicklingError, zipfile.BadZipFile, RuntimeError, EOFError, ValueError, OSError) as e:
+        with warnings.catch_warnings():  # one line for the user, not torch's warning first
+            warnings.simplefilter("ignore")
+            data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as e:  # torch.load on a foreign or damaged file can raise almost anything (KeyError, …)
         kind = "unsafe or foreign objects" if isinstance(e, pickle.UnpicklingError) else "not a torch file, or damaged"
         raise CheckpointError(f"{path} is not a readable lorentz checkpoint ({kind})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:

@@ -40,6 +40,38 @@ def write_json(path: str | os.PathLike, obj: Any) -> Path:
     return write_text_atomic(path, json.dumps(obj, indent=2, default=float))
 
 
+def require_writable(path: str | os.PathLike, what: str, error: type[Exception] = ValueError) -> Path:
+    """``path`` if a file can be written there (tried: a new file is created and removed again, so
+    nothing is left); otherwise ``error`` with one line, before any work is done."""
+    path = Path(path)
+    if path.is_dir():
+        raise error(f"{what} {path} is a directory")
+    if path.exists():
+        if not os.access(path, os.W_OK):
+            raise error(f"{what} {path} is not writable")
+        return path
+    made = []
+    try:
+        parent = path.parent
+        while not parent.exists():
+            made.append(parent)
+            parent = parent.parent
+        for d in reversed(made):
+            d.mkdir()
+        with open(path, "xb"):
+            pass
+        path.unlink()
+    except OSError as e:
+        raise error(f"{what} {path} cannot be written ({e.strerror or type(e).__name__})") from None
+    finally:
+        for d in made:
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+    return path
+
+
 def require_file(path: str | os.PathLike, what: str, error: type[Exception] = FileNotFoundError) -> Path:
     """``path`` as a Path if it is an existing file; otherwise ``error`` with one line."""
     path = Path(path)
@@ -83,7 +115,9 @@ class RunLock:
         import socket
         import time
 
+        self.made_dir = not self.dir.exists()
         self.dir.mkdir(parents=True, exist_ok=True)
+        self.made_file = not self.path.exists()
         fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -99,10 +133,15 @@ class RunLock:
                 tmp.unlink(missing_ok=True)
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, kind, value, tb) -> None:
         import fcntl
 
-        if self.fd is not None:
-            fcntl.flock(self.fd, fcntl.LOCK_UN)
-            os.close(self.fd)
-            self.fd = None
+        if self.fd is None:
+            return
+        if kind is not None and self.made_file:  # a refused or failed start leaves nothing behind
+            self.path.unlink(missing_ok=True)
+            if self.made_dir and not any(self.dir.iterdir()):
+                self.dir.rmdir()
+        fcntl.flock(self.fd, fcntl.LOCK_UN)
+        os.close(self.fd)
+        self.fd = None
