@@ -260,3 +260,31 @@ def test_generated_npz_fields_are_refused_or_read(capsys, tmp_path_factory, shap
         assert not out.exists()
     else:
         assert json.loads(out.read_text())["schema"] == "lorentz-horizon/2"
+
+
+def test_sigterm_is_handled_as_ctrl_c_and_the_run_resumes(tmp_path):
+    """SIGTERM mid-run: one line, exit 143, the last checkpoint complete, --resume continues it."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "run"
+    sets = [a for s in FAST[:-1] + ["epochs=100000", "checkpoint_every=1"] for a in ("--set", s)]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    proc = subprocess.Popen([sys.executable, "-m", "lorentz", "train", "btz3d", "--out", str(out), "--quiet",
+                             "--no-rerun", "--no-report"] + sets, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.time() + 120
+    while not (out / "ckpt.pt").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143
+    assert err.strip().splitlines() == ["terminated; the last checkpoint is kept (use --resume)"]
+    epoch = read_checkpoint(out / "ckpt.pt")["epoch"]
+    assert epoch >= 1
+    state, _ = run_training("btz3d", out, FAST[:-1] + [f"epochs={epoch + 1}", "checkpoint_every=1"], resume=True,
+                            quiet=True)
+    assert state.epoch == epoch + 1
