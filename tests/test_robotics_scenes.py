@@ -2,10 +2,11 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from robotics.planar2d.scene import (Circle, Corridor, LShape, Polygon, Rectangle, Scene, SceneError, Triangle, load_scene,
-                             read_scene, scene_spec, write_scene)
+                             read_scene, scene_from_json, scene_spec, write_scene)
 
 
 def every_type() -> Scene:
@@ -70,3 +71,23 @@ def test_missing_file_and_directory(tmp_path):
         read_scene(tmp_path / "nope.json")
     with pytest.raises(SceneError, match="is a directory"):
         read_scene(tmp_path)
+
+
+def test_a_large_polygon_is_checked_and_the_limits_hold():
+    # 8,000 vertices (the quadratic pair test it replaced took 30 s at 2,000); over the documented
+    # limits the scene is refused with one line
+    from robotics.planar2d.scene import MAX_OBSTACLES, MAX_VERTICES
+
+    t = np.linspace(0, 2 * np.pi, 8000, endpoint=False)
+    ring = np.c_[0.5 * np.cos(t), 0.5 * np.sin(t)]
+    scene_from_json({"obstacles": [{"type": "polygon", "vertices": ring.tolist()}]})
+    bent = ring.copy()
+    bent[[10, 4000]] = bent[[4000, 10]]  # two far vertices swapped: edges cross
+    with pytest.raises(SceneError, match="not simple"):
+        scene_from_json({"obstacles": [{"type": "polygon", "vertices": bent.tolist()}]})
+    t = np.linspace(0, 2 * np.pi, MAX_VERTICES + 1, endpoint=False)
+    with pytest.raises(SceneError, match=f"at most {MAX_VERTICES} vertices"):
+        scene_from_json({"obstacles": [{"type": "polygon", "vertices": np.c_[np.cos(t), np.sin(t)].tolist()}]})
+    circles = [{"type": "circle", "center": [0, 0], "radius": 0.1}] * (MAX_OBSTACLES + 1)
+    with pytest.raises(SceneError, match=f"at most {MAX_OBSTACLES} obstacles"):
+        scene_from_json({"obstacles": circles})

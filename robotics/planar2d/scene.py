@@ -17,7 +17,8 @@ for rectangles, about the corner for L-shapes):
   {"type": "polygon",   "vertices": [[x, y], …]}      a simple polygon, ≥ 3 vertices
 
 A scene file is ``{"obstacles": [...], "name": "..."}`` (name optional).  Anything else gets
-one ``SceneError`` whose message names the file, the obstacle and the problem.
+one ``SceneError`` whose message names the file, the obstacle and the problem.  Limits: at most
+``MAX_OBSTACLES`` obstacles and ``MAX_VERTICES`` vertices per polygon.
 """
 
 from __future__ import annotations
@@ -35,6 +36,8 @@ from lorentz.train.files import read_json
 from robotics.common.errors import SceneError
 
 WORLD = (-1.5, 1.5)
+MAX_OBSTACLES = 1000  # the raster tests every obstacle at every cell
+MAX_VERTICES = 10_000  # per polygon
 
 
 def _rotation(angle_deg: float) -> np.ndarray:
@@ -57,38 +60,29 @@ def _ccw(V: np.ndarray) -> np.ndarray:
     return V if polygon_area(V) > 0 else V[::-1].copy()
 
 
-def _proper_or_touching(p1, p2, q1, q2) -> bool:
-    """Closed segments p1p2 and q1q2 share a point (float64 orientation tests)."""
-
-    def orient(a, b, c):
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-
-    def on(a, b, c):
-        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
-
-    o1, o2, o3, o4 = orient(p1, p2, q1), orient(p1, p2, q2), orient(q1, q2, p1), orient(q1, q2, p2)
-    if (o1 > 0) != (o2 > 0) and (o3 > 0) != (o4 > 0) and o1 != 0 and o2 != 0 and o3 != 0 and o4 != 0:
-        return True
-    return ((o1 == 0 and on(p1, p2, q1)) or (o2 == 0 and on(p1, p2, q2))
-            or (o3 == 0 and on(q1, q2, p1)) or (o4 == 0 and on(q1, q2, p2)))
-
-
 def check_simple(V: np.ndarray) -> None:
-    """Raise ValueError unless V (V, 2) is a simple polygon with non-zero area."""
+    """Raise ValueError unless V (V, 2) is a simple polygon with non-zero area.
+
+    Simplicity is GEOS's segment-intersection test (``shapely``), O(V log V): a hand-written pair
+    test was quadratic (2,000 vertices took 30 s)."""
+    from shapely import LinearRing, Polygon as ShapelyPolygon
+    from shapely.validation import explain_validity
+
     n = len(V)
     if n < 3:
         raise ValueError("a polygon needs at least 3 vertices")
+    if n > MAX_VERTICES:
+        raise ValueError(f"a polygon has at most {MAX_VERTICES} vertices, got {n}")
     if not np.all(np.isfinite(V)):
         raise ValueError("vertices must be finite numbers")
-    for i in range(n):
-        if np.array_equal(V[i], V[(i + 1) % n]):
-            raise ValueError(f"vertices {i} and {(i + 1) % n} coincide")
-    for i in range(n):
-        for j in range(i + 1, n):
-            if j == i + 1 or (i == 0 and j == n - 1):
-                continue  # adjacent edges share a vertex
-            if _proper_or_touching(V[i], V[(i + 1) % n], V[j], V[(j + 1) % n]):
-                raise ValueError(f"edges {i} and {j} cross: the polygon is not simple")
+    same = np.all(V == np.roll(V, -1, axis=0), axis=1)
+    if same.any():
+        i = int(np.argmax(same))
+        raise ValueError(f"vertices {i} and {(i + 1) % n} coincide")
+    if np.linalg.matrix_rank(V - V[0], tol=1e-12) < 2:  # all on one line
+        raise ValueError("the polygon has zero area")
+    if not LinearRing(V).is_simple:
+        raise ValueError(f"its edges cross: the polygon is not simple ({explain_validity(ShapelyPolygon(V))})")
     if abs(polygon_area(V)) < 1e-12:
         raise ValueError("the polygon has zero area")
 
@@ -326,6 +320,8 @@ def scene_from_json(data: Any, source: str = "scene") -> Scene:
     name = data.get("name", "")
     if not isinstance(name, str):
         raise SceneError(f"{source}: \"name\" must be a string")
+    if len(obs) > MAX_OBSTACLES:
+        raise SceneError(f"{source}: a scene has at most {MAX_OBSTACLES} obstacles, got {len(obs)}")
     out = []
     for i, d in enumerate(obs):
         try:
