@@ -288,3 +288,23 @@ def test_sigterm_is_handled_as_ctrl_c_and_the_run_resumes(tmp_path):
     state, _ = run_training("btz3d", out, FAST[:-1] + [f"epochs={epoch + 1}", "checkpoint_every=1"], resume=True,
                             quiet=True)
     assert state.epoch == epoch + 1
+
+
+def test_nan_weights_and_mistyped_fields_are_refused(capsys, tiny_run, tmp_path):
+    from lorentz.train.checkpoint import tensor_digest
+
+    data = torch.load(tiny_run / "ckpt.pt", weights_only=True)
+    key = next(k for k, v in data["model"].items() if v.is_floating_point())
+    nan = {**data, "model": {**data["model"], key: data["model"][key] * float("nan")}}
+    nan["digest"] = tensor_digest({"model": nan["model"], "optimizer": nan["optimizer"]})  # a consistent file
+    torch.save(nan, tmp_path / "nan.pt")
+    assert "NaN or inf" in refused(capsys, "horizon", [str(tmp_path / "nan.pt")])
+    torch.save({**data, "epoch": "abc"}, tmp_path / "epoch.pt")
+    assert "wrong type" in refused(capsys, "horizon", [str(tmp_path / "epoch.pt")])
+
+
+def test_deeply_nested_scene_json_is_refused(capsys, tmp_path):
+    scene = tmp_path / "scene.json"
+    scene.write_text("[" * 100_000 + "]" * 100_000)
+    assert "nested too deeply" in refused(capsys, "robotics", ["train", "planar2d", "--scene", str(scene), "--out",
+                                                               str(tmp_path / "run")])

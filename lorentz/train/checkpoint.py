@@ -105,6 +105,10 @@ def read_checkpoint(path: str | os.PathLike) -> dict:
     for key in ("regime", "config", "model", "epoch", "history") + (("digest",) if data["version"] >= 2 else ()):
         if key not in data:
             raise CheckpointError(f"{path} is damaged: missing '{key}'")
+    kinds = {"regime": str, "config": dict, "model": dict, "history": list}
+    wrong = [k for k, t in kinds.items() if not isinstance(data[k], t)]
+    if wrong or not isinstance(data["epoch"], int) or isinstance(data["epoch"], bool) or data["epoch"] < 0:
+        raise CheckpointError(f"{path} is damaged: {', '.join(wrong) or 'epoch'} has the wrong type")
     if data["version"] >= 2:
         got = tensor_digest({"model": data["model"], "optimizer": data.get("optimizer")})
         if got != data["digest"]:
@@ -140,6 +144,10 @@ def load_field(path: str | os.PathLike, device: str | torch.device = "cpu") -> t
         field.load_state_dict(data["model"])
     except (RuntimeError, KeyError) as e:
         raise CheckpointError(f"{path}: weights do not match the configuration ({str(e).splitlines()[0][:160]})") from None
+    bad = [k for k, v in data["model"].items() if isinstance(v, torch.Tensor) and v.is_floating_point()
+           and not bool(torch.isfinite(v).all())]
+    if bad:
+        raise CheckpointError(f"{path}: the weights hold NaN or inf ({', '.join(bad[:3])}{', …' if len(bad) > 3 else ''})")
     field.to(device).eval()
     return field, cfg, data
 

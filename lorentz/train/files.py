@@ -93,6 +93,8 @@ def read_json(path: str | os.PathLike, what: str, error: type[Exception] = Value
         return json.loads(text)
     except json.JSONDecodeError as e:
         raise error(f"{path}: not valid JSON ({e.msg} at line {e.lineno}, column {e.colno})") from None
+    except RecursionError:
+        raise error(f"{path}: JSON nested too deeply") from None
 
 
 class RunLocked(ValueError):
