@@ -21,6 +21,7 @@ import numpy as np
 
 from analysis.profiles import RadialBins
 from analysis.sampled import SampledField
+from analysis.slicing import inverse
 
 
 def _spacing(coords: np.ndarray):
@@ -132,7 +133,7 @@ def curvature_scalars(g: np.ndarray, dg: np.ndarray, ddg: np.ndarray, chunk: int
 
 def _scalars(g: np.ndarray, dg: np.ndarray, ddg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     N, d = g.shape[0], g.shape[-1]
-    gi = np.linalg.inv(g)
+    gi = inverse(g)
     gl = 0.5 * (dg.transpose(0, 3, 1, 2) + dg.transpose(0, 3, 2, 1) - dg)  # Γ_{c,ab}: [N, c, a, b]
     gu = (gi @ gl.reshape(N, d, d * d)).reshape(N, d, d, d)  # Γ^e_ab
     second = 0.5 * (ddg.transpose(0, 3, 1, 2, 4) + ddg.transpose(0, 1, 3, 4, 2)

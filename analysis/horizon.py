@@ -294,36 +294,36 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
         src += f" ({meta.get('regime')}, epoch {meta.get('epoch')})"
     ts = ", ".join(f"{t:g}" for t in g["times"])
     L = [f"{'source':<12} {src}",
-         f"{'grid':<12} {' × '.join(map(str, g['shape']))} (t first), h = {g['spacing']:.4g}, t ∈ {{{ts}}}, "
-         f"r ≤ {g['r_max']:.3g}",
+         f"{'grid':<12} {' × '.join(map(str, g['shape']))} (t first), h = {_f(g['spacing'], '{:.4g}')}, t ∈ {{{ts}}}, "
+         f"r ≤ {_f(g['r_max'], '{:.3g}')}",
          f"{'verdict':<12} {res['verdict']}   (median over time: {res['verdict_over_time']}; per slice: "
          + ", ".join(p["verdict"] for p in res["per_slice"]) + ")",
          f"{'horizons':<12} " + (", ".join(_surface(x) for x in res["horizon_surfaces"]) or "—")
          + f"   centre {_vec(res['centre'])} ({res['centre_method']})",
-         f"{'static limit':<12} " + (", ".join(f"G_tt = 0 at r {x['r_median']:.4g} [{x['r_min']:.4g}, {x['r_max']:.4g}]"
+         f"{'static limit':<12} " + (", ".join(f"G_tt = 0 at r {_f(x['r_median'], '{:.4g}')} [{_f(x['r_min'], '{:.4g}')}, {_f(x['r_max'], '{:.4g}')}]"
                                                for x in res["static_limit_surfaces"]) or "—")
          + f"   G_tt signs from the centre {res['g_tt_signs']}"
          + (f"   touches: {', '.join(f'{t:.4g}' for t in res['touches'])}" if res["touches"] else ""),
-         f"{'per slice':<12} " + "; ".join(f"t = {p['t']:g}: " + (", ".join(_surface(x) for x in p["horizon_surfaces"])
+         f"{'per slice':<12} " + "; ".join(f"t = {_f(p['t'], '{:g}')}: " + (", ".join(_surface(x) for x in p["horizon_surfaces"])
                                                                    or "no horizon") for p in res["per_slice"]),
          f"{'black hole':<12} {'yes' if res['black_hole_horizon'] else 'no'} (an outermost future-trapped horizon on "
          "every slice)",
-         f"{'G_tt':<12} centre {_f(res['g_tt_center'], '{:.6g}')} (r = {res['g_tt_center_r']:.3g})   far "
-         f"{_f(res['g_tt_far'], '{:.6g}')} (r ∈ [{res['far_range'][0]:.3g}, {res['far_range'][1]:.3g}])",
+         f"{'G_tt':<12} centre {_f(res['g_tt_center'], '{:.6g}')} (r = {_f(res['g_tt_center_r'], '{:.3g}')})   far "
+         f"{_f(res['g_tt_far'], '{:.6g}')} (r ∈ [{_f(res['far_range'][0], '{:.3g}')}, {_f(res['far_range'][1], '{:.3g}')}])",
          f"{'genuine':<12} {'yes' if res['genuine_horizon'] else 'no'}: {res['genuine_reason']}",
          f"{'signature':<12} {s['violations']} violations, {s['degenerate']} degenerate of {s['points']} points "
-         f"(margin {s['margin']:g})" + (f", patterns {s['violation_patterns']}" if s["violations"] else "")]
+         f"(margin {_f(s['margin'], '{:g}')})" + (f", patterns {s['violation_patterns']}" if s["violations"] else "")]
     if s["det_identity"]:
-        L.append(f"{'':<12} log|det G| = 2 tr H~: max error {s['det_identity']['max_abs_log_error']:.3g}")
+        L.append(f"{'':<12} log|det G| = 2 tr H~: max error {_f(s['det_identity']['max_abs_log_error'], '{:.3g}')}")
     yn = {True: "yes", False: "no", None: "unknown"}
     L.append(f"{'static':<12} {yn[st['is_static']]} (stationary {yn[st['is_stationary']]}: largest local change "
-             f"{_f(st['max_local_change'])}, tol {st['tolerance']:g}; twist {_f(st['twist'])}, tol {st['twist_tolerance']:g}"
+             f"{_f(st['max_local_change'])}, tol {_f(st['tolerance'], '{:g}')}; twist {_f(st['twist'])}, tol {_f(st['twist_tolerance'], '{:g}')}"
              + (", rotating" if st["rotating"] else "") + f"): {st['reason']}")
     L.append(f"{'':<12} ∂_t G: {st['time_derivative']}; geometry read from the {st['geometry']}")
     if st["separation"]:
         sp = st["separation"]
-        L.append(f"{'separation':<12} fresh paths {sp['fresh']:.4g}×, field frozen at t=0 {sp['frozen_t0']:.4g}×, "
-                 f"t reversed {sp['t_reversed']:.4g}×" + ("  → from time dependence" if st["separation_from_time"] else ""))
+        L.append(f"{'separation':<12} fresh paths {_f(sp['fresh'], '{:.4g}')}×, field frozen at t=0 {_f(sp['frozen_t0'], '{:.4g}')}×, "
+                 f"t reversed {_f(sp['t_reversed'], '{:.4g}')}×" + ("  → from time dependence" if st["separation_from_time"] else ""))
     c = res["clamp"]
     if c:
         share = _f(c["saturated_share"], "{:.3%}")
@@ -331,24 +331,24 @@ def summary_lines(res: dict, profile_rows: int = 12) -> list[str]:
         L.append(f"{'clamp':<12} saturated at {share} of points (core r < r_tr: {core}); centre G_tt vs ceiling "
                  f"-exp(2 L(0)) = {_f(c.get('ceiling'), '{:.6g}')}: gap {_f(c.get('center_relative_gap'), '{:.3%}')}"
                  + ("  → AT THE CLAMP CEILING" if c.get("center_at_ceiling") else ""))
-    L.append(f"{'cross terms':<12} max |G_ti| {ct['max_abs']:.4g} (radial {ct['radial_max']:.4g}, tangential "
-             f"{ct['tangential_max']:.4g}); far {_f(ct['far_abs'])} (relative {_f(ct['far_relative'])})")
+    L.append(f"{'cross terms':<12} max |G_ti| {_f(ct['max_abs'], '{:.4g}')} (radial {_f(ct['radial_max'], '{:.4g}')}, tangential "
+             f"{_f(ct['tangential_max'], '{:.4g}')}); far {_f(ct['far_abs'])} (relative {_f(ct['far_relative'])})")
     sy = res["symmetry"]
     if sy:
-        L.append(f"{'symmetry':<12} anisotropy {sy['anisotropy']:.4g} (p95 {sy['anisotropy_p95']:.4g}, max "
-                 f"{sy['anisotropy_max']:.4g}; {sy['method']}, {sy['samples']} rotations)")
+        L.append(f"{'symmetry':<12} anisotropy {_f(sy['anisotropy'], '{:.4g}')} (p95 {_f(sy['anisotropy_p95'], '{:.4g}')}, max "
+                 f"{_f(sy['anisotropy_max'], '{:.4g}')}; {sy['method']}, {sy['samples']} rotations)")
     inv = res["references"]["invariants"]
-    L.append(f"{'curvature':<12} t = {inv['t']:g}: Ricci median {_f(inv['ricci_median'])}, Kretschmann median "
+    L.append(f"{'curvature':<12} t = {_f(inv['t'], '{:g}')}: Ricci median {_f(inv['ricci_median'])}, Kretschmann median "
              f"{_f(inv['kretschmann_median'])} ({inv['method']})")
     for fit in res["references"]["fits"]:
         ps = ", ".join(f"{k} = {_f(v)}" for k, v in fit["params"].items())
         L.append(f"{'fit ' + fit['model'][:8]:<12} {ps}; horizons {', '.join(f'{h:.4g}' for h in fit['horizons']) or '—'}"
                  f" vs the field's {_f(fit['crossings'][-1] if fit['crossings'] else None)}; residual rms "
-                 f"{fit['residual_rms']:.4g} (relative {_f(fit['relative_residual'])})"
+                 f"{_f(fit['residual_rms'], '{:.4g}')} (relative {_f(fit['relative_residual'])})"
                  + (f"  FLAGGED: {'; '.join(fit['flags'])}" if fit["flags"] else ""))
     src_ref = res["references"]["source"]
     if src_ref:
-        hs = ", ".join(f"{x['kind']} r {x['r_median']:.6g} [{x['r_min']:.6g}, {x['r_max']:.6g}]" for x in src_ref["horizons"])
+        hs = ", ".join(f"{x['kind']} r {_f(x['r_median'], '{:.6g}')} [{_f(x['r_min'], '{:.6g}')}, {_f(x['r_max'], '{:.6g}')}]" for x in src_ref["horizons"])
         L.append(f"{'reference':<12} {src_ref['name']}: expected {src_ref['verdict']}, horizons {hs or '—'}, "
                  f"R = {src_ref['ricci']}, K = {src_ref['kretschmann']}")
     for n in res["notes"]:
@@ -446,9 +446,17 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _main(argv: list[str] | None) -> int:
-    from lorentz.train.files import write_text_atomic
+    import warnings
 
     args = build_parser().parse_args(argv)
+    with np.errstate(all="ignore"), warnings.catch_warnings():  # the result reports non-finite values itself
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _run(args, argv)
+
+
+def _run(args, argv) -> int:
+    from lorentz.train.files import write_text_atomic
+
     import torch
 
     torch.set_num_threads(max(1, args.threads))

@@ -53,7 +53,7 @@ import numpy as np
 
 from analysis.expansions import expansions, expansions_3p1, null_condition
 from analysis import structure
-from analysis.slicing import SliceGeometry
+from analysis.slicing import SliceGeometry, inverse
 from analysis.surfaces import StarSurface, centroid, directions, induced_area, radius_stats
 
 ACCEPT = 3.0  # largest scaled residual (in grid spacings of radial displacement) of an accepted surface
@@ -218,7 +218,7 @@ def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> 
         steps = [np.linalg.norm((geom.inverse_at(sp.y + 0.5 * geom.h * e) - geom.inverse_at(sp.y - 0.5 * geom.h * e))
                                 [:, 1:, 1:], axis=(-1, -2)) for e in np.eye(geom.D)]
         resolution = float((np.max(steps, axis=0) / np.linalg.norm(gi, axis=(-1, -2))).max())
-    regular = np.linalg.inv(geom.inverse_at(sp.y))[:, 1:, 1:]
+    regular = inverse(geom.inverse_at(sp.y))[:, 1:, 1:]
     chart_ok = bool(np.abs(regular - pg.g[:, 1:, 1:]).max() <= 0.05 * np.abs(pg.g[:, 1:, 1:]).max())
     area = None
     if chart_ok:

@@ -36,7 +36,8 @@ REQUIRED = ("G", "signature")
 OPTIONAL = ("meta", "mu", "clamp_L")
 SYMMETRY_RTOL = 1e-10
 VALIDATE_CHUNK = 65536  # nodes per block of the finiteness and symmetry checks
-DEGENERATE_DET = 0.0  # |det(G / max|G|)| at or below this is a degenerate node (exactly singular)
+EXP = 60
+MAX_MAGNITUDE = 10.0 ** EXP  # |G| per node within [1e-60, 1e60]: curvature multiplies four components
 MIN_NODES = 5  # per spatial axis: fourth-order differences and a surface between the faces
 
 
@@ -108,20 +109,23 @@ class SampledField:
         if count:
             idx = np.unravel_index(first, lead)
             raise FieldError(f"G has {count} non-finite entries (first at node {_node(self.axes, idx)})")
-        degenerate, first = 0, None
-        for c in chunks:  # a metric is nondegenerate: |det G| > 0 relative to its scale
+        for c in chunks:  # float64 products of four components must neither overflow nor underflow
+            scale = np.abs(nodes[c]).max(axis=(-1, -2))
+            out = (scale > MAX_MAGNITUDE) | ((scale < 1.0 / MAX_MAGNITUDE) & (scale > 0))
+            if out.any():
+                at = c.start + int(np.argmax(out))
+                raise FieldError(f"G reaches |G| = {scale[at - c.start]:.3g} at node "
+                                 f"{_node(self.axes, np.unravel_index(at, lead))}: outside [1e-{EXP}, 1e{EXP}], where "
+                                 "the validator's float64 arithmetic is exact enough; rescale the field")
+        degenerate = 0
+        for c in chunks:  # a field degenerate at every node is no metric (single degenerate nodes are findings)
             block = nodes[c]
             scale = np.abs(block).max(axis=(-1, -2))
             with np.errstate(all="ignore"):
                 det = np.abs(np.linalg.det(block / np.where(scale > 0, scale, 1.0)[:, None, None]))
-            bad = ~(det > DEGENERATE_DET) | (scale == 0)
-            if bad.any() and first is None:
-                first = c.start + int(np.argmax(bad))
-            degenerate += int(bad.sum())
-        if degenerate:
-            idx = np.unravel_index(first, lead)
-            raise FieldError(f"G is degenerate (det G = 0) at {degenerate} node(s), first at {_node(self.axes, idx)}: "
-                             "a metric must be invertible")
+            degenerate += int((~(det > 0) | (scale == 0)).sum())
+        if degenerate == len(nodes):
+            raise FieldError("G is degenerate (det G = 0) at every node: it is not a metric")
         worst, at = -np.inf, 0
         for c in chunks:
             block = nodes[c]

@@ -31,6 +31,18 @@ from scipy import ndimage
 SPLINE_ORDER = 3
 
 
+def inverse(a: np.ndarray) -> np.ndarray:
+    """a⁻¹ for a stack of matrices (..., n, n); NaN where a matrix is exactly singular (a degenerate
+    node of a learned field is a finding for the checks, not a crash)."""
+    try:
+        return np.linalg.inv(a)
+    except np.linalg.LinAlgError:
+        out = np.full(a.shape, np.nan)
+        ok = np.abs(np.linalg.det(a)) > 0
+        out[ok] = np.linalg.inv(a[ok])
+        return out
+
+
 def derivative(a: np.ndarray, coords: np.ndarray, axis: int) -> np.ndarray:
     """∂a/∂x along ``axis``: fourth-order central differences on a uniform axis (second order at
     the two outermost nodes on each side), ``np.gradient`` (second order) on a non-uniform one."""
@@ -174,7 +186,7 @@ class SliceGeometry:
             dg = [np.zeros_like(gt)] + dg
         g = e * gt
         with np.errstate(all="ignore"):
-            ginv = np.linalg.inv(g)
+            ginv = inverse(g)
         dg = np.stack(dg, axis=1)
         return PointGeometry(g, ginv, dg, christoffel(ginv, dg))
 
@@ -184,7 +196,7 @@ class SliceGeometry:
             d = self.d
             i, j = _unique(d)
             with np.errstate(all="ignore"):
-                inv = np.linalg.inv(self._G)
+                inv = inverse(self._G)
             inv = np.where(np.isfinite(inv), inv, 0.0)
             self._inverse = Interpolant(np.moveaxis(inv[..., i, j], -1, 0), self.axes)
         return _symmetric(self._inverse(y), self.d)
@@ -234,12 +246,12 @@ class LiveGeometry:
         dg = np.stack([(G[1 + 2 * a] - G[2 + 2 * a]) / (2 * dl) for a in range(d)], axis=1)
         g = G[0]
         with np.errstate(all="ignore"):
-            ginv = np.linalg.inv(g)
+            ginv = inverse(g)
         return PointGeometry(g, ginv, dg, christoffel(ginv, dg))
 
     def inverse_at(self, y: np.ndarray) -> np.ndarray:
         with np.errstate(all="ignore"):
-            return np.linalg.inv(self.metric(self._points(y)))
+            return inverse(self.metric(self._points(y)))
 
     def g_tt_at(self, y: np.ndarray) -> np.ndarray:
         return self.metric(self._points(y))[:, 0, 0]

@@ -160,7 +160,7 @@ def test_every_bad_input_exits_2_with_one_line(capsys, tmp_path):
         (["schwarzschild-ks", "--resolution", "9"], "singular"),
         ([tmp_path / "ok.npz", "--resolution", "9"], "not to a sampled field"),
         (["btz", "--expect", "wormhole"], "unknown verdict"),
-        (["btz", "--resolution", "1"], "at least 2"),
+        (["btz", "--resolution", "1"], "at least 5"),
         (["btz", "--t", "a,b"], "comma-separated numbers"),
         (["btz", "--bogus"], "unrecognized arguments"),
         ([tmp_path], "directory"),

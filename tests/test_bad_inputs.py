@@ -48,7 +48,7 @@ def bad_files(tmp_path_factory):
     eye = np.tile(np.diag([-1.0, 1, 1]), (2, 5, 5, 1, 1))
     axes = {"axis_0": np.linspace(-1, 1, 2), "axis_1": np.linspace(-1, 1, 5), "axis_2": np.linspace(-1, 1, 5)}
     sig = np.array([-1, 1, 1])
-    np.savez(d / "zero_G.npz", G=np.zeros_like(eye), signature=sig, **axes)
+    np.savez(d / "zero_G.npz", G=np.zeros_like(eye), signature=sig, **axes)  # degenerate at every node
     np.savez(d / "signature_1.5.npz", G=eye, signature=np.array([-1.5, 1, 1.5]), **axes)
     np.savez(d / "complex_axes.npz", G=eye, signature=sig, **{**axes, "axis_0": axes["axis_0"] + 1j})
     np.savez(d / "empty_time.npz", G=np.zeros((0, 5, 5, 3, 3)), signature=sig, **{**axes, "axis_0": np.zeros(0)})
