@@ -37,6 +37,7 @@ import numpy as np
 import torch
 
 from lorentz.geometry.cost import straight_paths
+from lorentz.train.files import atomic_write, write_json
 
 from robotics.manipulator6d.collision import ArmCollision
 
@@ -200,8 +201,6 @@ def cached_arrays(directory: str | os.PathLike | None, name: str, payload: dict,
         return arrays, {**info, "cached": True}
     arrays, info = build()
     d.mkdir(parents=True, exist_ok=True)
-    tmp = d / f".{name}-{key}.tmp.npz"
-    np.savez_compressed(tmp, **arrays)
-    os.replace(tmp, f)
-    meta.write_text(json.dumps({**info, "payload": payload}, indent=1, default=float))
+    write_json(meta, {**info, "payload": payload})  # first: a pool file never stands without its record
+    atomic_write(f, lambda fh: np.savez_compressed(fh, **arrays))
     return arrays, {**info, "cached": False}

@@ -31,7 +31,7 @@ from typing import Any, Union
 
 import numpy as np
 
-from lorentz.train.files import read_json
+from lorentz.train.files import read_json, write_text_atomic
 
 from robotics.common.errors import SceneError
 
@@ -337,9 +337,7 @@ def read_scene(path: str | Path) -> Scene:
 
 
 def write_scene(scene: Scene, path: str | Path) -> Path:
-    path = Path(path)
-    path.write_text(json.dumps(scene.to_json(), indent=2) + "\n", encoding="utf-8")
-    return path
+    return write_text_atomic(Path(path), json.dumps(scene.to_json(), indent=2) + "\n")
 
 
 def t1() -> Scene:
