@@ -382,7 +382,7 @@ def _times(text: str) -> list[float]:
 def build_parser() -> argparse.ArgumentParser:
     from lorentz.cli import Parser
 
-    p = Parser(prog="python -m analysis.horizon", description="Validate a Lorentzian metric field: horizon verdict "
+    p = Parser(prog="python -m analysis.horizon", version=True, description="Validate a Lorentzian metric field: horizon verdict "
                 "and physics checks for a checkpoint, a sampled field (.npz) or a named reference.")
     p.add_argument("source", help="checkpoint file, sampled field .npz, or reference e.g. schwarzschild-ks:M=0.15 "
                    f"(forms: {', '.join(sorted(FORMS))})")

@@ -273,7 +273,7 @@ def build(source: str, resolution: int | None = None, slices: int | None = None,
 def build_parser() -> argparse.ArgumentParser:
     from lorentz.cli import Parser
 
-    p = Parser(prog="python -m analysis.report", description=__doc__.split("\n\n")[0])
+    p = Parser(prog="python -m analysis.report", description=__doc__.split("\n\n")[0], version=True)
     p.add_argument("source", help="ckpt.pt, a run directory, a directory of runs / a scan, a .npz field or a reference")
     p.add_argument("--out", required=True, help="the HTML file to write")
     p.add_argument("--resolution", type=int, default=None, help="grid nodes per spatial axis for the analysis")

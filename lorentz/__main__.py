@@ -10,7 +10,7 @@ from lorentz.train.regime import get_regime, regime_names
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = Parser(prog="python -m lorentz", description=__doc__)
+    p = Parser(prog="python -m lorentz", description=__doc__, version=True)
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a regime")
     t.add_argument("regime", help="one of: " + ", ".join(regime_names()))

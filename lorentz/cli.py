@@ -44,7 +44,15 @@ def user_error_text(e: BaseException) -> str:
 
 class Parser(argparse.ArgumentParser):
     """argparse under the house rule: a usage error is one line ``error: …`` and exit 2 (no usage
-    block); sub-commands made by ``add_subparsers`` are Parsers too."""
+    block); sub-commands made by ``add_subparsers`` are Parsers too.  A top-level parser (one made
+    with ``version=True``) answers ``--version``."""
+
+    def __init__(self, *args, version: bool = False, **kwargs):
+        super().__init__(*args, **kwargs)
+        if version:
+            from lorentz import __version__
+
+            self.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
 
     def error(self, message: str) -> None:  # type: ignore[override]
         fail(f"{self.prog}: {message}")

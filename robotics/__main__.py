@@ -25,7 +25,7 @@ from lorentz.train.config import describe
 from lorentz.train.regime import get_regime, load_object, regime_names
 
 def build_parser() -> argparse.ArgumentParser:
-    p = Parser(prog="python -m robotics", description=__doc__,
+    p = Parser(prog="python -m robotics", description=__doc__, version=True,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a robotics regime")
