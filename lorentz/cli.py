@@ -17,13 +17,12 @@ from pathlib import Path
 from typing import Any, Callable
 
 
-from lorentz.train.checkpoint import CheckpointError, CheckpointWriter, build_field, read_checkpoint, resume_state, config_of
-from lorentz.train.config import ConfigError, apply_overrides, describe
 from lorentz.train.budget import require, set_budget, training_bytes
-from lorentz.train.files import RunLock
-from lorentz.viz.progress import ProgressBar
+from lorentz.train.config import ConfigError, apply_overrides, describe
+from lorentz.train.files import CheckpointError, RunLock
 from lorentz.train.regime import get_regime, load_object
-from lorentz.train.loop import Observer, new_state, resolve_device, train
+
+# torch, the training loop and the progress bar load where a run starts, not for --help
 
 USER_ERRORS = (CheckpointError, ConfigError, OSError, ValueError, KeyError, FloatingPointError, MemoryError)
 
@@ -163,6 +162,10 @@ def resume_changes(old: Any, new: Any) -> list[str]:
 
 
 def _train_locked(regime_name, out: Path, sets, resume, force, device, quiet, options, base_config):
+    from lorentz.train.checkpoint import CheckpointWriter, build_field, config_of, read_checkpoint, resume_state
+    from lorentz.train.loop import new_state, resolve_device, train
+    from lorentz.viz.progress import ProgressBar
+
     ckpt = out / "ckpt.pt"
     if ckpt.exists() and not (resume or force):
         data = read_checkpoint(ckpt)
@@ -188,7 +191,7 @@ def _train_locked(regime_name, out: Path, sets, resume, force, device, quiet, op
         state = new_state(cfg, build_field(cfg), dev)
     regime = get_regime(regime_name)
     task = regime.make_task(cfg)
-    observers: list[Observer] = [ProgressBar(regime_name, disable=quiet),
+    observers: list = [ProgressBar(regime_name, disable=quiet),
                                  CheckpointWriter(ckpt, cfg.train.checkpoint_every)]
     if options.get("rerun"):
         for ref in regime.recorders:

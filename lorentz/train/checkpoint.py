@@ -32,17 +32,13 @@ from lorentz import __version__
 from lorentz.train.budget import field_bytes, require
 from lorentz.train.config import ConfigError, from_dict, to_dict
 from lorentz.field.metric_field import MetricField
-from lorentz.train.files import atomic_write, require_file
+from lorentz.train.files import CheckpointError, atomic_write, require_file
 from lorentz.train.regime import get_regime
 from lorentz.train.loop import TrainState, new_state
 
 FORMAT = "lorentz-checkpoint"
 VERSION = 2
 READABLE = (1, 2)  # version 1: no digest
-
-
-class CheckpointError(Exception):
-    """A checkpoint file that cannot be used; the message is one line for the user."""
 
 
 def tensor_digest(obj: Any) -> str:

@@ -13,6 +13,10 @@ from pathlib import Path
 from typing import Any, BinaryIO, Callable
 
 
+class CheckpointError(Exception):
+    """A checkpoint file that cannot be used; the message is one line for the user."""
+
+
 def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> Path:
     """Call ``write(binary file)`` on a temporary file beside ``path``, then rename it onto path."""
     path = Path(path)
