@@ -381,6 +381,7 @@ def _times(text: str) -> list[float]:
 
 def build_parser() -> argparse.ArgumentParser:
     from lorentz.cli import Parser
+    from lorentz.train.options import device_name, positive_int
 
     p = Parser(prog="python -m analysis.horizon", version=True, description="Validate a Lorentzian metric field: horizon verdict "
                 "and physics checks for a checkpoint, a sampled field (.npz) or a named reference.")
@@ -407,8 +408,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--paths", type=int, default=DEFAULTS["paths"], help="fresh paths per kind for the separation test")
     p.add_argument("--fit-core", type=float, default=None, help="inner radius of the 4D fits (default max(0.1 r_max, 2h))")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--device", default="cpu", help="device for evaluating a checkpoint (default cpu)")
-    p.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--device", type=device_name, default="cpu", help="device for evaluating a checkpoint (default cpu)")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads (default 1)")
     p.add_argument("--max-memory", default=None, metavar="SIZE", help="refuse a request estimated above SIZE "
                    "(e.g. 8G; default half the available memory)")
     return p
@@ -430,6 +431,11 @@ def _check_options(args) -> None:
             raise FieldError(f"--{name.replace('_', '-')} must be a finite number >= 0")
     if args.symmetry_samples < 1 or args.paths < 1:
         raise FieldError("--symmetry-samples and --paths must be positive")
+    if args.device != "cpu":
+        import torch
+
+        if not torch.cuda.is_available():
+            raise FieldError(f"--device {args.device} was asked for but no CUDA device is available")
     from lorentz.train.files import require_writable
 
     for flag, target in (("--json", args.json_out), ("--save-field", args.save_field), ("--rerun", args.rerun),

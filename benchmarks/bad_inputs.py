@@ -89,21 +89,21 @@ def corpus(d: Path) -> list[tuple[str, list[str]]]:
     keys = ["lr", "epochs", "seed", "grad_clip", "mlp_hidden", "feature_dim", "pe_frequencies", "L_c", "L_f", "w",
             "r_tr", "n_pos", "segments", "grid_shape", "checkpoint_every", "cnn_layers", "signature", "n",
             "no_such_key"]
-    values = ["nan", "inf", "-1", "0", "1e300", "abc", "", "1,2", "1e400", "-inf"]
+    values = ["nan", "inf", "-1", "0", "1e300", "abc", "", "1,2", "1e400", "-inf", "1e-300", "2.5"]
     for k, v in itertools.product(keys, values):
-        cases.append((f"train --set {k}={v}", ["-m", "lorentz", "train", "btz3d", "--out", str(d / "out" / f"{k}_{v}")]
+        cases.append((f"train --set {k}={v}", ["-m", "lorentz", "train", "btz3d", "--out", "{work}/run"]
                       + TINY + ["--set", f"{k}={v}"]))
     for name, extra in [("--device cuda", ["--device", "cuda"]), ("--device bogus", ["--device", "bogus"]),
                         ("--threads -3", ["--threads", "-3"]), ("--resume (none)", ["--resume"]),
                         ("--max-memory 0", ["--max-memory", "0"]), ("--max-memory 1K", ["--max-memory", "1K"]),
                         ("unknown regime", None), ("--out a file", ["--out", str(f["a_file"])]),
                         ("--out under a file", ["--out", str(f["a_file"] / "x")]), ("--out /proc", ["--out", "/proc/x"])]:
-        argv = ["-m", "lorentz", "train", "nope" if extra is None else "btz3d", "--out", str(d / "out" / name)] + TINY
+        argv = ["-m", "lorentz", "train", "nope" if extra is None else "btz3d", "--out", "{work}/run"] + TINY
         cases.append((f"train {name}", argv + (extra or [])))
-    for name, argv in [("scan --workers 0", ["scan", "decay", "--out", str(d / "scan"), "--workers", "0"]),
-                       ("scan --seeds -1", ["scan", "decay", "--out", str(d / "scan"), "--seeds", "-1"]),
-                       ("scan --seeds a", ["scan", "decay", "--out", str(d / "scan"), "--seeds", "a"]),
-                       ("scan bogus", ["scan", "bogus", "--out", str(d / "scan")]),
+    for name, argv in [("scan --workers 0", ["scan", "decay", "--out", "{work}/scan", "--workers", "0"]),
+                       ("scan --seeds -1", ["scan", "decay", "--out", "{work}/scan", "--seeds", "-1"]),
+                       ("scan --seeds a", ["scan", "decay", "--out", "{work}/scan", "--seeds", "a"]),
+                       ("scan bogus", ["scan", "bogus", "--out", "{work}/scan"]),
                        ("config nope", ["config", "nope"]), ("no command", [])]:
         cases.append((name, ["-m", "lorentz"] + argv))
     for name in [k for k in f if k not in ("a_file", "bad_scene", "not_json_scene")]:
@@ -125,35 +125,41 @@ def corpus(d: Path) -> list[tuple[str, list[str]]]:
     cases.append(("horizon --t with --slices", ["-m", "analysis.horizon", "btz:M=0.25", "--t", "0", "--slices", "3"]))
     for name, argv in [("plan2d text.pt", ["plan2d", str(f["text_pt"]), "--scene", "T1", "--start", "0,0", "--goal", "1,1"]),
                        ("plan2d no ckpt", ["plan2d", str(d / "none.pt"), "--scene", "T1", "--start", "0,0", "--goal", "1,1"]),
-                       ("suite text.pt", ["suite", str(f["text_pt"]), "--out", str(d / "suite")]),
-                       ("suite6d text.pt", ["suite6d", str(f["text_pt"]), "--out", str(d / "suite")]),
+                       ("suite text.pt", ["suite", str(f["text_pt"]), "--out", "{work}/suite"]),
+                       ("suite6d text.pt", ["suite6d", str(f["text_pt"]), "--out", "{work}/suite"]),
                        ("plan6d text.pt", ["plan6d", str(f["text_pt"]), "--scene", "T1", "--start", "0,0,0,0,0,0",
                                            "--goal", "1,1,1,1,1,1"]),
                        ("train --scene radius 1e400", ["train", "planar2d", "--scene", str(f["bad_scene"]), "--out",
-                                                        str(d / "out" / "scene")] + TINY[:2]),
+                                                        "{work}/run"] + TINY[:2]),
                        ("train --scene not json", ["train", "planar2d", "--scene", str(f["not_json_scene"]), "--out",
-                                                    str(d / "out" / "scene2")] + TINY[:2]),
+                                                    "{work}/run"] + TINY[:2]),
                        ("train --scene missing", ["train", "planar2d", "--scene", str(d / "none.json"), "--out",
-                                                   str(d / "out" / "scene3")] + TINY[:2]),
-                       ("train 6d --scene T9", ["train", "manipulator6d", "--scene", "T9", "--out", str(d / "out" / "s4")]),
+                                                   "{work}/run"] + TINY[:2]),
+                       ("train 6d --scene T9", ["train", "manipulator6d", "--scene", "T9", "--out", "{work}/run"]),
                        ("compare nothing", ["compare", str(d / "nothing")]), ("compare a file", ["compare", str(f["a_file"])]),
-                       ("suite --levels L9", ["suite", str(f["text_pt"]), "--out", str(d / "suite"), "--levels", "L9"]),
-                       ("suite --counts x", ["suite", str(f["text_pt"]), "--out", str(d / "suite"), "--counts", "x"]),
+                       ("suite --levels L9", ["suite", str(f["text_pt"]), "--out", "{work}/suite", "--levels", "L9"]),
+                       ("suite --counts x", ["suite", str(f["text_pt"]), "--out", "{work}/suite", "--counts", "x"]),
                        ("config nope", ["config", "nope"]), ("bogus command", ["bogus"])]:
         cases.append((f"robotics {name}", ["-m", "robotics"] + argv))
     return cases
 
 
-def run_case(case: tuple[str, list[str]], d: Path) -> tuple[str, str, str]:
+def run_case(index: int, case: tuple[str, list[str]], d: Path) -> tuple[str, str, str]:
+    """Run one case with its own work folder (its outputs); what it leaves there, or among the
+    shared bad files, counts as written."""
     name, argv = case
-    before = {p for p in d.rglob("*")}
+    work = d / "work" / str(index)
+    work.mkdir(parents=True)
+    argv = [a.replace("{work}", str(work)) for a in argv]
+    shared = d / "files"
+    before = {p for p in shared.rglob("*")}
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     try:
         r = subprocess.run([PY] + argv, cwd=ROOT, capture_output=True, text=True, timeout=60, env=env)
     except subprocess.TimeoutExpired:
         return name, "timeout", ""
     err = r.stderr.strip().splitlines()
-    after = {p for p in d.rglob("*")}
+    after = {p for p in shared.rglob("*")} | set(work.rglob("*"))
     if "Traceback" in r.stderr:
         return name, "traceback", err[-1] if err else ""
     if r.returncode == 0:
@@ -170,9 +176,10 @@ def main() -> int:
     args = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
-        cases = corpus(d)
+        (d / "files").mkdir()
+        cases = corpus(d / "files")
         with ThreadPoolExecutor(max(1, args.workers)) as pool:
-            results = list(pool.map(lambda c: run_case(c, d), cases))
+            results = list(pool.map(lambda ic: run_case(ic[0], ic[1], d), enumerate(cases)))
     counts: dict[str, int] = {}
     for _, kind, _ in results:
         counts[kind] = counts.get(kind, 0) + 1

@@ -20,6 +20,7 @@ from typing import Any, Callable
 from lorentz.train.budget import require, set_budget, training_bytes
 from lorentz.train.config import ConfigError, apply_overrides, describe
 from lorentz.train.files import CheckpointError, RunLock
+from lorentz.train.options import device_name, positive_int
 from lorentz.train.regime import get_regime, load_object
 
 # torch, the training loop and the progress bar load where a run starts, not for --help
@@ -96,8 +97,8 @@ def add_train_arguments(p) -> None:
                    help="override a configuration value, e.g. --set epochs=30 --set w=0.02")
     p.add_argument("--resume", action="store_true", help="continue from OUT/ckpt.pt")
     p.add_argument("--force", action="store_true", help="start over even if OUT/ckpt.pt exists")
-    p.add_argument("--device", default=None, help="cpu | cuda | cuda:K (default: cuda if available)")
-    p.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--device", type=device_name, default=None, help="cpu | cuda | cuda:K (default: cuda if available)")
+    p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads (default 1)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--no-rerun", action="store_true", help="do not write OUT/train.rrd")
     p.add_argument("--rerun-spawn", action="store_true", help="also stream to a newly spawned Rerun viewer")

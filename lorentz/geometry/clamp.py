@@ -39,6 +39,9 @@ def cartan_factor_derivatives(s: torch.Tensor, L: torch.Tensor, eps: float = EPS
     return dc_du / L, -dc_du * s / (L * L)
 
 
+MAX_BOUND = 50.0  # exp(2·50) ≈ 3e43: G stays far inside float64 and the validator's range
+
+
 @dataclass(frozen=True)
 class ClampConfig:
     """kind='uniform' uses L; kind='radial' uses L_c, L_f, r_tr, w."""
@@ -55,6 +58,8 @@ class ClampConfig:
             raise ValueError(f"clamp kind must be 'uniform' or 'radial', got {self.kind!r}")
         if not all(math.isfinite(v) for v in (self.L, self.L_c, self.L_f, self.r_tr, self.w)):
             raise ValueError("clamp values (L, L_c, L_f, r_tr, w) must be finite")
+        if max(self.L, self.L_c, self.L_f) > MAX_BOUND:
+            raise ValueError(f"clamp bounds L, L_c, L_f are at most {MAX_BOUND:g} (G's eigenvalues reach exp(±2L))")
         if self.kind == "uniform" and not self.L > 0:
             raise ValueError("uniform clamp needs L > 0")
         if self.kind == "radial":
@@ -64,6 +69,8 @@ class ClampConfig:
                 raise ValueError(f"radial clamp needs L_c >= L_f (the core bound is the larger), got L_c={self.L_c} < L_f={self.L_f}")
             if not self.w > 0:
                 raise ValueError("radial clamp needs w > 0")
+            if not self.r_tr > 0:
+                raise ValueError("radial clamp needs a transition radius r_tr > 0")
 
     def center_scale(self) -> float:
         """L(0)."""

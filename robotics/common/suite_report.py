@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from lorentz.train.options import positive_int
 from lorentz.train.checkpoint import load_field
 
 from robotics.common.suite_files import write_suite_files
@@ -105,8 +106,8 @@ def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: 
     """Run ``spec``'s suite with the field in ``ckpt``; write the outputs into ``out``; return
     suite.json's dict."""
     out = Path(out)
+    field, cfg, data = load_regime_field(ckpt, spec.regime)  # a bad checkpoint leaves no output folder
     out.mkdir(parents=True, exist_ok=True)
-    field, cfg, data = load_regime_field(ckpt, spec.regime)
     levels = opts.levels_used()
     ev = spec.evaluator(field, cfg, opts)
     opts = ev.opts
@@ -158,7 +159,7 @@ def add_suite_arguments(p, spec: SuiteSpec, out: bool = True) -> None:
     spec.add_arguments(p)
     p.add_argument("--no-figures", action="store_true")
     if out:
-        p.add_argument("--threads", type=int, default=1)
+        p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads (default 1)")
         p.add_argument("--quiet", action="store_true")
 
 
