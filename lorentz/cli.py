@@ -16,7 +16,6 @@ import threading
 from pathlib import Path
 from typing import Any, Callable
 
-
 from lorentz.train.budget import require, set_budget, training_bytes
 from lorentz.train.config import ConfigError, apply_overrides, describe
 from lorentz.train.files import CheckpointError, RunLock
@@ -26,6 +25,7 @@ from lorentz.train.regime import get_regime, load_object
 # torch, the training loop and the progress bar load where a run starts, not for --help
 
 USER_ERRORS = (CheckpointError, ConfigError, OSError, ValueError, KeyError, FloatingPointError, MemoryError)
+
 
 def fail(message: str, code: int = 2) -> None:
     print(f"error: {message}", file=sys.stderr)
