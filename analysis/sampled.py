@@ -252,6 +252,9 @@ def npz_declared(path: Path) -> tuple[tuple[int, ...], int]:
     total, G_shape = 0, ()
     try:
         with zipfile.ZipFile(path) as z:
+            # zipfile inflates a member to at most its recorded size, and numpy reads what the array
+            # header declares: both are budgeted, so a member that inflates further is never held
+            total = sum(info.file_size for info in z.infolist())
             for info in z.infolist():
                 with z.open(info) as fh:
                     version = np.lib.format.read_magic(fh)
@@ -260,7 +263,9 @@ def npz_declared(path: Path) -> tuple[tuple[int, ...], int]:
                 if dtype.hasobject:
                     raise FieldError(f"{path} holds objects that need pickle")
                 size = math.prod(shape) * dtype.itemsize
-                total += size
+                if size > info.file_size:
+                    raise FieldError(f"{path} is damaged: {info.filename} declares {size} bytes of data but its "
+                                     f"record holds {info.file_size}")
                 if info.filename in ("G.npy", "G"):
                     G_shape = tuple(shape)
     except FieldError:

@@ -28,13 +28,34 @@ FAST = ["grid_shape=6,6,6", "feature_dim=8", "cnn_hidden=8", "mlp_hidden=16", "n
 MAINS = {"lorentz": lorentz_main.main, "horizon": horizon.main, "robotics": robotics_main.main}
 
 
+BUDGET = 1 << 30  # the memory budget of every command run here: 1 GiB
+
+
+@pytest.fixture(autouse=True)
+def _budget():
+    from lorentz.train.budget import set_budget
+
+    set_budget(BUDGET)
+    yield
+    set_budget(None)
+
+
+def _peak() -> int:
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # Linux: KiB
+
+
 def refused(capsys, command: str, argv: list[str]) -> str:
-    """Run ``command argv``; assert exit 2 and exactly one stderr line ``error: …``; return it."""
+    """Run ``command argv``; assert exit 2, exactly one stderr line ``error: …``, and a peak memory
+    that grew by less than the budget (nothing was allocated before the refusal); return the line."""
+    before = _peak()
     with pytest.raises(SystemExit) as e:
         MAINS[command](argv)
     err = capsys.readouterr().err.strip().splitlines()
     assert e.value.code == 2, (argv, err)
     assert len(err) == 1 and err[0].startswith("error: "), (argv, err)
+    assert _peak() - before < BUDGET, (argv, "peak memory grew past the budget")
     return err[0]
 
 
@@ -60,6 +81,16 @@ def bad_files(tmp_path_factory):
                                                   "shape": (5, 4096, 4096, 4096, 4, 4)})
     with zipfile.ZipFile(d / "bomb.npz", "w") as z:
         z.writestr("G.npy", header.getvalue() + bytes(64))
+    header = io.BytesIO()  # a real bomb: 1.5 GiB of zeros behind a header that says so, deflated to ~1.5 MB;
+    # inflating it would grow the peak past the budget, which refused() checks
+    shape = (3, 64, 64, 64, 16, 4, 4)
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": shape})
+    with zipfile.ZipFile(d / "deflated_bomb.npz", "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as z:
+        with z.open("G.npy", "w", force_zip64=True) as fh:
+            fh.write(header.getvalue())
+            block = bytes(1 << 24)
+            for _ in range(int(np.prod(shape)) * 8 // len(block)):
+                fh.write(block)
     (d / "text.pt").write_text("hello, I am not a checkpoint\n")
     (d / "a_file").write_text("x")
     return d
@@ -72,7 +103,8 @@ def tiny_run(tmp_path_factory):
     return out
 
 
-NPZ_CASES = ["zero_G", "signature_1.5", "complex_axes", "empty_time", "deep_meta", "two_nodes_7d", "bomb", "text.pt"]
+NPZ_CASES = ["zero_G", "signature_1.5", "complex_axes", "empty_time", "deep_meta", "two_nodes_7d", "bomb",
+             "deflated_bomb", "text.pt"]
 
 
 @pytest.mark.parametrize("name", NPZ_CASES)

@@ -54,7 +54,7 @@ def set_budget(size: str | int | None) -> None:
 def budget() -> tuple[int, str]:
     """(bytes, how it was set)."""
     if _override is not None:
-        return _override, "--max-memory"
+        return _override, "--max-memory"  # also set_budget() from a program
     env = os.environ.get("LORENTZ_MAX_MEMORY")
     if env:
         return parse_size(env), "LORENTZ_MAX_MEMORY"
@@ -73,8 +73,9 @@ def require(needed: float, what: str) -> None:
     """Refuse (MemoryBudgetError) a request estimated at ``needed`` bytes above the budget."""
     limit, how = budget()
     if not needed <= limit:
+        change = "" if how == "--max-memory" else "; --max-memory changes it"
         raise MemoryBudgetError(f"{what} needs about {human(needed)}, over the memory budget of {human(limit)} "
-                                f"({how}; --max-memory changes it)")
+                                f"({how}{change})")
 
 
 def field_bytes(f: Any) -> float:
