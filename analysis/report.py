@@ -279,6 +279,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--resolution", type=int, default=None, help="grid nodes per spatial axis for the analysis")
     p.add_argument("--slices", type=int, default=None, help="time slices for the analysis")
     p.add_argument("--no-analyse", action="store_true", help="multi-run report: use scan.json / probes only")
+    p.add_argument("--max-memory", default=None, metavar="SIZE", help="refuse a request estimated above SIZE "
+                   "(e.g. 8G; default half the available memory)")
     return p
 
 
@@ -288,6 +290,10 @@ def main(argv=None) -> int:
     @guarded
     def run(argv=None) -> int:
         args = build_parser().parse_args(argv)
+        if args.max_memory is not None:
+            from lorentz.train.budget import set_budget
+
+            set_budget(args.max_memory)
         out = write_html(build(args.source, args.resolution, args.slices, not args.no_analyse), Path(args.out))
         print(f"report {out}")
         return 0

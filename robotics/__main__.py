@@ -21,6 +21,7 @@ import sys
 from pathlib import Path
 
 from lorentz.cli import Parser, add_train_arguments, guarded, run_sets, run_training, summary_lines, train_options
+from lorentz.train.budget import set_budget
 from lorentz.train.config import describe
 from lorentz.train.regime import get_regime, load_object, regime_names
 
@@ -49,6 +50,10 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("config", help="print a regime's default configuration")
     c.add_argument("regime")
     c.set_defaults(run=_config)
+    for command in sub.choices.values():  # the memory budget, on every command that loads or trains
+        if command is not c and not any("--max-memory" in a.option_strings for a in command._actions):
+            command.add_argument("--max-memory", default=None, metavar="SIZE", help="refuse a request estimated "
+                                 "above SIZE (e.g. 8G; default half the available memory)")
     return p
 
 
@@ -125,6 +130,8 @@ def main(argv=None) -> int:
     argv = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
     args = build_parser().parse_args(argv)
     args.command_line = "python -m robotics " + shlex.join(argv)  # written into suite reports
+    if getattr(args, "max_memory", None) is not None:
+        set_budget(args.max_memory)
     if args.run is not _config:
         import torch
 

@@ -340,3 +340,50 @@ def test_deeply_nested_scene_json_is_refused(capsys, tmp_path):
     scene.write_text("[" * 100_000 + "]" * 100_000)
     assert "nested too deeply" in refused(capsys, "robotics", ["train", "planar2d", "--scene", str(scene), "--out",
                                                                str(tmp_path / "run")])
+
+
+OBSTACLE = st.fixed_dictionaries({}, optional={
+    "type": st.sampled_from(["circle", "rectangle", "triangle", "polygon", "corridor", "lshape", "hexagon", 3]),
+    "center": st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=2)), max_size=3),
+    "radius": st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.none(), st.text(max_size=2)),
+    "size": st.lists(st.floats(-2, 2), max_size=3),
+    "vertices": st.lists(st.lists(st.floats(-2, 2, allow_nan=False), min_size=2, max_size=3), max_size=6),
+    "angle": st.floats(allow_nan=True), "extra": st.integers()})
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(obstacles=st.lists(OBSTACLE, max_size=4), name=st.one_of(st.text(max_size=3), st.integers()))
+def test_generated_scenes_are_refused_with_one_line_or_read(capsys, tmp_path_factory, obstacles, name):
+    """A scene file is either a Scene or refused with one line, by the library and by the command."""
+    from robotics.planar2d.scene import SceneError, scene_from_json
+
+    try:
+        scene_from_json({"obstacles": obstacles, "name": name})
+    except SceneError as e:
+        assert str(e) and "\n" not in str(e)
+        d = tmp_path_factory.mktemp("scene")
+        (d / "scene.json").write_text(json.dumps({"obstacles": obstacles, "name": name}))
+        refused(capsys, "robotics", ["train", "planar2d", "--scene", str(d / "scene.json"), "--out", str(d / "run")])
+        assert not (d / "run").exists()
+
+
+VALIDATOR_OPTIONS = ["--resolution", "--slices", "--t", "--margin", "--zero-tol", "--static-tol", "--symmetry-samples",
+                     "--paths", "--fit-core", "--seed", "--threads", "--device", "--expect", "--max-memory"]
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(option=st.sampled_from(VALIDATOR_OPTIONS), value=BAD_VALUES)
+def test_generated_validator_options_are_refused_or_run(capsys, tmp_path_factory, option, value):
+    """An option value is refused with one line, or the validator runs and writes its JSON."""
+    out = tmp_path_factory.mktemp("opt") / "out.json"
+    argv = ["btz:M=0.25", "--json", str(out), option, value]
+    if option not in ("--resolution", "--t", "--slices"):
+        argv += ["--resolution", "8", "--slices", "1"]
+    try:
+        code = horizon.main(argv)
+    except SystemExit as e:
+        err = capsys.readouterr().err.strip().splitlines()
+        assert e.code == 2 and len(err) == 1 and err[0].startswith("error: "), (argv, err)
+        assert not out.exists()
+    else:
+        assert code in (0, 1) and json.loads(out.read_text())["schema"] == "lorentz-horizon/2"
