@@ -81,7 +81,8 @@ def guarded(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | No
             fail(user_error_text(e))
         except KeyboardInterrupt as e:
             what = "terminated" if isinstance(e, _Terminated) else "interrupted"
-            print(f"{what}; the last checkpoint is kept (use --resume)", file=sys.stderr)
+            print(f"{what}; every file written so far is complete (a training run continues with --resume)",
+                  file=sys.stderr)
             raise SystemExit(143 if isinstance(e, _Terminated) else 130)
         finally:
             if previous is not None:

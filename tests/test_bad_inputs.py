@@ -314,7 +314,8 @@ def test_sigterm_is_handled_as_ctrl_c_and_the_run_resumes(tmp_path):
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 143
-    assert err.strip().splitlines() == ["terminated; the last checkpoint is kept (use --resume)"]
+    assert err.strip().splitlines() == ["terminated; every file written so far is complete (a training run "
+                                        "continues with --resume)"]
     epoch = read_checkpoint(out / "ckpt.pt")["epoch"]
     assert epoch >= 1
     state, _ = run_training("btz3d", out, FAST[:-1] + [f"epochs={epoch + 1}", "checkpoint_every=1"], resume=True,
@@ -387,3 +388,13 @@ def test_generated_validator_options_are_refused_or_run(capsys, tmp_path_factory
         assert not out.exists()
     else:
         assert code in (0, 1) and json.loads(out.read_text())["schema"] == "lorentz-horizon/2"
+
+
+def test_suite_requests_over_their_limits_are_refused(capsys, tmp_path):
+    # before any field is loaded: the options are checked first (the checkpoint here is not even read)
+    missing = str(tmp_path / "none.pt")
+    assert "memory budget" in refused(capsys, "robotics", ["suite", missing, "--out", str(tmp_path / "s"),
+                                                           "--test-paths", "1000000000,1000000000"])
+    assert "[0, 10000] per level" in refused(capsys, "robotics", ["suite", missing, "--out", str(tmp_path / "s"),
+                                                                   "--levels", "L1", "--counts", "100000000"])
+    assert not (tmp_path / "s").exists()

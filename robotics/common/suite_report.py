@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from lorentz.train.options import positive_int
+from lorentz.train.budget import require
 from lorentz.train.checkpoint import load_field
 
 from robotics.common.suite_files import write_suite_files
@@ -169,6 +170,9 @@ def suite_options(spec: SuiteSpec, args):
     counts = spec.counts_for(levels, ints(args.counts, "--counts") if args.counts else None)
     opts = spec.options(args, levels, counts)
     opts.levels_used()  # validates
+    # the test paths of one case, priced at every point: (count × points × n) float64 and the metric there
+    paths = sum(v for k, v in dataclasses.asdict(opts).items() if k.startswith("test_") and isinstance(v, int))
+    require(paths * 64 * 6 * 8.0 * 40, f"{paths} test paths per scene")
     return opts
 
 

@@ -25,6 +25,9 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 
+MAX_CASES = 10_000  # scenes per level: each is planned and certified, about a second or more apiece
+
+
 @dataclass(frozen=True)
 class Level:
     name: str  # "L1"
@@ -102,8 +105,8 @@ def select_levels(known: Iterable[Level], names: Iterable[str], counts: Iterable
     for name, c in zip(names, counts):
         if name not in by_name:
             raise ValueError(f"unknown level {name!r}; known: {', '.join(by_name)}")
-        if c < 0:
-            raise ValueError("scene counts must be >= 0")
+        if not 0 <= c <= MAX_CASES:
+            raise ValueError(f"scene counts must be in [0, {MAX_CASES}] per level, got {c}")
         out.append(Level(name, by_name[name].title, c))
     return out
 
