@@ -23,8 +23,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.interpolate import RegularGridInterpolator
-from scipy.stats import special_ortho_group
 
 from analysis.profiles import RadialBins
 from analysis.sampled import SampledField
@@ -162,6 +160,8 @@ def _rotations(dim: int, count: int, rng: np.random.Generator) -> np.ndarray:
     if dim == 2:
         a = rng.uniform(0, 2 * np.pi, count)
         return np.stack([np.stack([np.cos(a), -np.sin(a)], -1), np.stack([np.sin(a), np.cos(a)], -1)], -2)
+    from scipy.stats import special_ortho_group  # scipy.stats loads where rotations are drawn
+
     return special_ortho_group.rvs(dim, size=count, random_state=rng).reshape(count, dim, dim)
 
 
@@ -190,6 +190,8 @@ def symmetry_check(sf: SampledField, live=None, samples: int = 2000, seed: int =
         G1, G2 = live.metric(X), live.metric(RX)
         method = "direct"
     else:
+        from scipy.interpolate import RegularGridInterpolator
+
         interp = RegularGridInterpolator(sf.axes, sf.G.reshape(sf.shape + (d * d,)), method="linear")
         G1, G2 = interp(X).reshape(-1, d, d), interp(RX).reshape(-1, d, d)
         method = "interpolation"

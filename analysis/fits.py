@@ -21,7 +21,6 @@ import math
 import warnings
 
 import numpy as np
-from scipy.optimize import OptimizeWarning, curve_fit
 
 
 # ---------------------------------------------------------------- the fitted forms (one copy)
@@ -139,6 +138,8 @@ def _flags(out: dict, r_max: float | None) -> list[str]:
 
 
 def _curve_fit(fn, r, f, p0):
+    from scipy.optimize import OptimizeWarning, curve_fit  # scipy.optimize loads where a fit runs
+
     """Least squares in relative terms: σ_k = max(|f_k|, median|f|), so that a few large
     values near a pole or a saturated centre do not decide the fit alone."""
     sigma = np.maximum(np.abs(f), np.median(np.abs(f)))

@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from analysis.sampled import SampledField
 
@@ -127,6 +126,8 @@ def locate_root(r: np.ndarray, f: np.ndarray, i: int, j: int) -> float:
     linear = float(r[k] if f[k] == 0 else r[k] - f[k] * (r[k + 1] - r[k]) / (f[k + 1] - f[k]))
     lo, hi = max(0, i - 2), min(len(r), j + 3)
     if hi - lo >= 4:
+        from scipy.interpolate import CubicSpline
+
         roots = CubicSpline(r[lo:hi], f[lo:hi]).roots(extrapolate=False)
         roots = roots[(roots >= r[i]) & (roots <= r[j])]
         if len(roots):

@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 SPLINE_ORDER = 3
 
@@ -87,6 +86,8 @@ class Interpolant:
     points are inside)."""
 
     def __init__(self, values: np.ndarray, axes: tuple[np.ndarray, ...], order: int = SPLINE_ORDER):
+        from scipy import ndimage  # loaded where a field is read, not for a command's --help
+
         self.axes = tuple(np.asarray(a, dtype=np.float64) for a in axes)
         self.order = order if min(len(a) for a in self.axes) > order else 1
         if self.order > 1:
@@ -106,6 +107,8 @@ class Interpolant:
         return np.all((y >= self.lo + margin) & (y <= self.hi - margin), axis=-1)
 
     def __call__(self, y: np.ndarray) -> np.ndarray:
+        from scipy import ndimage
+
         idx = self.index(np.asarray(y, dtype=np.float64).reshape(-1, len(self.axes)))
         return np.stack([ndimage.map_coordinates(c, idx, order=self.order, mode="nearest", prefilter=False)
                          for c in self.coeffs], axis=-1)

@@ -64,7 +64,6 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from scipy.optimize import brentq
 
 from analysis.reference_common import FormSpec, ReferenceError, read_values, NamedForm, sphere, truth_facts
 
@@ -176,6 +175,8 @@ def spheroid(r_h: float, a: float, **extra) -> dict:
 
 def ergosurface_radius(n: np.ndarray, M: float, a: float) -> np.ndarray:
     """Euclidean radius (P,) of the outer ergosurface (G_tt = 0) along unit directions n: (P, 3)."""
+    from scipy.optimize import brentq
+
     r_p = M + np.sqrt(M * M - a * a)
     if a == 0:
         return np.full(len(n), 2 * M)

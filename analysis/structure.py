@@ -18,7 +18,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from analysis.profiles import zero_tolerance
 from analysis.slicing import Interpolant
@@ -27,6 +26,8 @@ from analysis.surfaces import directions
 
 def structure_centre(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], tol: float | None = None) -> tuple[np.ndarray, str]:
     """(centre (D,), method) of one slice's G_tt: (N_1, …, N_D) on the spatial axes."""
+    from scipy import ndimage
+
     tol = zero_tolerance(g_tt) if tol is None else tol
     labels, count = ndimage.label(g_tt > tol)
     if count:
