@@ -100,40 +100,35 @@ class SampledField:
         lead = G.shape[:-2]
         nodes = G.reshape(-1, d, d)
         chunks = [slice(s, s + VALIDATE_CHUNK) for s in range(0, len(nodes), VALIDATE_CHUNK)]
-        count, first = 0, None
-        for c in chunks:
-            bad = ~np.isfinite(nodes[c])
-            count += int(bad.sum())
-            if first is None and count:
-                first = c.start + int(np.argmax(bad.any(axis=(-1, -2))))
-        if count:
-            idx = np.unravel_index(first, lead)
-            raise FieldError(f"G has {count} non-finite entries (first at node {_node(self.axes, idx)})")
-        for c in chunks:  # float64 products of four components must neither overflow nor underflow
-            scale = np.abs(nodes[c]).max(axis=(-1, -2))
-            out = (scale > MAX_MAGNITUDE) | ((scale < 1.0 / MAX_MAGNITUDE) & (scale > 0))
-            if out.any():
-                at = c.start + int(np.argmax(out))
-                raise FieldError(f"G reaches |G| = {scale[at - c.start]:.3g} at node "
-                                 f"{_node(self.axes, np.unravel_index(at, lead))}: outside [1e-{EXP}, 1e{EXP}], where "
-                                 "the validator's float64 arithmetic is exact enough; rescale the field")
-        degenerate = 0
-        for c in chunks:  # a field degenerate at every node is no metric (single degenerate nodes are findings)
-            block = nodes[c]
-            scale = np.abs(block).max(axis=(-1, -2))
-            with np.errstate(all="ignore"):
-                det = np.abs(np.linalg.det(block / np.where(scale > 0, scale, 1.0)[:, None, None]))
-            degenerate += int((~(det > 0) | (scale == 0)).sum())
-        if degenerate == len(nodes):
-            raise FieldError("G is degenerate (det G = 0) at every node: it is not a metric")
+        # one pass: non-finite entries, magnitude, degeneracy, asymmetry; reported in that order
+        count = degenerate = 0
+        first = loud = None
         worst, at = -np.inf, 0
         for c in chunks:
             block = nodes[c]
-            asym = np.abs(block - np.swapaxes(block, -1, -2))
-            scale = 1.0 + np.abs(block).max(axis=(-1, -2), keepdims=True)
-            rel = (asym / scale).max(axis=(-1, -2))
+            bad = ~np.isfinite(block)
+            count += int(bad.sum())
+            if first is None and count:
+                first = c.start + int(np.argmax(bad.any(axis=(-1, -2))))
+            scale = np.abs(block).max(axis=(-1, -2))  # float64 products of four components must stay finite
+            out = (scale > MAX_MAGNITUDE) | ((scale < 1.0 / MAX_MAGNITUDE) & (scale > 0))
+            if loud is None and out.any():
+                loud = (c.start + int(np.argmax(out)), float(scale[np.argmax(out)]))
+            with np.errstate(all="ignore"):
+                det = np.abs(np.linalg.det(block / np.where(scale > 0, scale, 1.0)[:, None, None]))
+            degenerate += int((~(det > 0) | (scale == 0)).sum())
+            rel = (np.abs(block - np.swapaxes(block, -1, -2)) / (1.0 + scale[:, None, None])).max(axis=(-1, -2))
             if rel.max() > worst:  # the first node of the largest asymmetry, as argmax over all of them
                 worst, at = float(rel.max()), c.start + int(rel.argmax())
+        if count:
+            idx = np.unravel_index(first, lead)
+            raise FieldError(f"G has {count} non-finite entries (first at node {_node(self.axes, idx)})")
+        if loud is not None:
+            raise FieldError(f"G reaches |G| = {loud[1]:.3g} at node {_node(self.axes, np.unravel_index(loud[0], lead))}: "
+                             f"outside [1e-{EXP}, 1e{EXP}], where the validator's float64 arithmetic is exact enough; "
+                             "rescale the field")
+        if degenerate == len(nodes):  # single degenerate nodes are findings of the checks; all of them is no metric
+            raise FieldError("G is degenerate (det G = 0) at every node: it is not a metric")
         if worst > SYMMETRY_RTOL:
             idx = np.unravel_index(at, lead)
             raise FieldError(f"G is not symmetric (relative asymmetry {worst:.3g} at node {_node(self.axes, idx)})")

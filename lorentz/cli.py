@@ -184,17 +184,14 @@ def _train_locked(regime_name, out: Path, sets, resume, force, device, quiet, op
         if changed:
             raise ValueError(f"--resume cannot change {'; '.join(changed)} (only {', '.join(RESUMABLE)} may change; "
                              "start a new run in another --out)")
-        require(training_bytes(cfg), f"this {regime_name} run")
-        state = resume_state(ckpt, resolve_device(cfg.train.device), cfg)
     else:
         cfg = prepare_config(regime_name, sets, device, base=base_config)
-        require(training_bytes(cfg), f"this {regime_name} run")
-        dev = resolve_device(cfg.train.device)
-        state = new_state(cfg, build_field(cfg), dev)
+    require(training_bytes(cfg), f"this {regime_name} run")
+    dev = resolve_device(cfg.train.device)
+    state = resume_state(ckpt, dev, cfg, data) if resume else new_state(cfg, build_field(cfg), dev)
     regime = get_regime(regime_name)
     task = regime.make_task(cfg)
-    observers: list = [ProgressBar(regime_name, disable=quiet),
-                                 CheckpointWriter(ckpt, cfg.train.checkpoint_every)]
+    observers: list = [ProgressBar(regime_name, disable=quiet), CheckpointWriter(ckpt, cfg.train.checkpoint_every)]
     if options.get("rerun"):
         for ref in regime.recorders:
             ob = load_object(ref)(out, cfg, {**options, "task": task})

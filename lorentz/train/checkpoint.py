@@ -2,7 +2,7 @@
 
 Format (a dict, loadable with ``torch.load(weights_only=True)``):
   format   "lorentz-checkpoint"
-  version  1
+  version  2 (1 still reads)
   regime   regime name, e.g. "btz3d"
   config   the run configuration as a plain dict (``config.to_dict``)
   model    the MetricField state_dict (weights and the scene/latent grid)
@@ -131,9 +131,11 @@ def build_field(cfg: Any) -> MetricField:
     return get_regime(cfg.regime).make_field(cfg)
 
 
-def load_field(path: str | os.PathLike, device: str | torch.device = "cpu") -> tuple[MetricField, Any, dict]:
-    """(field in eval mode, run config, raw checkpoint dict)."""
-    data = read_checkpoint(path)
+def load_field(path: str | os.PathLike, device: str | torch.device = "cpu",
+               data: dict | None = None) -> tuple[MetricField, Any, dict]:
+    """(field in eval mode, run config, raw checkpoint dict); ``data``: the dict ``read_checkpoint``
+    already returned for ``path`` (not read and verified twice)."""
+    data = read_checkpoint(path) if data is None else data
     cfg = config_of(data)
     field = build_field(cfg)
     try:
@@ -148,9 +150,11 @@ def load_field(path: str | os.PathLike, device: str | torch.device = "cpu") -> t
     return field, cfg, data
 
 
-def resume_state(path: str | os.PathLike, device: torch.device, cfg: Any | None = None) -> TrainState:
-    """TrainState to continue from a checkpoint (optionally with a longer epoch count)."""
-    field, ckpt_cfg, data = load_field(path, device)
+def resume_state(path: str | os.PathLike, device: torch.device, cfg: Any | None = None,
+                 data: dict | None = None) -> TrainState:
+    """TrainState to continue from a checkpoint (optionally with a longer epoch count); ``data`` as
+    for ``load_field``."""
+    field, ckpt_cfg, data = load_field(path, device, data)
     cfg = ckpt_cfg if cfg is None else cfg
     state = new_state(cfg, field, device)
     if "optimizer" in data:

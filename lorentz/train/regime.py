@@ -104,7 +104,3 @@ def get_regime(name: str) -> Regime:
         raise KeyError(f"entry point {name} = {ep.value} is not the Regime {name!r}")
     _LOADED[name] = regime
     return regime
-
-
-def all_regimes() -> dict[str, Regime]:
-    return {n: get_regime(n) for n in regime_names()}
