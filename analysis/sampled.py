@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from lorentz.train.files import atomic_write, require_file
+from lorentz.train.files import atomic_write, require_file, strict_json
 
 REQUIRED = ("G", "signature")
 OPTIONAL = ("meta", "mu", "clamp_L")
@@ -180,7 +180,7 @@ class SampledField:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays: dict[str, Any] = {"G": self.G, "signature": np.asarray(self.signature, dtype=np.int64),
-                                  "meta": np.asarray(json.dumps(self.meta, default=float))}
+                                  "meta": np.asarray(strict_json(self.meta, indent=None))}
         arrays.update({f"axis_{k}": a for k, a in enumerate(self.axes)})
         if self.mu is not None:
             arrays["mu"] = self.mu

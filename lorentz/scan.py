@@ -25,7 +25,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from lorentz.spacetime.paper import PAPER_DECAY, PAPER_LC
-from lorentz.train.files import write_text_atomic
+from lorentz.train.files import write_json
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ def run_scan(kind: str, out: str | os.PathLike, seeds: list[int], workers: int, 
         last = results[j.tag]
         v = validate(out / j.tag / "ckpt.pt")
         rows.append({"tag": j.tag, "sets": list(j.sets), "paper": list(j.paper), "final": last, "validator": v})
-    write_text_atomic(out / "scan.json", json.dumps({"kind": kind, "rows": rows}, indent=2, default=float))
+    write_json(out / "scan.json", {"kind": kind, "rows": rows})
     return rows
 
 

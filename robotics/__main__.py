@@ -14,7 +14,6 @@ its pools in OUT/pools), records OUT/train.rrd and writes OUT/report.html."""
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import shlex
 import sys
@@ -84,7 +83,9 @@ def _config(args) -> int:
 
 
 def _compare(args) -> int:
-    from lorentz.train.files import read_json
+    import math
+
+    from lorentz.train.files import read_json, strict_json
 
     from robotics.common.suites import compare_results
 
@@ -94,18 +95,27 @@ def _compare(args) -> int:
         res = read_json(path, "suite result")
         if not isinstance(res, dict) or not str(res.get("format", "")).startswith("robotics-suite"):
             raise ValueError(f"{path} is not a robotics suite result (suite.json)")
+        rows = res.get("rows")
+        if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+            raise ValueError(f"{path} has no list of rows")
+        # strict JSON writes a non-finite number as null: a row without a separation reads as NaN
+        res["rows"] = [{**r, "separation": math.nan if r.get("separation") is None else r["separation"]}
+                       for r in rows]
         results[s] = res
     common, rows = compare_results(results)
     if args.json:
-        json.dump({"common_queries": common, "suites": rows}, sys.stdout, default=float)
-        sys.stdout.write("\n")
+        sys.stdout.write(strict_json({"common_queries": common, "suites": rows}, indent=None) + "\n")
         return 0
     w = max(len(r["name"]) for r in rows)
     print(f"{'suite':<{w}}  queries  pass  pass %  on {common} common  median sep")
     for r in rows:
         print(f"{r['name']:<{w}}  {r['queries']:>7}  {r['pass']:>4}  {r['pass_pct']:>6.1f}  "
-              f"{r['common_pass']:>4} ({r['common_pct']:5.1f}%)  {r['median_sep']:>10.2f}")
+              f"{r['common_pass']:>4} ({r['common_pct']:5.1f}%)  {_num(r['median_sep'], '.2f'):>10}")
     return 0
+
+
+def _num(v, spec: str) -> str:
+    return "–" if v is None or v != v else format(v, spec)
 
 
 POINT_OPTIONS = ("--start", "--goal")

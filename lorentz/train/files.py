@@ -7,6 +7,7 @@ a killed process never leaves half a file (checkpoints, sampled fields, reports,
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -39,9 +40,39 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     return atomic_write(path, lambda fh: fh.write(text.encode("utf-8")))
 
 
+def to_jsonable(obj: Any) -> Any:
+    """``obj`` as plain JSON values, recursively: NaN and ±inf become None (null); numpy and torch
+    scalars and arrays become Python numbers and lists; tuples become lists; paths become strings.
+    Anything else that JSON cannot hold is a TypeError."""
+    if obj is None or isinstance(obj, (str, bool)):
+        return obj
+    if isinstance(obj, int):
+        return int(obj)
+    if isinstance(obj, float):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k if isinstance(k, str) else str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    tolist = getattr(obj, "tolist", None)  # numpy / torch scalars and arrays, without importing either
+    if callable(tolist):
+        return to_jsonable(tolist())
+    if hasattr(obj, "__float__"):  # e.g. decimal, fractions
+        return to_jsonable(float(obj))
+    raise TypeError(f"{type(obj).__name__} is not JSON serializable")
+
+
+def strict_json(obj: Any, indent: int | None = 2) -> str:
+    """Strict JSON text of ``obj`` (``to_jsonable``, then ``allow_nan=False``): no NaN or Infinity,
+    which strict parsers reject; a non-finite number is written null."""
+    return json.dumps(to_jsonable(obj), indent=indent, allow_nan=False)
+
+
 def write_json(path: str | os.PathLike, obj: Any) -> Path:
-    """JSON, indented, NaN kept as the JSON extension NaN (``default=float`` for numpy scalars)."""
-    return write_text_atomic(path, json.dumps(obj, indent=2, default=float))
+    """Strict JSON (``strict_json``), indented, written atomically."""
+    return write_text_atomic(path, strict_json(obj) + "\n")
 
 
 def require_writable(path: str | os.PathLike, what: str, error: type[Exception] = ValueError) -> Path:

@@ -10,7 +10,6 @@ the figure writer, the progress line, the command-line options of its suite comm
 from __future__ import annotations
 
 import dataclasses
-import json
 import sys
 import time
 from dataclasses import dataclass
@@ -20,6 +19,7 @@ from typing import Any, Callable
 from lorentz.train.options import positive_int
 from lorentz.train.budget import require
 from lorentz.train.checkpoint import load_field
+from lorentz.train.files import strict_json
 
 from robotics.common.suite_files import write_suite_files
 from robotics.common.suite_tables import table_lines
@@ -88,7 +88,7 @@ def _progress(spec: SuiteSpec, out: Path, quiet: bool):
 
     def show(done, total, row):
         if stream is not None:
-            stream.write(json.dumps(row, default=float) + "\n")
+            stream.write(strict_json(row, indent=None) + "\n")
             stream.flush()
         if not quiet:
             line = spec.progress_line(done, total, row)

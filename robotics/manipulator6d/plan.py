@@ -353,7 +353,6 @@ def joints(text: str, what: str) -> np.ndarray:
 
 
 def plan6d(args) -> int:
-    import json
     import sys
 
     from robotics.common.suite_report import load_regime_field
@@ -380,8 +379,9 @@ def plan6d(args) -> int:
            "length": joint_path_length(torch.from_numpy(plan.points)), "expanded": plan.expanded,
            "collision_free": bool(free), "seconds": plan.seconds}
     if args.json:
-        json.dump(out, sys.stdout, allow_nan=False, default=float)
-        sys.stdout.write("\n")
+        from lorentz.train.files import strict_json
+
+        sys.stdout.write(strict_json(out, indent=None) + "\n")
         return 0
     print(f"path       {len(plan.points)} configurations, cost {plan.cost:.6g} "
           f"(metric; initial {plan.source} path {plan.astar_cost:.6g}), joint length {out['length']:.4f}, "
