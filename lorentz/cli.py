@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 from lorentz.train.budget import require, set_budget, training_bytes
-from lorentz.train.config import ConfigError, apply_overrides, describe
-from lorentz.train.files import CheckpointError, RunLock
+from lorentz.train.config import ConfigError, apply_overrides, describe, keys, to_dict
+from lorentz.train.files import CheckpointError, RunLock, read_json, require_file, strict_json, write_json
 from lorentz.train.options import device_name, positive_int
 from lorentz.train.regime import get_regime, load_object
 
@@ -92,10 +92,17 @@ def guarded(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | No
     return run
 
 
-def add_train_arguments(p) -> None:
-    p.add_argument("--out", required=True, help="run directory (ckpt.pt, train.rrd, report.html)")
+def add_config_arguments(p) -> None:
+    """--config FILE and --set KEY=VALUE (which overrides the file)."""
+    p.add_argument("--config", default=None, metavar="FILE", help="set many configuration keys from a TOML or JSON "
+                   "file (tables or dotted keys, the names --set takes; OUT/config.json of a run works too)")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a configuration value, e.g. --set epochs=30 --set w=0.02")
+                   help="override a configuration value (and --config), e.g. --set epochs=30 --set w=0.02")
+
+
+def add_train_arguments(p) -> None:
+    p.add_argument("--out", required=True, help="run directory (ckpt.pt, config.json, train.rrd, report.html)")
+    add_config_arguments(p)
     p.add_argument("--resume", action="store_true", help="continue from OUT/ckpt.pt")
     p.add_argument("--force", action="store_true", help="start over even if OUT/ckpt.pt exists")
     p.add_argument("--device", type=device_name, default=None, help="cpu | cuda | cuda:K (default: cuda if available)")
@@ -115,6 +122,70 @@ def train_options(args) -> dict:
         set_budget(args.max_memory)
     return {"rerun": not args.no_rerun, "rerun_spawn": args.rerun_spawn,
             "rerun_connect": args.rerun_connect, "report": not args.no_report}
+
+
+def config_file_sets(path: str | os.PathLike | None, regime_name: str) -> list[tuple[str, Any, str]]:
+    """(key, value, file name) for every leaf of a --config file (TOML, or JSON by its .json suffix): nested
+    tables become dotted keys; a ``regime`` entry must name ``regime_name`` and is dropped.
+    Nothing is checked against the configuration here (``apply_overrides`` does it)."""
+    if path is None:
+        return []
+    path = require_file(path, "configuration file", ConfigError)
+    if path.suffix.lower() == ".json":
+        data = read_json(path, "configuration file", ConfigError)
+    else:
+        import tomllib
+
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError:
+            raise ConfigError(f"{path}: cannot read (not UTF-8 text)") from None
+        except tomllib.TOMLDecodeError as e:
+            raise ConfigError(f"{path}: not valid TOML ({str(e).splitlines()[0]})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: a configuration file holds a table of keys, not a {type(data).__name__}")
+    items: list[tuple[str, Any]] = []
+
+    def walk(table: dict, prefix: str) -> None:
+        for k, v in table.items():
+            key = f"{prefix}{k}"
+            if isinstance(v, dict):
+                if not v:
+                    raise ConfigError(f"{path}: {key} is an empty table")
+                walk(v, key + ".")
+            else:
+                items.append((key, v))
+
+    walk(data, "")
+    regimes = [v for k, v in items if k == "regime"]
+    if regimes and regimes[0] != regime_name:
+        raise ConfigError(f"{path} is a configuration of {regimes[0]!r}, not {regime_name!r}")
+    return [(k, v, str(path)) for k, v in items if k != "regime"]
+
+
+def config_rows(regime_name: str) -> list:
+    """The regime's keys with type, default, choices and meaning (``lorentz.train.config.keys``)."""
+    return keys(get_regime(regime_name).default())
+
+
+def config_text(regime_name: str, as_json: bool = False) -> str:
+    """What ``config REGIME`` prints: aligned columns, or (as_json) one strict JSON object
+    {key: {type, default, choices, help}}."""
+    rows = config_rows(regime_name)
+    if as_json:
+        return strict_json({k.key: {"type": k.type, "default": k.default, "choices": k.choices, "help": k.help}
+                            for k in rows})
+
+    def show(v: Any) -> str:
+        if isinstance(v, tuple):
+            return ",".join(map(str, v)) if v else "()"
+        return '""' if v == "" else str(v)
+
+    table = [("key", "type", "default", "choices", "meaning")]
+    table += [(k.key, k.type, show(k.default), "|".join(map(str, k.choices)) if k.choices else "-", k.help)
+              for k in rows]
+    widths = [min(max(len(r[i]) for r in table), cap) for i, cap in enumerate((28, 19, 14, 24))]
+    return "\n".join("  ".join(c.ljust(w) for c, w in zip(r[:4], widths)) + "  " + r[4] for r in table)
 
 
 def run_sets(regime_name: str, out: str | os.PathLike, scene: str | None = None) -> list[str]:
@@ -142,7 +213,9 @@ def run_training(regime_name: str, out: str | os.PathLike, sets: list[str] = (),
                  options: dict | None = None, base_config: Any = None) -> tuple[Any, Path]:
     """Train (or resume) a run in ``out``; returns (final TrainState, checkpoint path).
 
-    The regime's recorders observe the run where options["rerun"] is true, and its report is
+    ``sets`` are ``key=value`` strings (--set) or (key, value) pairs (a --config file's entries),
+    applied in order.  The resolved configuration is written to OUT/config.json when training
+    starts.  The regime's recorders observe the run where options["rerun"] is true, and its report is
     written after it where options["report"] is true (the command line's ``train_options``)."""
     options = dict(options or {})
     out = Path(out)
@@ -188,6 +261,7 @@ def _train_locked(regime_name, out: Path, sets, resume, force, device, quiet, op
         cfg = prepare_config(regime_name, sets, device, base=base_config)
     require(training_bytes(cfg), f"this {regime_name} run")
     dev = resolve_device(cfg.train.device)
+    write_json(out / "config.json", to_dict(cfg))
     state = resume_state(ckpt, dev, cfg, data) if resume else new_state(cfg, build_field(cfg), dev)
     regime = get_regime(regime_name)
     task = regime.make_task(cfg)
@@ -205,6 +279,36 @@ def _train_locked(regime_name, out: Path, sets, resume, force, device, quiet, op
 
 SUMMARY_KEYS = ("loss", "separation", "eval_pos_cost", "eval_neg_cost", "g_tt_center", "g_tt_far",
                 "horizon_r", "clamp_saturation", "pass_rate")
+
+
+def summary(state, ckpt: Path, seconds: float | None = None) -> dict:
+    """The final summary of a run as a dict for ``train --json``: the metrics of the last epoch
+    (and of the last evaluated one), the run directory, checkpoint, epochs and seconds."""
+    last = state.history[-1] if state.history else {}
+    evaluated = next((h for h in reversed(state.history) if "separation" in h), last)
+    out = {"regime": state.cfg.regime, "run_dir": str(ckpt.parent), "checkpoint": str(ckpt),
+           "config": str(ckpt.parent / "config.json"), "epoch": state.epoch, "epochs": state.cfg.train.epochs,
+           "seconds": seconds, "metrics": last, "evaluation": evaluated}
+    for name, key in (("train.rrd", "recording"), ("report.html", "report")):
+        if (ckpt.parent / name).exists():
+            out[key] = str(ckpt.parent / name)
+    return out
+
+
+def write_summary(target: str, state, ckpt: Path, seconds: float | None, stdout) -> None:
+    """``train --json TARGET``: strict JSON to the file TARGET, or to ``stdout`` for ``-``."""
+    data = summary(state, ckpt, seconds)
+    if target == "-":
+        stdout.write(strict_json(data) + "\n")
+        stdout.flush()
+    else:
+        write_json(target, data)
+
+
+def add_json_argument(p) -> None:
+    p.add_argument("--json", dest="json_out", default=None, metavar="OUT|-", help="also write the final summary "
+                   "(last epoch's metrics, run dir, checkpoint, epochs, seconds) as JSON to OUT; with -, to standard "
+                   "output, and everything else to standard error")
 
 
 def summary_lines(state, ckpt: Path) -> list[str]:

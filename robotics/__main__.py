@@ -19,9 +19,9 @@ import shlex
 import sys
 from pathlib import Path
 
-from lorentz.cli import Parser, add_train_arguments, guarded, run_sets, run_training, summary_lines, train_options
+from lorentz.cli import (Parser, add_json_argument, add_train_arguments, config_file_sets, config_text, guarded,
+                         run_sets, run_training, summary_lines, train_options, write_summary)
 from lorentz.train.budget import set_budget
-from lorentz.train.config import describe
 from lorentz.train.regime import get_regime, load_object, regime_names
 
 def build_parser() -> argparse.ArgumentParser:
@@ -29,9 +29,11 @@ def build_parser() -> argparse.ArgumentParser:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a robotics regime")
-    t.add_argument("regime", help="e.g. planar2d")
+    robots = [n for n in regime_names() if get_regime(n).program == "robotics"]
+    t.add_argument("regime", help="one of: " + ", ".join(robots))
     t.add_argument("--scene", default=None, help="training scene: a built-in name (T1) or a JSON file")
     add_train_arguments(t)
+    add_json_argument(t)
     t.set_defaults(run=_train_command)
 
     host = argparse.Namespace(train=_train, print_run=_print_run, add_train_arguments=add_train_arguments)
@@ -46,8 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
     cm.add_argument("--json", action="store_true", help="print JSON")
     cm.set_defaults(run=_compare)
 
-    c = sub.add_parser("config", help="print a regime's default configuration")
-    c.add_argument("regime")
+    c = sub.add_parser("config", help="print a regime's configuration keys: type, default, choices and meaning")
+    c.add_argument("regime", help="one of: " + ", ".join(regime_names()))
+    c.add_argument("--json", action="store_true", help="print one JSON object {key: {type, default, choices, help}}")
     c.set_defaults(run=_config)
     for command in sub.choices.values():  # the memory budget, on every command that loads or trains
         if command is not c and not any("--max-memory" in a.option_strings for a in command._actions):
@@ -57,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _train(regime: str, args, scene: str | None) -> tuple:
-    sets = run_sets(regime, args.out, scene) + list(args.sets)
+    sets = run_sets(regime, args.out, scene) + config_file_sets(args.config, regime) + list(args.sets)
     return run_training(regime, args.out, sets, resume=args.resume, force=args.force, device=args.device,
                         quiet=args.quiet, options=train_options(args))
 
@@ -70,15 +73,28 @@ def _print_run(state, ckpt: Path) -> None:
 
 
 def _train_command(args) -> int:
+    import contextlib
+    import time
+
+    from lorentz.train.files import require_writable
+
     get_regime(args.regime)
-    state, ckpt = _train(args.regime, args, args.scene)
-    _print_run(state, ckpt)
+    if args.json_out not in (None, "-"):
+        require_writable(args.json_out, "--json")
+    stdout = sys.stdout
+    # with --json -, standard output carries the JSON alone: every other line goes to standard error
+    with contextlib.redirect_stdout(sys.stderr) if args.json_out == "-" else contextlib.nullcontext():
+        t0 = time.perf_counter()
+        state, ckpt = _train(args.regime, args, args.scene)
+        seconds = time.perf_counter() - t0
+        _print_run(state, ckpt)
+    if args.json_out is not None:
+        write_summary(args.json_out, state, ckpt, seconds, stdout)
     return 0
 
 
 def _config(args) -> int:
-    for k, v in describe(get_regime(args.regime).default()):
-        print(f"{k:<28} {v}")
+    print(config_text(args.regime, as_json=args.json))
     return 0
 
 

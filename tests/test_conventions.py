@@ -89,3 +89,151 @@ def test_compare_reads_null_separations_and_prints_strict_json(tmp_path, capsys)
     assert main(["compare", str(a), str(b)]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[1].rstrip().endswith("–") and lines[2].rstrip().endswith("2.50")
+
+
+# ---------------------------------------------------------------- config REGIME: types, choices, meanings
+
+REGIMES = ("btz3d", "schwarzschild4d", "planar2d", "manipulator6d")
+
+
+@pytest.mark.parametrize("regime", REGIMES)
+def test_every_key_of_every_regime_has_a_type_and_a_meaning(regime):
+    from lorentz.train.config import describe, keys
+    from lorentz.train.regime import get_regime
+
+    cfg = get_regime(regime).default()
+    rows = keys(cfg)
+    assert [k.key for k in rows] == [k for k, _ in describe(cfg)]
+    assert [k.default for k in rows] == [v for _, v in describe(cfg)]
+    missing = [k.key for k in rows if not k.help.strip()]
+    assert missing == []
+    assert all(k.type in ("int", "float", "str", "bool") or k.type.startswith("tuple[") for k in rows)
+
+
+def test_config_prints_key_type_default_choices_and_meaning(capsys):
+    from lorentz.__main__ import main
+
+    assert main(["config", "btz3d"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split() == ["key", "type", "default", "choices", "meaning"]
+    radius = next(line for line in lines if line.startswith("paths.radius "))
+    assert radius.split()[1:4] == ["str", "spatial", "spatial|spacetime"] and "norm of the spatial" in radius
+    epochs = next(line for line in lines if line.startswith("train.epochs "))
+    assert epochs.split()[1:4] == ["int", "400", "-"] and "training epochs" in epochs
+
+
+def test_config_json_is_one_strict_object_with_the_same_facts(capsys):
+    from lorentz.__main__ import main
+    from lorentz.train.config import describe
+    from lorentz.train.regime import get_regime
+
+    assert main(["config", "schwarzschild4d", "--json"]) == 0
+    got = _strict(capsys.readouterr().out)
+    defaults = dict(describe(get_regime("schwarzschild4d").default()))
+    assert list(got) == list(defaults)
+    assert got["field.clamp.L_c"] == {"type": "float", "default": 8.0, "choices": None,
+                                      "help": got["field.clamp.L_c"]["help"]}
+    assert got["paths.time"]["choices"] == ["rising", "constant", "random"]
+    assert got["field.grid_shape"]["default"] == [12, 12, 12, 12]
+    assert all(v["help"] for v in got.values())
+
+
+def test_robotics_config_json_lists_the_regimes_own_keys(capsys):
+    from robotics.__main__ import main
+
+    assert main(["config", "manipulator6d", "--json"]) == 0
+    got = _strict(capsys.readouterr().out)
+    assert got["paths.n_pos"]["default"] == 4800 and "positives" in got["paths.n_pos"]["help"]  # inherited meaning
+    assert "arm" in got["field.readout"]["choices"]
+
+
+def test_set_errors_quote_the_meaning_and_the_choices():
+    from lorentz.train.config import ConfigError, apply_overrides
+    from lorentz.train.regime import get_regime
+
+    cfg = get_regime("btz3d").default()
+    with pytest.raises(ConfigError, match=r"time=sideways: must be one of rising, constant, random \(paths.time: "):
+        apply_overrides(cfg, ["time=sideways"])
+    with pytest.raises(ConfigError, match=r"cannot read 'x' as int for epochs \(train.epochs: training epochs"):
+        apply_overrides(cfg, ["epochs=x"])
+    with pytest.raises(ConfigError, match="did you mean epochs"):
+        apply_overrides(cfg, ["epochz=3"])
+    assert apply_overrides(cfg, ["time=random"]).paths.time == "random"
+
+
+# ---------------------------------------------------------------- --config FILE, OUT/config.json, train --json
+
+FAST = {"epochs": 2, "field": {"grid_shape": [6, 6, 6], "feature_dim": 8, "cnn_hidden": 8, "mlp_hidden": 16},
+        "paths": {"n_pos": 40, "n_neg": 80, "eval_paths": 32}}
+TOML = """epochs = 3
+train.lr = 0.01
+[field]
+grid_shape = [6, 6, 6]
+feature_dim = 8
+cnn_hidden = 8
+mlp_hidden = 16
+clamp.w = 0.02
+[paths]
+n_pos = 40
+n_neg = 80
+eval_paths = 32
+"""
+QUIET = ["--no-rerun", "--no-report", "--quiet"]
+
+
+def test_config_file_sets_many_keys_set_overrides_it_and_config_json_is_saved(tmp_path, capsys):
+    from lorentz.__main__ import main
+    from lorentz.train.checkpoint import config_of, read_checkpoint
+    from lorentz.train.config import to_dict
+
+    (tmp_path / "c.toml").write_text(TOML)
+    out = tmp_path / "run"
+    assert main(["train", "btz3d", "--out", str(out), "--config", str(tmp_path / "c.toml"), "--set", "epochs=2"]
+                + QUIET) == 0
+    cfg = config_of(read_checkpoint(out / "ckpt.pt"))
+    assert (cfg.train.epochs, cfg.train.lr, cfg.field.grid_shape, cfg.field.clamp.w, cfg.paths.n_neg) == (
+        2, 0.01, (6, 6, 6), 0.02, 80)
+    saved = _strict((out / "config.json").read_text())
+    assert saved == json.loads(json.dumps(to_dict(cfg)))
+    # the saved configuration is itself a --config file: the same run again
+    again = tmp_path / "again"
+    assert main(["train", "btz3d", "--out", str(again), "--config", str(out / "config.json")] + QUIET) == 0
+    assert config_of(read_checkpoint(again / "ckpt.pt")) == cfg
+    capsys.readouterr()
+
+
+@pytest.mark.parametrize("text,name,message", [
+    ("epochs = \n", "bad.toml", "bad.toml: not valid TOML"),
+    ("epochz = 3\n", "unk.toml", "unk.toml: unknown configuration key 'epochz'; did you mean epochs?"),
+    ('[train]\nepochs = "three"\n', "typ.toml", "typ.toml: train.epochs: expected int, got str 'three'"),
+    ('{"regime": "planar2d"}', "other.json", "is a configuration of 'planar2d', not 'btz3d'"),
+    ("[1, 2]", "list.json", "holds a table of keys, not a list"),
+    ('{"epochs": 2,', "broken.json", "not valid JSON"),
+])
+def test_a_bad_config_file_is_one_line_and_exit_2(tmp_path, capsys, text, name, message):
+    from lorentz.__main__ import main
+
+    (tmp_path / name).write_text(text)
+    with pytest.raises(SystemExit) as e:
+        main(["train", "btz3d", "--out", str(tmp_path / "run"), "--config", str(tmp_path / name)] + QUIET)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.count("\n") == 1 and err.startswith("error: ") and message in err
+    assert not (tmp_path / "run").exists()
+
+
+def test_train_json_dash_prints_only_json_on_stdout(tmp_path, capsys):
+    from lorentz.__main__ import main
+
+    (tmp_path / "c.json").write_text(json.dumps(FAST))
+    out = tmp_path / "run"
+    assert main(["train", "btz3d", "--out", str(out), "--config", str(tmp_path / "c.json"), "--json", "-"]
+                + QUIET) == 0
+    captured = capsys.readouterr()
+    got = _strict(captured.out)
+    assert (got["run_dir"], got["checkpoint"], got["epoch"], got["epochs"]) == (str(out), str(out / "ckpt.pt"), 2, 2)
+    assert got["metrics"]["epoch"] == 2 and "loss" in got["metrics"] and got["seconds"] > 0
+    assert "run        btz3d, 2/2 epochs" in captured.err  # the human summary went to standard error
+    assert main(["train", "btz3d", "--out", str(out), "--resume", "--set", "epochs=3", "--json",
+                 str(tmp_path / "s.json")] + QUIET) == 0
+    assert _strict((tmp_path / "s.json").read_text())["metrics"]["epoch"] == 3
+    assert capsys.readouterr().out.startswith("run        btz3d, 3/3 epochs")

@@ -26,24 +26,34 @@ from lorentz.geometry.symexp import cartan_exp
 DTYPES = {"float32": torch.float32, "float64": torch.float64}
 
 
+def _key(default=None, help: str = "", choices=None, factory=None):
+    """A FieldConfig field with its meaning and choices (``lorentz.train.config`` reads them)."""
+    meta = {"help": help, **({"choices": choices} if choices is not None else {})}
+    if factory is not None:
+        return dc_field(default_factory=factory, metadata=meta)
+    return dc_field(default=default, metadata=meta)
+
+
 @dataclass(frozen=True)
 class FieldConfig:
-    n: int = 3
-    signature: str = "lorentzian"
-    grid_shape: tuple[int, ...] = (12, 12, 12)
-    grid_channels: int = 4
-    box: tuple[float, float] = (-1.0, 1.0)
-    feature_dim: int = 20
-    cnn_hidden: int = 32
-    cnn_layers: int = 3
-    pe_frequencies: int = 4
-    mlp_hidden: int = 64
-    mlp_layers: int = 3
-    frozen_axes: tuple[int, ...] = ()
-    readout: str = "grid"
-    network_dtype: str = "float32"
-    latent_seed: int = 0
-    clamp: ClampConfig = dc_field(default_factory=ClampConfig)
+    n: int = _key(3, "dimension of the manifold: coordinates x⁰ … x^{n−1}, time first when Lorentzian")
+    signature: str = _key("lorentzian", "η: (−, +, …, +) or (+, …, +)", ("lorentzian", "riemannian"))
+    grid_shape: tuple[int, ...] = _key((12, 12, 12), "nodes per axis of the grid the CNN reads (latent or scene)")
+    grid_channels: int = _key(4, "channels of that grid (a scene's density: 1)")
+    box: tuple[float, float] = _key((-1.0, 1.0), "(lo, hi): the coordinate range of every axis")
+    feature_dim: int = _key(20, "CNN output channels, interpolated at a point as its features")
+    cnn_hidden: int = _key(32, "hidden channels of the CNN")
+    cnn_layers: int = _key(3, "same-padded convolutions of the CNN, each followed by SiLU")
+    pe_frequencies: int = _key(4, "positional encoding [x, sin 2^k πx, cos 2^k πx] for k below this")
+    mlp_hidden: int = _key(64, "hidden width of the MLP from features ⊕ encoding to H's n(n+1)/2 coefficients")
+    mlp_layers: int = _key(3, "linear layers of that MLP")
+    frozen_axes: tuple[int, ...] = _key((), "coordinates the field ignores (0: independent of t, a static field)")
+    readout: str = _key("grid", "how a point reads the grid (a regime may register its own)",
+                        lambda: tuple(sorted(READOUTS)))
+    network_dtype: str = _key("float32", "dtype of the CNN and MLP; assembly of G is always float64",
+                              lambda: tuple(DTYPES))
+    latent_seed: int = _key(0, "seed of the fixed random latent grid")
+    clamp: ClampConfig = _key(help="the Cartan clamp of H's eigenvalues", factory=ClampConfig)
 
     def __post_init__(self) -> None:
         from_name(self.signature, self.n)  # validates

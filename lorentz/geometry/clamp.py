@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
@@ -39,6 +39,7 @@ def cartan_factor_derivatives(s: torch.Tensor, L: torch.Tensor, eps: float = EPS
     return dc_du / L, -dc_du * s / (L * L)
 
 
+CLAMP_KINDS = ("uniform", "radial")
 MAX_BOUND = 50.0  # exp(2·50) ≈ 3e43: G stays far inside float64 and the validator's range
 
 
@@ -46,15 +47,16 @@ MAX_BOUND = 50.0  # exp(2·50) ≈ 3e43: G stays far inside float64 and the vali
 class ClampConfig:
     """kind='uniform' uses L; kind='radial' uses L_c, L_f, r_tr, w."""
 
-    kind: str = "radial"
-    L: float = 12.0
-    L_c: float = 6.0
-    L_f: float = 0.5
-    r_tr: float = 0.35
-    w: float = 0.01
+    kind: str = field(default="radial", metadata={"help": "uniform: one bound L; radial: L(r) = L_f + (L_c − L_f)·σ((r_tr − r)/w)",
+                                                  "choices": CLAMP_KINDS})
+    L: float = field(default=12.0, metadata={"help": "the uniform clamp's bound on H's eigenvalues"})
+    L_c: float = field(default=6.0, metadata={"help": "radial clamp: the bound at the core (r → 0); L_c >= L_f"})
+    L_f: float = field(default=0.5, metadata={"help": "radial clamp: the bound far out (r → ∞)"})
+    r_tr: float = field(default=0.35, metadata={"help": "radial clamp: the transition radius between the two bounds"})
+    w: float = field(default=0.01, metadata={"help": "radial clamp: the width of the transition"})
 
     def __post_init__(self) -> None:
-        if self.kind not in ("uniform", "radial"):
+        if self.kind not in CLAMP_KINDS:
             raise ValueError(f"clamp kind must be 'uniform' or 'radial', got {self.kind!r}")
         if not all(math.isfinite(v) for v in (self.L, self.L_c, self.L_f, self.r_tr, self.w)):
             raise ValueError("clamp values (L, L_c, L_f, r_tr, w) must be finite")

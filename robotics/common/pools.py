@@ -10,16 +10,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from lorentz.train.config import setting
+
 
 @dataclass(frozen=True)
 class PoolConfig:
-    n_pos: int = 600  # positives in the training pool
-    n_neg: int = 1800  # negatives in the training pool
-    batch_pos: int = 80  # drawn per epoch without replacement
-    batch_neg: int = 160
-    eval_pos: int = 200  # held-out paths (another seed) for ``separation``
-    eval_neg: int = 400
-    pool_seed: int = 0
+    n_pos: int = setting(600, "positives (collision-free paths) in the training pool")
+    n_neg: int = setting(1800, "negatives (paths through obstacles) in the training pool")
+    batch_pos: int = setting(80, "positives drawn from the pool per epoch, without replacement")
+    batch_neg: int = setting(160, "negatives drawn from the pool per epoch, without replacement")
+    eval_pos: int = setting(200, "held-out positives (another seed) for the separation metric")
+    eval_neg: int = setting(400, "held-out negatives (another seed) for the separation metric")
+    pool_seed: int = setting(0, "seeds the training and held-out pools")
 
     def __post_init__(self):
         if min(self.n_pos, self.n_neg, self.batch_pos, self.batch_neg, self.eval_pos, self.eval_neg) < 1:

@@ -43,6 +43,7 @@ import torch.nn as nn
 from lorentz.geometry.clamp import ClampConfig
 from lorentz.field.encoders import FourierEncoding, multilinear_interpolate
 from lorentz.field.metric_field import FieldConfig, MetricField, register_readout
+from lorentz.train.config import setting
 from lorentz.train.regime import Regime
 from lorentz.train.loop import PooledTask, TrainConfig
 
@@ -99,19 +100,20 @@ class ArmPathConfig(PoolConfig):
 
     n_pos: int = 4800
     n_neg: int = 14400
-    points: int = 20  # every path has this many points (K = points − 1 segments)
-    hard_fraction: float = 0.25  # share of positive queries whose straight segment collides
-    plan_seconds: float = 0.25  # RRTConnect budget per positive query (unsolved: redrawn)
-    simplify_seconds: float = 0.05
+    points: int = setting(20, "every path has this many points (K = points − 1 segments)")
+    hard_fraction: float = setting(0.25, "share of positive queries whose straight segment collides")
+    plan_seconds: float = setting(0.25, "RRTConnect time budget per positive query, s (unsolved: redrawn)")
+    simplify_seconds: float = setting(0.05, "OMPL path simplification budget per positive, s")
     # positives are planned with the moving links inflated by this margin (capsule radius 0.08 +
     # clearance), so they keep at least this distance from every sphere; 0 = the paper
     # (robotics.manipulator6d.paths docstring)
-    clearance: float = 0.0
+    clearance: float = setting(0.0, "positives keep at least this distance from every sphere (0: the paper)")
     # share of the training negatives replaced by positives bent until they collide
     # (robotics.manipulator6d.paths.perturbed_negatives, displacement scale perturb_sigma rad); 0 = the paper
-    perturbed_negatives: float = 0.0
-    perturb_sigma: float = 0.3
-    pool_dir: str = ""  # cache directory for the pools ("" = no cache); training sets OUT/pools
+    perturbed_negatives: float = setting(0.0, "share of the negatives replaced by positives bent until they "
+                                              "collide (0: the paper)")
+    perturb_sigma: float = setting(0.3, "displacement scale of those bent negatives, rad")
+    pool_dir: str = setting("", "cache directory for the pools (\"\": no cache); training with --scene sets OUT/pools")
 
     def __post_init__(self):
         super().__post_init__()
@@ -129,8 +131,8 @@ class ArmPathConfig(PoolConfig):
 
 @dataclass(frozen=True)
 class Manipulator6DRun:
-    regime: str = "manipulator6d"
-    scene: str = "T1"  # a built-in name, or the scene's JSON text (so a checkpoint is self-contained)
+    regime: str = setting("manipulator6d", "the regime's name (fixed by the command's REGIME argument)")
+    scene: str = setting("T1", "the training scene: a built-in name (T1) or the scene's JSON text (--scene FILE sets it)")
     field: FieldConfig = dc_field(default_factory=manipulator_field_config)
     paths: ArmPathConfig = dc_field(default_factory=ArmPathConfig)
     train: TrainConfig = dc_field(default_factory=lambda: TrainConfig(epochs=400, lr=3e-3, eval_every=5))

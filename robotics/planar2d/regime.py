@@ -27,6 +27,7 @@ import torch
 
 from lorentz.geometry.clamp import ClampConfig
 from lorentz.field.metric_field import FieldConfig, MetricField
+from lorentz.train.config import setting
 from lorentz.train.regime import Regime
 from lorentz.train.loop import PooledTask, TrainConfig
 
@@ -45,11 +46,11 @@ def planar_field_config() -> FieldConfig:
 class PlanarPoolConfig(PoolConfig):
     """The shared pool sizes (``robotics.common.pools``) and how planar paths are made."""
 
-    segments: int = 64  # K: every path has K+1 points
-    clearance: float = 0.1  # positives keep this distance (≈ 2 raster cells) from obstacles
-    roadmap_nodes: int = 64  # roadmap N × N
-    roadmap_radius: int = 2  # 2: 16-connected moves
-    min_length: float = 0.5  # of a positive, start to goal
+    segments: int = setting(64, "K: every path has K + 1 points")
+    clearance: float = setting(0.1, "positives keep this distance (≈ 2 raster cells) from obstacles")
+    roadmap_nodes: int = setting(64, "the roadmap that makes positives is an N × N lattice of the world")
+    roadmap_radius: int = setting(2, "roadmap moves reach this many cells (1: 8-connected, 2: 16-connected)")
+    min_length: float = setting(0.5, "a positive's start and goal are at least this far apart")
 
     def __post_init__(self):
         super().__post_init__()
@@ -61,8 +62,8 @@ class PlanarPoolConfig(PoolConfig):
 
 @dataclass(frozen=True)
 class Planar2DRun:
-    regime: str = "planar2d"
-    scene: str = "T1"  # a built-in name, or the scene's JSON text (so a checkpoint is self-contained)
+    regime: str = setting("planar2d", "the regime's name (fixed by the command's REGIME argument)")
+    scene: str = setting("T1", "the training scene: a built-in name (T1) or the scene's JSON text (--scene FILE sets it)")
     field: FieldConfig = dc_field(default_factory=planar_field_config)
     pools: PlanarPoolConfig = dc_field(default_factory=PlanarPoolConfig)
     train: TrainConfig = dc_field(default_factory=lambda: TrainConfig(grad_clip=10.0))
