@@ -1,6 +1,7 @@
 """Standalone HTML reports of training runs and sampled fields.
 
     python -m analysis.report SOURCE --out report.html [--resolution N --slices K]
+    python -m analysis.report RUN --csv history.csv|-     (the metrics history, one row per epoch)
 
 SOURCE is a checkpoint (``ckpt.pt``), a run directory holding one, a directory of runs or a
 scan (``OUT/scan.json`` and/or ``OUT/*/ckpt.pt``: one table like the paper's Tables 2 and 3,
@@ -252,6 +253,53 @@ def multi_report(directory: Path, analyse: bool = True, resolution: int | None =
     return page(title, body, footer=generated_note())
 
 
+# ---------------------------------------------------------------- the metrics history as CSV
+
+def history_table(history: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """(columns, rows) of a run's metrics history: one row per epoch, the union of the keys as
+    columns (``epoch`` first, then in order of first appearance); an empty cell where an epoch
+    has no value (e.g. between evaluations) or a non-finite one."""
+    import math
+
+    columns = list(dict.fromkeys(["epoch"] + [k for h in history for k in h]))
+    if not history:
+        columns = []
+
+    def cell(v) -> str:
+        if v is None:
+            return ""
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, np.integer)):
+            return str(int(v))
+        if isinstance(v, (float, np.floating)):
+            return repr(float(v)) if math.isfinite(v) else ""
+        return str(v)
+
+    return columns, [[cell(h.get(c)) for c in columns] for h in history]
+
+
+def history_csv(source: str) -> str:
+    """The metrics history of the run at ``source`` (a checkpoint or a run directory) as CSV text."""
+    import csv
+    import io
+
+    from lorentz.train.checkpoint import read_checkpoint
+
+    p = Path(source)
+    ckpt = p / "ckpt.pt" if p.is_dir() else p
+    if p.is_dir() and not ckpt.is_file():
+        raise ValueError(f"--csv takes one run (a checkpoint or a run directory); {p} holds no ckpt.pt")
+    if ckpt.suffix == ".npz" or (not ckpt.exists() and ":" in source):
+        raise ValueError(f"--csv takes one run (a checkpoint or a run directory), not {source}")
+    columns, rows = history_table(read_checkpoint(ckpt).get("history") or [])
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows(rows)
+    return buf.getvalue()
+
+
 # ---------------------------------------------------------------- command line
 
 def write_html(text: str, out: Path) -> Path:
@@ -275,7 +323,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = Parser(prog="python -m analysis.report", description=__doc__.split("\n\n")[0], version=True)
     p.add_argument("source", help="ckpt.pt, a run directory, a directory of runs / a scan, a .npz field or a reference")
-    p.add_argument("--out", required=True, help="the HTML file to write")
+    p.add_argument("--out", default=None, help="the HTML file to write")
+    p.add_argument("--csv", default=None, metavar="OUT.csv|-", help="write the run's metrics history as CSV (one row "
+                   "per epoch, a column per metric, empty where missing); - for standard output")
     p.add_argument("--resolution", type=int, default=None, help="grid nodes per spatial axis for the analysis")
     p.add_argument("--slices", type=int, default=None, help="time slices for the analysis")
     p.add_argument("--no-analyse", action="store_true", help="multi-run report: use scan.json / probes only")
@@ -289,13 +339,28 @@ def main(argv=None) -> int:
 
     @guarded
     def run(argv=None) -> int:
+        import sys
+
         args = build_parser().parse_args(argv)
+        if args.out is None and args.csv is None:
+            raise ValueError("give --out OUT.html, --csv OUT.csv (or -), or both")
         if args.max_memory is not None:
             from lorentz.train.budget import set_budget
 
             set_budget(args.max_memory)
-        out = write_html(build(args.source, args.resolution, args.slices, not args.no_analyse), Path(args.out))
-        print(f"report {out}")
+        if args.csv is not None:
+            from lorentz.train.files import require_writable
+
+            text = history_csv(args.source)  # a source that is not a run is refused before anything is written
+            if args.csv != "-":
+                require_writable(args.csv, "--csv")
+        if args.out is not None:
+            out = write_html(build(args.source, args.resolution, args.slices, not args.no_analyse), Path(args.out))
+            print(f"report {out}", file=sys.stderr if args.csv == "-" else sys.stdout)
+        if args.csv == "-":
+            sys.stdout.write(text)
+        elif args.csv is not None:
+            print(f"csv    {write_text_atomic(Path(args.csv), text)}")
         return 0
 
     return run(argv)

@@ -237,3 +237,47 @@ def test_train_json_dash_prints_only_json_on_stdout(tmp_path, capsys):
                  str(tmp_path / "s.json")] + QUIET) == 0
     assert _strict((tmp_path / "s.json").read_text())["metrics"]["epoch"] == 3
     assert capsys.readouterr().out.startswith("run        btz3d, 3/3 epochs")
+
+
+# ---------------------------------------------------------------- analysis.report --csv
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    from lorentz.__main__ import main
+
+    d = tmp_path_factory.mktemp("tiny")
+    (d / "c.json").write_text(json.dumps({**FAST, "epochs": 3, "train": {"eval_every": 2}}))
+    assert main(["train", "btz3d", "--out", str(d / "run"), "--config", str(d / "c.json")] + QUIET) == 0
+    return d / "run"
+
+
+def test_report_csv_writes_one_row_per_epoch_with_the_union_of_keys(tiny_run, tmp_path, capsys):
+    import csv
+
+    from analysis.report import main
+    from lorentz.train.checkpoint import read_checkpoint
+
+    history = read_checkpoint(tiny_run / "ckpt.pt")["history"]
+    assert main([str(tiny_run), "--csv", str(tmp_path / "h.csv")]) == 0
+    with open(tmp_path / "h.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["epoch"] for r in rows] == ["1", "2", "3"]
+    assert list(rows[0])[0] == "epoch" and set(rows[0]) == {k for h in history for k in h}
+    assert rows[0]["separation"] == "" and float(rows[1]["separation"]) == history[1]["separation"]  # not evaluated
+    assert float(rows[2]["loss"]) == history[2]["loss"]  # full precision
+    nan_keys = [k for k, v in history[1].items() if isinstance(v, float) and math.isnan(v)]
+    assert all(rows[1][k] == "" for k in nan_keys)
+    capsys.readouterr()
+    assert main([str(tiny_run / "ckpt.pt"), "--csv", "-"]) == 0
+    assert capsys.readouterr().out == (tmp_path / "h.csv").read_text()
+
+
+@pytest.mark.parametrize("extra,message", [([], "give --out OUT.html, --csv OUT.csv"),
+                                           (["--csv", "-"], "--csv takes one run")])
+def test_report_csv_refuses_what_is_not_one_run(tmp_path, capsys, extra, message):
+    from analysis.report import main
+
+    with pytest.raises(SystemExit) as e:
+        main([str(tmp_path)] + extra)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.startswith("error: ") and message in err and err.count("\n") == 1
