@@ -404,10 +404,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "fraction of median |G_tt| (default 2e-3)")
     p.add_argument("--static-tol", type=float, default=DEFAULTS["static_tol"], help="largest relative variation of "
                    "G over time for a static field (default 0.05)")
-    p.add_argument("--symmetry-samples", type=int, default=DEFAULTS["symmetry_samples"])
+    p.add_argument("--symmetry-samples", type=int, default=DEFAULTS["symmetry_samples"], help="random points and "
+                   "spatial rotations for the symmetry check (default 2000)")
     p.add_argument("--paths", type=int, default=DEFAULTS["paths"], help="fresh paths per kind for the separation test")
     p.add_argument("--fit-core", type=float, default=None, help="inner radius of the 4D fits (default max(0.1 r_max, 2h))")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seeds the separation paths and symmetry samples (default 0)")
     p.add_argument("--device", type=device_name, default="cpu", help="device for evaluating a checkpoint (default cpu)")
     p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads (default 1)")
     p.add_argument("--max-memory", default=None, metavar="SIZE", help="refuse a request estimated above SIZE "

@@ -281,3 +281,55 @@ def test_report_csv_refuses_what_is_not_one_run(tmp_path, capsys, extra, message
         main([str(tmp_path)] + extra)
     err = capsys.readouterr().err
     assert e.value.code == 2 and err.startswith("error: ") and message in err and err.count("\n") == 1
+
+
+# ---------------------------------------------------------------- help text on every option
+
+COMMANDS = ("lorentz.__main__", "robotics.__main__", "analysis.horizon", "analysis.report")
+
+
+def _undocumented(parser, name: str) -> list[str]:
+    import argparse
+
+    out = []
+    for a in parser._actions:
+        if isinstance(a, (argparse._HelpAction, argparse._VersionAction)):
+            continue
+        if isinstance(a, argparse._SubParsersAction):
+            helps = {c.dest: c.help for c in a._choices_actions}
+            for cmd, sub in a.choices.items():
+                if not (helps.get(cmd) or "").strip():
+                    out.append(f"{name} {cmd}")
+                out += _undocumented(sub, f"{name} {cmd}")
+            continue
+        if a.help in (None, argparse.SUPPRESS) or not a.help.strip():
+            out.append(f"{name}: {'/'.join(a.option_strings) or a.dest}")
+    return out
+
+
+@pytest.mark.parametrize("module", COMMANDS)
+def test_every_option_of_every_command_has_help(module):
+    import importlib
+
+    parser = importlib.import_module(module).build_parser()  # as the command builds it
+    assert _count(parser) >= 8  # the walk reaches the options of the subcommands too
+    assert _undocumented(parser, module) == []
+
+
+def _count(parser) -> int:
+    import argparse
+
+    return sum(sum(_count(s) for s in a.choices.values()) if isinstance(a, argparse._SubParsersAction) else 1
+               for a in parser._actions)
+
+
+def test_the_help_walker_sees_subcommands_and_missing_help():
+    from lorentz.cli import Parser
+
+    p = Parser(prog="x", version=True)
+    sub = p.add_subparsers(dest="command")
+    s = sub.add_parser("a", help="a command")
+    s.add_argument("thing")
+    s.add_argument("--ok", help="documented")
+    sub.add_parser("b")
+    assert _undocumented(p, "x") == ["x a: thing", "x b"]

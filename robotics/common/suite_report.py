@@ -154,14 +154,15 @@ def add_suite_arguments(p, spec: SuiteSpec, out: bool = True) -> None:
     reproduce command has them from training)."""
     if out:
         p.add_argument("--out", required=True, help="output directory (suite.json, table.md, figures)")
-    p.add_argument("--levels", default=",".join(spec.levels))
+    p.add_argument("--levels", default=",".join(spec.levels), help="comma-separated difficulty levels, default "
+                   + ",".join(spec.levels))
     p.add_argument("--counts", default=None, help="scenes per level, default " + ",".join(map(str, spec.counts)))
-    p.add_argument("--suite-seed", type=int, default=0)
+    p.add_argument("--suite-seed", type=int, default=0, help="seeds the scenes and queries of the suite (default 0)")
     spec.add_arguments(p)
-    p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--no-figures", action="store_true", help="do not draw the figure panels")
     if out:
         p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads (default 1)")
-        p.add_argument("--quiet", action="store_true")
+        p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
 def suite_options(spec: SuiteSpec, args):
@@ -182,7 +183,7 @@ def add_suite_commands(sub, spec: SuiteSpec, host) -> None:
     """``spec.command CKPT --out DIR …`` and ``spec.reproduce_command --out DIR …`` on the
     subparsers ``sub``; host: the program's ``train(regime, args, scene)`` and ``print_run``."""
     s = sub.add_parser(spec.command, help=spec.help)
-    s.add_argument("ckpt")
+    s.add_argument("ckpt", help=f"a {spec.regime} checkpoint (ckpt.pt)")
     add_suite_arguments(s, spec)
     s.set_defaults(run=lambda args: _suite(spec, args))
     r = sub.add_parser(spec.reproduce_command, help=spec.reproduce_help)

@@ -328,11 +328,13 @@ def plan_config(args, **given) -> PlanConfig:
 def add_command(sub, host=None) -> None:
     """The plan command (``Regime.commands``; host unused)."""
     p = sub.add_parser("plan6d", help="plan a joint path on a trained manipulator6d field (no collision info)")
-    p.add_argument("ckpt")
+    p.add_argument("ckpt", help="a manipulator6d checkpoint (ckpt.pt)")
     p.add_argument("--scene", required=True, help="sphere scene JSON file or a built-in name (T1)")
-    p.add_argument("--start", required=True, metavar="Q1,…,Q6")
-    p.add_argument("--goal", required=True, metavar="Q1,…,Q6")
-    p.add_argument("--neighbours", default="pairs", choices=["axis", "pairs", "full"])
+    p.add_argument("--start", required=True, metavar="Q1,…,Q6", help="start configuration: six joint angles in "
+                   "radians, each in [-pi, pi]")
+    p.add_argument("--goal", required=True, metavar="Q1,…,Q6", help="goal configuration: six joint angles in radians")
+    p.add_argument("--neighbours", default="pairs", choices=["axis", "pairs", "full"], help="grid moves: along one "
+                   "joint (axis), also two joints at once (pairs, default), or every combination (full)")
     p.add_argument("--nodes", type=int, default=9, help="joint grid nodes per axis (default 9)")
     p.add_argument("--no-refine", action="store_true", help="skip the geodesic refinement")
     add_plan_arguments(p)

@@ -15,10 +15,10 @@ from robotics.planar2d.scene import check_in_world, load_scene
 def add_command(sub, host=None) -> None:
     """The plan command (``Regime.commands``; host unused)."""
     p = sub.add_parser("plan2d", help="plan a path on a trained planar field (no obstacle knowledge)")
-    p.add_argument("ckpt")
+    p.add_argument("ckpt", help="a planar2d checkpoint (ckpt.pt)")
     p.add_argument("--scene", required=True, help="scene JSON file or a built-in name (T1)")
-    p.add_argument("--start", required=True, metavar="X,Y")
-    p.add_argument("--goal", required=True, metavar="X,Y")
+    p.add_argument("--start", required=True, metavar="X,Y", help="start point in world coordinates, e.g. -1.2,-1.0")
+    p.add_argument("--goal", required=True, metavar="X,Y", help="goal point in world coordinates, e.g. 1.2,1.0")
     p.add_argument("--refine", action="store_true", help="geodesic refinement after A*")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(run=plan2d)
