@@ -69,12 +69,17 @@ def _on_sigterm(signum, frame) -> None:
 def guarded(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | None], int]:
     """Wrap a CLI main: user errors (bad values, files, memory) become one line and exit 2; Ctrl-C
     exits 130 and SIGTERM 143, each with one line (the last checkpoint is complete: it is written
-    atomically)."""
+    atomically); a warning shows as one line ``warning: …`` (``lorentz.train.warn.one_line``)."""
 
     def run(argv=None) -> int:
+        import warnings
+
+        from lorentz.train.warn import one_line
+
         previous = None
         if threading.current_thread() is threading.main_thread():
             previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        shown, warnings.showwarning = warnings.showwarning, one_line  # a warning is one line `warning: …`
         try:
             return main(argv)
         except USER_ERRORS as e:
@@ -85,6 +90,7 @@ def guarded(main: Callable[[list[str] | None], int]) -> Callable[[list[str] | No
                   file=sys.stderr)
             raise SystemExit(143 if isinstance(e, _Terminated) else 130)
         finally:
+            warnings.showwarning = shown
             if previous is not None:
                 signal.signal(signal.SIGTERM, previous)
         return 0

@@ -333,3 +333,58 @@ def test_the_help_walker_sees_subcommands_and_missing_help():
     s.add_argument("--ok", help="documented")
     sub.add_parser("b")
     assert _undocumented(p, "x") == ["x a: thing", "x b"]
+
+
+# ---------------------------------------------------------------- warnings a caller can silence
+
+def _recorder_that_cannot_spawn(tmp_path, monkeypatch):
+    import rerun as rr
+
+    from lorentz.train.regime import get_regime
+    from lorentz.viz.recording import TrainingRecorder
+
+    def no_viewer(self, *a, **k):
+        raise RuntimeError("no viewer binary here\nsecond line")
+
+    monkeypatch.setattr(rr.RecordingStream, "spawn", no_viewer)
+    return TrainingRecorder(tmp_path / "t.rrd", get_regime("btz3d").default(), spawn=True)
+
+
+def test_a_library_warning_is_silenced_by_the_caller(tmp_path, monkeypatch, capsys):
+    import warnings
+
+    from lorentz.train.warn import LorentzWarning
+
+    rec = _recorder_that_cannot_spawn(tmp_path, monkeypatch)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rec._open()
+    rec.rec.disconnect()
+    assert capsys.readouterr().err == ""
+    with pytest.warns(LorentzWarning, match=r"could not spawn a Rerun viewer \(no viewer binary here\); recording"):
+        rec._open()
+    rec.rec.disconnect()
+
+
+def test_a_command_shows_a_warning_as_one_line(tmp_path, monkeypatch, capsys):
+    import warnings
+
+    from lorentz.cli import guarded
+
+    rec = _recorder_that_cannot_spawn(tmp_path, monkeypatch)
+
+    @guarded
+    def command(argv=None) -> int:
+        rec._open()
+        rec.rec.disconnect()
+        warnings.warn("numpy said so", RuntimeWarning)
+        return 0
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        before = warnings.showwarning
+        assert command() == 0
+        assert warnings.showwarning is before  # restored after the command
+    err = capsys.readouterr().err
+    assert err.splitlines() == [f"warning: could not spawn a Rerun viewer (no viewer binary here); recording to "
+                                f"{tmp_path / 't.rrd'} only", "warning: numpy said so (RuntimeWarning)"]

@@ -33,7 +33,6 @@ are off when the environment variable ``CI`` is set or after ``rerun analytics d
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +41,7 @@ import torch
 
 from lorentz.train.config import describe
 from lorentz.train.loop import Observer, TrainState
+from lorentz.train.warn import warn
 from lorentz.viz.plot_geometry import sheet_mesh
 
 APPLICATION_ID = "lorentz"
@@ -160,8 +160,8 @@ class TrainingRecorder(Observer):
                 self.rec.spawn(connect=False, hide_welcome_screen=True)
                 sinks.append(rr.GrpcSink())
             except Exception as e:  # no viewer binary or no display: keep the file
-                print(f"warning: could not spawn a Rerun viewer ({str(e).splitlines()[0] if str(e) else type(e).__name__});"
-                      f" recording to {self.path} only", file=sys.stderr)
+                warn(f"could not spawn a Rerun viewer ({str(e).splitlines()[0] if str(e) else type(e).__name__});"
+                     f" recording to {self.path} only")
         if self.connect:
             sinks.append(rr.GrpcSink(self.connect))
         self.rec.set_sinks(*sinks)
@@ -203,8 +203,8 @@ class TrainingRecorder(Observer):
         try:  # a live viewer that went away must not hold up the end of training
             self.rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
         except RuntimeError as e:  # what rerun raises when the flush times out
-            print(f"warning: Rerun stream not fully flushed ({str(e).splitlines()[0] if str(e) else type(e).__name__});"
-                  f" {self.path} is complete", file=sys.stderr)
+            warn(f"Rerun stream not fully flushed ({str(e).splitlines()[0] if str(e) else type(e).__name__});"
+                 f" {self.path} is complete")
         self.rec.disconnect()  # closes the file and writes its footer
         self.rec = None
 

@@ -357,6 +357,8 @@ def joints(text: str, what: str) -> np.ndarray:
 def plan6d(args) -> int:
     import sys
 
+    from lorentz.train.warn import warn
+
     from robotics.common.suite_report import load_regime_field
     from robotics.manipulator6d.collision import ArmCollision, joint_path_length
     from robotics.manipulator6d.scene import resolve_scene, voxelize
@@ -366,7 +368,7 @@ def plan6d(args) -> int:
     checker = ArmCollision(scene)
     for q, what in ((start, "--start"), (goal, "--goal")):
         if bool(checker.collides(torch.from_numpy(q))):
-            print(f"warning: {what} configuration collides with the scene", file=sys.stderr)
+            warn(f"{what} configuration collides with the scene")
     field, cfg, _ = load_regime_field(args.ckpt, "manipulator6d")
     with torch.no_grad():
         fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
