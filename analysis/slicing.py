@@ -64,6 +64,28 @@ def spatial_derivatives(G: np.ndarray, axes: tuple[np.ndarray, ...]) -> np.ndarr
     return np.stack([derivative(G, a, i) for i, a in enumerate(axes)])
 
 
+class _RecentPoints:
+    """The last few results of a point query, by the exact bytes of the points: the finders ask for
+    the same points again (a Jacobian that perturbs only ∇h or ∇∇h of a surface keeps its points),
+    and a learned field is costly to evaluate.  Results are shared, so callers do not modify them."""
+
+    def __init__(self, size: int = 8):
+        self.size, self._items = size, {}
+
+    def get(self, y: np.ndarray, compute):
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        if self.size < 1:
+            return compute(y)
+        key = (y.shape, y.tobytes())
+        hit = self._items.pop(key, None)
+        if hit is None:
+            hit = compute(y)
+            if len(self._items) >= self.size:
+                self._items.pop(next(iter(self._items)))
+        self._items[key] = hit  # most recent last
+        return hit
+
+
 def _unique(d: int) -> tuple[np.ndarray, np.ndarray]:
     iu = np.triu_indices(d)
     return iu[0], iu[1]
@@ -169,6 +191,7 @@ class SliceGeometry:
         self._width = width
         self._G = G
         self._inverse: Interpolant | None = None
+        self._recent = _RecentPoints()
 
     @property
     def grid_G(self) -> np.ndarray:
@@ -179,6 +202,9 @@ class SliceGeometry:
 
     def at(self, y: np.ndarray) -> PointGeometry:
         """The geometry at spatial points y: (P, D): g = e^L g̃, ∂g = e^L (∂g̃ + g̃ ∂L)."""
+        return self._recent.get(y, self._at)
+
+    def _at(self, y: np.ndarray) -> PointGeometry:
         v = self._interp(y)
         d, m, w = self.d, self._m, self._width
         e = np.exp(v[:, m])[:, None, None]
@@ -228,6 +254,7 @@ class LiveGeometry:
         self.h = float(max(np.diff(a).max() for a in self.axes))
         self.lo = np.array([a[0] for a in self.axes])
         self.hi = np.array([a[-1] for a in self.axes])
+        self._recent = _RecentPoints()
 
     def _points(self, y: np.ndarray) -> np.ndarray:
         y = np.asarray(y, dtype=np.float64).reshape(-1, self.D)
@@ -237,6 +264,10 @@ class LiveGeometry:
         return np.all((y >= self.lo + margin) & (y <= self.hi - margin), axis=-1)
 
     def at(self, y: np.ndarray) -> PointGeometry:
+        """g, its inverse, ∂g and the Christoffel symbols at spatial points y: (P, D)."""
+        return self._recent.get(y, self._at)
+
+    def _at(self, y: np.ndarray) -> PointGeometry:
         X = self._points(y)
         P, d, dl = len(X), self.d, self.delta
         shifted = [X]

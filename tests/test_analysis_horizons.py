@@ -219,6 +219,33 @@ def test_live_and_grid_geometry_find_the_same_horizon():
     assert worst_error(b, ref.truth(0.0)["horizons"][0]) < 1e-3 * sf.spatial_spacing  # exact evaluation
 
 
+def test_the_jacobian_reads_each_point_set_once():
+    """The Levenberg–Marquardt Jacobian perturbs h, ∇h and ∇∇h; only the h step moves the points,
+    so a live field is evaluated for 2 point sets, not 1 + D + D(D+1)/2 = 10 (D = 3), and the
+    Jacobian is the same as without the memo of recent points."""
+    ref = parse_reference("schwarzschild-pg:M=0.15")
+    calls = []
+
+    def metric(x):
+        calls.append(len(x))
+        return ref.metric(x)
+
+    geom = LiveGeometry(metric, grid_axes(4, resolution=8, slices=1)[1:], 0.0, delta=1e-5)
+    surf = StarSurface(np.zeros(3), 3, 4, directions(3, 60))
+    a = surf.basis.sphere(0.4)
+
+    def residual(sp):
+        return expansions_3p1(geom.at(sp.y), sp)[0]
+
+    r0 = residual(surf.points(a))
+    J = surf.jacobian(residual, a, r0, 1e-6)
+    assert len(calls) == 2
+    fresh = LiveGeometry(ref.metric, geom.axes, 0.0, delta=1e-5)
+    fresh._recent.size = 0  # no memo: every perturbation evaluates the field again
+    J0 = surf.jacobian(lambda sp: expansions_3p1(fresh.at(sp.y), sp)[0], a, r0, 1e-6)
+    np.testing.assert_array_equal(J, J0)
+
+
 @pytest.mark.parametrize("D,degree", [(2, 8), (3, 6)])
 def test_surface_derivatives_against_finite_differences(D, degree):
     b = basis(D, degree)
