@@ -14,7 +14,9 @@ A Lorentzian source shows the validator's verdict and numbers (``analysis.horizo
 per time slice with the reference fits, the rubber sheet of G_tt over a spatial slice, the
 signature and cross-term maps; a training run adds its curves, its configuration, the
 software versions and the command that reproduces it.  A Riemannian run (e.g. robotics)
-shows ½·log det G over the plane with unit-cost ellipses of G⁻¹ instead.
+shows ½·log det G over the plane with unit-cost ellipses of G⁻¹ instead.  With ``--no-analyse``
+(what training writes as ``DIR/report.html``) a run report skips the validator and shows the
+training probe's G_tt(r) per time slice; ``analysis.horizon`` gives the verdict.
 """
 
 from __future__ import annotations
@@ -135,7 +137,30 @@ def training_sections(data: dict, run_dir: Path) -> list[str]:
 
 # ---------------------------------------------------------------- single reports
 
-def run_report(ckpt: Path, resolution: int | None = None, slices: int | None = None) -> str:
+def probe_sections(field, ckpt: Path, slices: int = 5) -> list[str]:
+    """The training probe's G_tt(r) (median over directions about the origin) on ``slices`` time
+    slices, without the validator: what a run report shows before ``analysis.horizon`` has read it."""
+    import torch
+
+    from lorentz.spacetime.probes import radial_profile
+
+    lo, hi = (float(b) for b in field.cfg.box)
+    times = np.linspace(lo, hi, slices)
+    with torch.no_grad():
+        fmap = field.encode()
+        rows = [radial_profile(field, fmap, float(t)) for t in times]
+    r = rows[0][0].numpy()
+    g = np.stack([p.numpy() for _, p in rows])
+    fig = F.profiles_figure(r, g, times, np.median(g, axis=0), [], title="G_tt(r) about the origin, per time slice")
+    command = shlex.join(["python", "-m", "analysis.horizon", str(ckpt), "--html", str(ckpt.parent / "analysis.html")])
+    return ["<h2>G_tt(r), the training probe</h2>",
+            "<p class=\"note\">The median over directions of G_tt on rays from the origin, as the training log "
+            "measures it. It is not a verdict: a sign change of G_tt is a static limit, not a horizon. The validator "
+            f"decides what emerged (horizons as null and trapped surfaces, stationarity, symmetry): <code>{E(command)}</code>"
+            "</p>", img(fig, "G_tt(r) per time slice")]
+
+
+def run_report(ckpt: Path, resolution: int | None = None, slices: int | None = None, analyse: bool = True) -> str:
     from lorentz.train.checkpoint import load_field
 
     field, cfg, data = load_field(ckpt)
@@ -144,7 +169,9 @@ def run_report(ckpt: Path, resolution: int | None = None, slices: int | None = N
     body = [f"<h1>{E(title)}</h1>",
             f"<p class=\"note\">checkpoint {E(str(ckpt))}, epoch {E(fmt(data.get('epoch')))} of "
             f"{E(fmt(cfg.train.epochs))}, signature {E(str(field.sig))}</p>"]
-    if field.sig.is_lorentzian:
+    if field.sig.is_lorentzian and not analyse:
+        body += probe_sections(field, ckpt, slices or 5)
+    elif field.sig.is_lorentzian:
         result, sf = analyse_source(str(ckpt), resolution, slices)
         body += verdict_section(result) + field_sections(result, sf)
         body.append(json_section(result))
@@ -310,10 +337,10 @@ def build(source: str, resolution: int | None = None, slices: int | None = None,
     p = Path(source)
     if p.is_dir():
         if (p / "ckpt.pt").is_file():
-            return run_report(p / "ckpt.pt", resolution, slices)
+            return run_report(p / "ckpt.pt", resolution, slices, analyse)
         return multi_report(p, analyse, resolution, slices)
     if p.suffix == ".pt" or (p.exists() and p.suffix != ".npz"):
-        return run_report(p, resolution, slices)
+        return run_report(p, resolution, slices, analyse)
     result, sf = analyse_source(source, resolution, slices)
     return field_report(source, result, sf, command=f"python -m analysis.report {source} --out report.html")
 
@@ -328,7 +355,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "per epoch, a column per metric, empty where missing); - for standard output")
     p.add_argument("--resolution", type=int, default=None, help="grid nodes per spatial axis for the analysis")
     p.add_argument("--slices", type=int, default=None, help="time slices for the analysis")
-    p.add_argument("--no-analyse", action="store_true", help="multi-run report: use scan.json / probes only")
+    p.add_argument("--no-analyse", action="store_true", help="no validator run: a run report shows the training probe's "
+                   "G_tt(r) instead of the verdict, a multi-run report uses scan.json / the probes")
     p.add_argument("--max-memory", default=None, metavar="SIZE", help="refuse a request estimated above SIZE "
                    "(e.g. 8G; default half the available memory)")
     return p

@@ -221,22 +221,37 @@ def cli_run(tmp_path_factory):
 
 
 def test_train_writes_recording_and_report(cli_run):
+    """Training writes the run report without the validator: the probe's G_tt(r) and the training
+    curves, and the command that validates the checkpoint."""
     res, out, home = cli_run
     assert res.returncode == 0, res.stderr
     assert (out / "ckpt.pt").exists() and (out / "train.rrd").exists() and (out / "report.html").exists()
     assert f"report     {out / 'report.html'}" in res.stdout
     text = (out / "report.html").read_text()
     c = parse(text)
-    assert len(c.images) == 5  # profiles, curvature invariants, rubber sheet, maps, training curves
+    assert len(c.images) == 2  # the probe's G_tt(r) per slice, training curves
     assert all(drawn_share(src) > 0.02 and colours(src) > 20 for src in c.images)
+    assert "verdict" not in {r[0] for r in c.rows if r}  # no validator ran
+    assert report.E(shlex.join(["python", "-m", "analysis.horizon", str(out / "ckpt.pt"), "--html",
+                                str(out / "analysis.html")])) in text
+    assert report.E(shlex.join(["python", "-m", "lorentz", "train", "btz3d", "--out", str(out)])) in text
+    assert not (home / ".local" / "share" / "rerun").exists()  # no Rerun analytics data written
+
+
+def test_run_report_with_the_validator(cli_run, tmp_path):
+    """``analysis.report RUN`` (without --no-analyse) embeds the validator's verdict and JSON."""
+    res, out, _ = cli_run
+    assert res.returncode == 0, res.stderr
+    page = tmp_path / "r.html"
+    assert report.main([str(out), "--out", str(page), "--resolution", "17", "--slices", "3"]) == 0
+    c = parse(page.read_text())
+    assert len(c.images) == 5  # profiles, curvature invariants, rubber sheet, maps, training curves
     cells = {r[0]: r[1:] for r in c.rows if r}
     result = json.loads(c.pre[0])  # the validator's JSON, embedded whole
     assert result["schema"] == "lorentz-horizon/2" and result["source"]["name"] == str(out / "ckpt.pt")
     assert cells["verdict"] == [result["verdict"]]
     assert cells["signature violations"] == [str(result["signature"]["violations"])]
     assert cells["G_tt at the centre"] == [report.fmt(result["g_tt_center"])]
-    assert report.E(shlex.join(["python", "-m", "lorentz", "train", "btz3d", "--out", str(out)])) in text
-    assert not (home / ".local" / "share" / "rerun").exists()  # no Rerun analytics data written
 
 
 def test_no_report_option(tmp_path):

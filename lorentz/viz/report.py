@@ -16,7 +16,10 @@ from pathlib import Path
 
 
 def report_command(out_dir: Path) -> list[str]:
-    return [sys.executable, "-m", "analysis.report", str(out_dir), "--out", str(Path(out_dir) / "report.html")]
+    """The report of a finished run, without the validator (``--no-analyse``): the main job runs
+    ``analysis.horizon`` next, and the report should not run it twice."""
+    return [sys.executable, "-m", "analysis.report", str(out_dir), "--out", str(Path(out_dir) / "report.html"),
+            "--no-analyse"]
 
 
 def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
