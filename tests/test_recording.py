@@ -58,8 +58,9 @@ def test_scalars_are_the_history(btz_run):
     assert [e for e, _ in _scalars(data, "loss")] == [1, 2, 3, 4, 5]
     for key in ("loss", "pos_cost", "neg_cost", "eval_pos_cost", "eval_neg_cost", "separation",
                 "train_separation", "g_tt_center", "g_tt_far", "clamp_saturation"):
-        assert _scalars(data, key) == [(h["epoch"], h[key]) for h in hist], key
-    with_h = [(h["epoch"], h["horizon_r"]) for h in hist if np.isfinite(h["horizon_r"])]
+        assert _scalars(data, key) == [(h["epoch"], h[key]) for h in hist if key in h], key
+    assert [h["epoch"] for h in hist if "separation" in h] == [5]  # eval_every 10: the last epoch only
+    with_h = [(h["epoch"], h["horizon_r"]) for h in hist if np.isfinite(h.get("horizon_r", np.nan))]
     assert _scalars(data, "horizon_r") == with_h if with_h else "/metrics/horizon_r" not in data
     assert data["/metrics/loss"]["SeriesLines:names"][0] == (None, ["causal contrastive loss"])
 
@@ -147,7 +148,7 @@ def test_switched_off(tmp_path):
 class _Run:
     regime: str
     field: FieldConfig
-    train: TrainConfig = dc_field(default_factory=lambda: TrainConfig(epochs=2, seed=3))
+    train: TrainConfig = dc_field(default_factory=lambda: TrainConfig(epochs=2, seed=3, eval_every=1))
     paths: PathConfig = dc_field(default_factory=lambda: PathConfig(n_pos=8, n_neg=8, segments=4))
 
 

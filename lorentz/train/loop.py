@@ -37,7 +37,7 @@ class TrainConfig:
     grad_clip: float = 0.0  # 0: off
     seed: int = 0
     checkpoint_every: int = 25
-    eval_every: int = 1
+    eval_every: int = 10  # held-out evaluation and probes; the last epoch always
     device: str = "auto"
 
     def __post_init__(self) -> None:

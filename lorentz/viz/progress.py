@@ -22,6 +22,7 @@ class ProgressBar(Observer):
     def __init__(self, desc: str = "train", file=None, disable: bool = False):
         self.desc, self.file, self.disable = desc, file or sys.stderr, disable
         self.bar = None
+        self.shown: dict[str, str] = {}  # the last value of each key: held-out metrics come every eval_every epochs
 
     def on_start(self, state: TrainState) -> None:
         self.bar = tqdm(total=state.cfg.train.epochs, initial=state.epoch, desc=self.desc, file=self.file,
@@ -29,8 +30,8 @@ class ProgressBar(Observer):
 
     def on_epoch(self, state: TrainState, metrics: dict) -> None:
         self.bar.update(1)
-        shown = {k: _fmt(metrics[k]) for k in self.KEYS if k in metrics}
-        self.bar.set_postfix(shown, refresh=False)
+        self.shown.update({k: _fmt(metrics[k]) for k in self.KEYS if k in metrics})
+        self.bar.set_postfix(self.shown, refresh=False)
 
     def on_end(self, state: TrainState) -> None:
         self.bar.close()

@@ -1,0 +1,101 @@
+"""The README's main job end to end, phase by phase, against its pure training steps in the same run.
+
+    python benchmarks/bench_main_job.py [--regime btz3d] [--epochs 400] [--json OUT.json]
+
+Phases, each a fresh process as a user runs it (one torch thread):
+  pure steps     400 training steps in this process: batch, encode, costs, loss, backward, Adam;
+                 no held-out evaluation, no observers (the floor the job is measured against)
+  train only     ``python -m lorentz train REGIME --no-rerun --no-report`` (steps + evaluation +
+                 checkpoints + start-up)
+  train          ``python -m lorentz train REGIME`` as the README runs it (+ Rerun recording + report.html)
+  validator      ``python -m analysis.horizon OUT/ckpt.pt --html OUT/analysis.html``
+The job is ``train`` + ``validator``; the target (issue 14) is ≤ 40 s and ≤ 1.5× the pure steps.
+The differences between phases say where the rest of the time goes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import torch
+
+from lorentz.train.loop import batch_costs, epoch_generator
+from lorentz.train.loss import causal_contrastive_loss
+from lorentz.train.regime import get_regime
+
+TARGET_SECONDS, TARGET_RATIO = 40.0, 1.5
+
+
+def pure_steps(regime: str, epochs: int) -> float:
+    reg = get_regime(regime)
+    cfg = reg.default()
+    task, field = reg.make_task(cfg), reg.make_field(cfg)
+    opt = torch.optim.Adam(field.parameters(), lr=cfg.train.lr)
+    t0 = time.perf_counter()
+    for e in range(1, epochs + 1):
+        pos, neg = task.batch(epoch_generator(cfg.train.seed, e))
+        cp, cn = batch_costs(field, field.encode(), pos, neg)
+        loss = causal_contrastive_loss(cp, cn)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+    return time.perf_counter() - t0
+
+
+def timed(cmd: list[str]) -> float:
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    dt = time.perf_counter() - t0
+    if res.returncode != 0:
+        raise SystemExit(f"{' '.join(cmd)} failed: {(res.stderr.strip().splitlines() or ['?'])[-1]}")
+    return dt
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--regime", default="btz3d", help="regime to train (default btz3d, the README's main job)")
+    ap.add_argument("--epochs", type=int, default=400, help="training epochs (default 400, the paper's)")
+    ap.add_argument("--json", default=None, metavar="OUT", help="also write the figures as JSON")
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    py = sys.executable
+    with tempfile.TemporaryDirectory() as tmp:
+        bare, full = Path(tmp) / "bare", Path(tmp) / "full"
+        ep = ["--set", f"train.epochs={args.epochs}", "--quiet"]
+        rows = {"pure steps": pure_steps(args.regime, args.epochs)}
+        rows["train only"] = timed([py, "-m", "lorentz", "train", args.regime, "--out", str(bare), "--no-rerun",
+                                    "--no-report", *ep])
+        rows["train"] = timed([py, "-m", "lorentz", "train", args.regime, "--out", str(full), *ep])
+        rows["validator"] = timed([py, "-m", "analysis.horizon", str(full / "ckpt.pt"), "--html",
+                                   str(full / "analysis.html")])
+        steps = sum(h["step_seconds"] for h in torch.load(full / "ckpt.pt", weights_only=True)["history"])
+    job = rows["train"] + rows["validator"]
+    base = rows["pure steps"]
+    print(f"{args.regime}, {args.epochs} epochs, one torch thread")
+    print(f"{'phase':<34}{'seconds':>9}{'× pure steps':>14}")
+    for k, v in rows.items():
+        print(f"{k:<34}{v:9.2f}{v / base:14.2f}")
+    extra = {"steps inside train (step_seconds)": steps,
+             "evaluation, checkpoints, start-up": rows["train only"] - steps,
+             "recording + report.html": rows["train"] - rows["train only"]}
+    for k, v in extra.items():
+        print(f"  {k:<32}{v:9.2f}{v / base:14.2f}")
+    ok = job <= TARGET_SECONDS and job <= TARGET_RATIO * base
+    print(f"{'main job (train + validator)':<34}{job:9.2f}{job / base:14.2f}   target ≤ {TARGET_SECONDS:g} s and "
+          f"≤ {TARGET_RATIO:g}×: {'met' if ok else 'not met'}")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"regime": args.regime, "epochs": args.epochs, "seconds": rows,
+                                               "breakdown": extra, "job": job, "ratio": job / base, "met": ok},
+                                              indent=2, allow_nan=False))
+
+
+if __name__ == "__main__":
+    main()
