@@ -200,7 +200,7 @@ def test_orphaned_temporary_files_are_swept_when_a_run_starts(tmp_path):
     out.mkdir()
     (out / "ckpt.pt.abc123.tmp").write_bytes(b"half a checkpoint")
     run_training("btz3d", out, FAST, quiet=True)
-    assert sorted(p.name for p in out.iterdir()) == [".lock", "ckpt.pt"]
+    assert sorted(p.name for p in out.iterdir()) == [".lock", "ckpt.pt", "config.json"]
 
 
 def test_robotics_commands_refuse_foreign_checkpoints(capsys, bad_files):
