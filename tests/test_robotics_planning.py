@@ -15,7 +15,8 @@ from scipy.sparse.csgraph import dijkstra
 from robotics.planar2d.paths import Roadmap, plan_metric
 from robotics.common.planning import (Grid, astar, cost_per_length, distance_heuristic, edge_table, euclidean_cost,
                                grid_path, lazy_expander, metric_cost, neighbour_table, polyline_cost,
-                               primitive_offsets, refine_geodesic, resample_polyline, table_expander)
+                               lattice_metric_costs, primitive_offsets, refine_geodesic, resample_polyline,
+                               table_expander, table_path)
 
 torch.set_num_threads(1)
 
@@ -59,6 +60,48 @@ def test_astar_equals_dijkstra_on_random_grids(shape, radius, seed):
             assert res.nodes[0] == s and res.nodes[-1] == g
 
 
+def _bumpy_metric(x):
+    """A smooth anisotropic SPD field on the plane: G = (1 + bump) I + shear, (..., 2, 2)."""
+    b = 1.0 + 4.0 * torch.exp(-8.0 * ((x[..., 0] - 0.2) ** 2 + (x[..., 1] + 0.1) ** 2))
+    s = 0.3 * torch.sin(3.0 * x[..., 0]) * torch.cos(2.0 * x[..., 1])
+    return torch.stack([torch.stack([b + s * s, s], -1), torch.stack([s, b], -1)], -2)
+
+
+def test_lattice_metric_costs_equal_the_edge_table():
+    """G once per distinct midpoint on the doubled grid gives the same costs as the edge table's
+    midpoint rule, to rounding (the midpoints are computed as lo + k·h/2 instead of (p + q)/2)."""
+    rm = Roadmap.build(24, 2)
+    ref = edge_table(rm.grid, rm.nbr, metric_cost(_bumpy_metric), offsets=rm.offsets)
+    ours = lattice_metric_costs(rm.grid, rm.nbr, rm.offsets, _bumpy_metric)
+    assert np.array_equal(np.isfinite(ref), np.isfinite(ours))
+    fin = np.isfinite(ref)
+    np.testing.assert_allclose(ours[fin], ref[fin], rtol=1e-13, atol=0)
+    with pytest.raises(ValueError, match="negation"):
+        lattice_metric_costs(rm.grid, rm.nbr, rm.offsets[:3], _bumpy_metric)
+
+
+def test_table_path_costs_what_astar_costs():
+    """Compiled Dijkstra on the table against our A* with the admissible heuristic: the same
+    shortest cost on every query, a path that walks the table at that cost, the exact ends."""
+    rm = Roadmap.build(20, 2)
+    costs = lattice_metric_costs(rm.grid, rm.nbr, rm.offsets, _bumpy_metric)
+    costs[np.random.default_rng(3).random(costs.shape) < 0.1] = np.inf
+    kappa = cost_per_length(rm.grid, rm.nbr, costs, rm.offsets)
+    rng = np.random.default_rng(4)
+    for _ in range(12):
+        a, b = rng.uniform(-1, 1, (2, 2))
+        pts, res = table_path(rm.grid, rm.nbr, costs, a, b)
+        ref_pts, ref = grid_path(rm.grid, table_expander(rm.nbr, costs), kappa, a, b)
+        if ref.nodes is None:
+            assert pts is None and res.nodes is None
+            continue
+        assert res.cost == pytest.approx(ref.cost, rel=1e-12)
+        walked = sum(costs[u, list(rm.nbr[u]).index(v)] for u, v in zip(res.nodes[:-1], res.nodes[1:]))
+        assert walked == pytest.approx(res.cost, rel=1e-12)
+        np.testing.assert_array_equal(pts[0], a)
+        np.testing.assert_array_equal(pts[-1], b)
+
+
 def test_lazy_expander_matches_table():
     grid = Grid.cube(5, 3, -1.0, 1.0)
     off = primitive_offsets(3, 1)
@@ -100,8 +143,11 @@ def test_astar_uniform_anisotropic_metric_is_the_straight_norm():
     u = (g - s) / np.linalg.norm(g - s)
     off_line = (ref.points - s) - ((ref.points - s) @ u)[:, None] * u
     assert np.abs(off_line).max() < 1e-5
-    # the planner with refinement keeps the better path
+    # the planner with refinement keeps the better path; its default budget (20 L-BFGS iterations
+    # a level) ends within 1e-5 of the straight segment's cost, 200 iterations within 1e-8
     pr = plan_metric(metric, rm, s, g, refine=True)
+    assert pr.refined and pr.cost == pytest.approx(norm(g - s), rel=1e-5)
+    pr = plan_metric(metric, rm, s, g, refine=True, refine_iterations=200)
     assert pr.refined and pr.cost == pytest.approx(norm(g - s), rel=1e-8)
 
 

@@ -144,6 +144,63 @@ def metric_cost(metric: Metric, chunk: int = 1 << 16) -> CostFn:
     return cost
 
 
+def lattice_metric_costs(grid: Grid, nbr: np.ndarray, offsets: np.ndarray, metric: Metric,
+                         chunk: int = 1 << 16) -> np.ndarray:
+    """costs: (size, M) midpoint-rule costs sqrt(δᵀ G(m) δ) of every move, inf off the grid.
+
+    The same numbers as ``edge_table(grid, nbr, metric_cost(metric), offsets=offsets)``, with G
+    evaluated once per distinct midpoint: a move by the integer offset o from node i has its
+    midpoint at node 2i + o of the doubled grid (spacing h/2), which many moves share (on the
+    16-connected 64² roadmap 16 K midpoints serve 32 K undirected moves).  offsets must be closed
+    under negation."""
+    rev = reverse_slots(offsets)
+    if rev is None:
+        raise ValueError("lattice_metric_costs needs offsets closed under negation")
+    shape = np.asarray(grid.shape)
+    valid = (nbr >= 0) & (np.arange(nbr.shape[1]) < rev)[None, :]
+    src, slot = np.nonzero(valid)
+    idx = np.stack(np.unravel_index(src, grid.shape), axis=-1)  # (E, d)
+    doubled = 2 * idx + offsets[slot]  # midpoints on the doubled grid
+    dshape = tuple(2 * shape - 1)
+    flat = np.ravel_multi_index(tuple(doubled.T), dshape)
+    mids, where = np.unique(flat, return_inverse=True)
+    x = np.asarray(grid.lo) + np.stack(np.unravel_index(mids, dshape), axis=-1) * (0.5 * grid.spacing)
+    delta = torch.from_numpy(offsets * grid.spacing)  # (M, d)
+    G = np.empty((len(mids), grid.d, grid.d))
+    with torch.no_grad():
+        for s in range(0, len(mids), chunk):
+            G[s:s + chunk] = metric(torch.from_numpy(x[s:s + chunk])).to(torch.float64).cpu().numpy()
+    qf = np.einsum("ei,eij,ej->e", delta.numpy()[slot], G[where], delta.numpy()[slot])
+    out = np.full(nbr.shape, np.inf)
+    out[src, slot] = np.sqrt(np.maximum(qf, 0.0))
+    out[nbr[src, slot], rev[slot]] = out[src, slot]
+    return out
+
+
+def table_path(grid: Grid, nbr: np.ndarray, costs: np.ndarray, start: np.ndarray, goal: np.ndarray):
+    """A shortest path between the nodes nearest to start and goal on tabulated costs (size, M)
+    (inf: no move), by scipy's compiled Dijkstra: the same cost as ``grid_path``'s A* (ties may
+    pick another path of equal cost).  Returns (points (K+1, d) with the exact start and goal at
+    the ends, or None; SearchResult with ``expanded`` = nodes reached)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    t0 = time.perf_counter()
+    s, g = int(grid.nearest(start)), int(grid.nearest(goal))
+    i, k = np.nonzero(np.isfinite(costs))
+    graph = csr_matrix((costs[i, k], (i, nbr[i, k])), shape=(grid.size, grid.size))
+    dist, pred = dijkstra(graph, directed=True, indices=s, return_predecessors=True)
+    reached = int(np.isfinite(dist).sum())
+    if not np.isfinite(dist[g]):
+        return None, SearchResult(None, math.inf, reached, time.perf_counter() - t0)
+    nodes = [g]
+    while nodes[-1] != s:
+        nodes.append(int(pred[nodes[-1]]))
+    nodes.reverse()
+    res = SearchResult(nodes, float(dist[g]), reached, time.perf_counter() - t0)
+    return _with_ends(grid.coords(np.asarray(nodes)), start, goal), res
+
+
 def euclidean_cost(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.linalg.norm(q - p, axis=-1)
 
@@ -312,13 +369,17 @@ def grid_path(grid: Grid, expand: Expander, kappa: float, start: np.ndarray, goa
     res = astar(expand, s, g, distance_heuristic(grid, g, kappa))
     if res.nodes is None:
         return None, res
-    pts = grid.coords(np.asarray(res.nodes))
+    return _with_ends(grid.coords(np.asarray(res.nodes)), start, goal), res
+
+
+def _with_ends(pts: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """Node points (K+1, d) of a path with the exact start and goal prepended / appended."""
     start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
     if not np.allclose(pts[0], start, rtol=0, atol=1e-12):
         pts = np.vstack([start, pts])
     if not np.allclose(pts[-1], goal, rtol=0, atol=1e-12):
         pts = np.vstack([pts, goal])
-    return pts, res
+    return pts
 
 
 def polyline_length(points: np.ndarray) -> float:
@@ -371,14 +432,16 @@ class Refinement:
 
 
 def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, hi: np.ndarray | float,
-                    segments: int = 128, iterations: int = 100, objective: str = "energy",
+                    segments: int = 128, iterations: int = 20, objective: str = "energy",
                     tol: float = 1e-12, levels: int = 4) -> Refinement:
     """Minimise the discrete energy (or length) of a polyline with fixed ends by L-BFGS over the
     interior points, coarse to fine: the path is resampled to segments/2^(levels−1), …,
     segments/2, segments equal arc-length pieces, each level starting from the previous one
     (the energy's Hessian is a path Laplacian with condition ~K², so the coarse levels carry
     the long-wavelength correction).  Points are clamped into the box [lo, hi], where the
-    metric is known."""
+    metric is known.  ``iterations`` bounds L-BFGS per level: on 35 L4/L5 planar suite queries,
+    15 and 30 iterations left the median refined cost within 0.05% of 100 iterations' at a
+    fifth (15) or a third (30) of the time, so 20 is the default."""
     if objective not in ("energy", "length"):
         raise ValueError("objective must be 'energy' or 'length'")
     t0 = time.perf_counter()

@@ -27,9 +27,9 @@ from scipy.sparse.csgraph import dijkstra
 from lorentz.geometry.cost import straight_paths
 
 from robotics.planar2d.collision import path_collides, point_distance, segments_within
-from robotics.common.planning import (Grid, Metric, SearchResult, cost_per_length, edge_table, euclidean_cost, grid_path,
-                       metric_cost, neighbour_table, polyline_cost, polyline_length, primitive_offsets,
-                       refine_geodesic, resample_polyline, table_expander)
+from robotics.common.planning import (Grid, Metric, SearchResult, edge_table, euclidean_cost, lattice_metric_costs,
+                                      neighbour_table, polyline_cost, polyline_length, primitive_offsets,
+                                      refine_geodesic, resample_polyline, table_path)
 from robotics.planar2d.scene import WORLD, Scene
 
 
@@ -69,8 +69,9 @@ def euclidean_costs(rm: Roadmap) -> np.ndarray:
 
 
 def metric_costs(metric: Metric, rm: Roadmap) -> np.ndarray:
-    """(N, M) midpoint-rule costs sqrt(δᵀ G(m) δ): all the learned planner knows."""
-    return edge_table(rm.grid, rm.nbr, metric_cost(metric), offsets=rm.offsets)
+    """(N, M) midpoint-rule costs sqrt(δᵀ G(m) δ): all the learned planner knows (G evaluated
+    once per distinct midpoint)."""
+    return lattice_metric_costs(rm.grid, rm.nbr, rm.offsets, metric)
 
 
 def csgraph(rm: Roadmap, costs: np.ndarray) -> sp.csr_matrix:
@@ -137,15 +138,13 @@ def free_paths(scene: Scene, rm: Roadmap, n: int, segments: int, rng: np.random.
             continue
         us, inv = np.unique(s, return_inverse=True)
         dist, pred = dijkstra(graph, directed=True, indices=us, return_predecessors=True)
-        for row, goal in zip(inv, g):
-            if not np.isfinite(dist[row, goal]):
-                continue
-            poly = nodes[_reconstruct(pred[row], int(goal))]
-            path = resample_polyline(poly, segments + 1)
-            if not path_collides(scene, path):
-                got.append(path)
-            if len(got) >= n:
-                break
+        reach = np.isfinite(dist[inv, g])
+        if not reach.any():
+            continue
+        # every reachable pair's resampled path, checked in one batch; kept in the draw order
+        paths = np.stack([resample_polyline(nodes[_reconstruct(pred[row], int(goal))], segments + 1)
+                          for row, goal in zip(inv[reach], g[reach])])
+        got.extend(paths[~path_collides(scene, paths)][:need])
     if len(got) < n:
         raise ValueError(f"found only {len(got)} of {n} collision-free paths in this scene")
     return np.stack(got[:n])
@@ -161,14 +160,14 @@ class Plan:
     refined: bool = False
 
 
-def plan_on_costs(rm: Roadmap, costs: np.ndarray, start: np.ndarray, goal: np.ndarray,
-                  kappa: float | None = None) -> tuple[np.ndarray | None, SearchResult]:
-    kappa = cost_per_length(rm.grid, rm.nbr, costs, rm.offsets) if kappa is None else kappa
-    return grid_path(rm.grid, table_expander(rm.nbr, costs), kappa, start, goal)
+def plan_on_costs(rm: Roadmap, costs: np.ndarray, start: np.ndarray, goal: np.ndarray
+                  ) -> tuple[np.ndarray | None, SearchResult]:
+    """A shortest roadmap path on tabulated costs (compiled Dijkstra; the cost A* would find)."""
+    return table_path(rm.grid, rm.nbr, costs, start, goal)
 
 
 def plan_metric(metric: Metric, rm: Roadmap, start: np.ndarray, goal: np.ndarray, refine: bool = False,
-                refine_segments: int = 128, refine_iterations: int = 100) -> Plan:
+                refine_segments: int = 128, refine_iterations: int = 20) -> Plan:
     """A* on the roadmap with edge costs from the metric alone; optional geodesic refinement
     (kept only if it lowers the metric cost)."""
     t0 = time.perf_counter()

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from robotics.planar2d.collision import inside
+from robotics.planar2d.collision import inside, point_distance
 from robotics.planar2d.scene import WORLD, Scene
 
 GRID = 64
@@ -37,10 +37,20 @@ def density_grid(scene: Scene, n: int = GRID, supersample: int = SUPERSAMPLE,
     h = (world[1] - world[0]) / (n - 1)
     x = node_coordinates(n, world)
     sub = (np.arange(supersample) + 0.5) / supersample * h - h / 2
-    u = (x[:, None] + sub[None, :]).reshape(-1)  # (n·s,) sub-centres along one axis
-    X, Y = np.meshgrid(u, u, indexing="ij")
-    occ = inside(scene, np.stack([X, Y], axis=-1)).astype(np.float64)
-    return occ.reshape(n, supersample, n, supersample).mean(axis=(1, 3))
+    rho = np.zeros((n, n))
+    if not scene.obstacles:
+        return rho
+    # a cell whose node is farther than its half-diagonal from every obstacle meets none: ρ = 0
+    # exactly, without sampling; only the other cells are supersampled
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    near = np.nonzero(point_distance(scene, np.stack([X, Y], axis=-1)) <= h * np.sqrt(0.5))
+    if not len(near[0]):
+        return rho
+    sx = x[near[0], None, None] + sub[None, :, None]  # (c, s, 1): the sub-centres of the near cells
+    sy = x[near[1], None, None] + sub[None, None, :]  # (c, 1, s)
+    pts = np.stack(np.broadcast_arrays(sx, sy), axis=-1)  # (c, s, s, 2)
+    rho[near] = inside(scene, pts).astype(np.float64).mean(axis=(1, 2))
+    return rho
 
 
 def scene_tensor(scene: Scene, n: int = GRID, supersample: int = SUPERSAMPLE,
