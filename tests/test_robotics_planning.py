@@ -143,10 +143,12 @@ def test_astar_uniform_anisotropic_metric_is_the_straight_norm():
     u = (g - s) / np.linalg.norm(g - s)
     off_line = (ref.points - s) - ((ref.points - s) @ u)[:, None] * u
     assert np.abs(off_line).max() < 1e-5
-    # the planner with refinement keeps the better path; its default budget (20 L-BFGS iterations
-    # a level) ends within 1e-5 of the straight segment's cost, 200 iterations within 1e-8
+    # the planner with refinement keeps the better path; its default budget (10 L-BFGS iterations
+    # a level) ends within 1e-4 of the straight segment's cost (the lattice path is 4% above it),
+    # 200 iterations within 1e-8
     pr = plan_metric(metric, rm, s, g, refine=True)
-    assert pr.refined and pr.cost == pytest.approx(norm(g - s), rel=1e-5)
+    assert plan.cost > norm(g - s) * 1.04
+    assert pr.refined and pr.cost == pytest.approx(norm(g - s), rel=1e-4)
     pr = plan_metric(metric, rm, s, g, refine=True, refine_iterations=200)
     assert pr.refined and pr.cost == pytest.approx(norm(g - s), rel=1e-8)
 

@@ -432,16 +432,17 @@ class Refinement:
 
 
 def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, hi: np.ndarray | float,
-                    segments: int = 128, iterations: int = 20, objective: str = "energy",
+                    segments: int = 128, iterations: int = 10, objective: str = "energy",
                     tol: float = 1e-12, levels: int = 4) -> Refinement:
     """Minimise the discrete energy (or length) of a polyline with fixed ends by L-BFGS over the
     interior points, coarse to fine: the path is resampled to segments/2^(levels−1), …,
     segments/2, segments equal arc-length pieces, each level starting from the previous one
     (the energy's Hessian is a path Laplacian with condition ~K², so the coarse levels carry
     the long-wavelength correction).  Points are clamped into the box [lo, hi], where the
-    metric is known.  ``iterations`` bounds L-BFGS per level: on 35 L4/L5 planar suite queries,
-    15 and 30 iterations left the median refined cost within 0.05% of 100 iterations' at a
-    fifth (15) or a third (30) of the time, so 20 is the default."""
+    metric is known.  ``iterations`` bounds L-BFGS per level: on 35 L4/L5 planar suite queries
+    (one trained field), 10 iterations left the median refined cost within 0.06% of 100
+    iterations' (cost ratio to the lattice path 0.9700 against 0.9694) and the same pass rate,
+    in 108 ms against 919 ms, so 10 is the default."""
     if objective not in ("energy", "length"):
         raise ValueError("objective must be 'energy' or 'length'")
     t0 = time.perf_counter()

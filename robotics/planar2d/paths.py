@@ -167,7 +167,7 @@ def plan_on_costs(rm: Roadmap, costs: np.ndarray, start: np.ndarray, goal: np.nd
 
 
 def plan_metric(metric: Metric, rm: Roadmap, start: np.ndarray, goal: np.ndarray, refine: bool = False,
-                refine_segments: int = 128, refine_iterations: int = 20) -> Plan:
+                refine_segments: int = 128, refine_iterations: int = 10) -> Plan:
     """A* on the roadmap with edge costs from the metric alone; optional geodesic refinement
     (kept only if it lowers the metric cost)."""
     t0 = time.perf_counter()
