@@ -46,7 +46,7 @@ class SuiteSpec:
     suite's options as a dict (as in suite.json).
     evaluator(field, cfg, opts): an object with ``opts``, ``case(level, index)`` and ``__call__(case)``.
     figures(evaluator, rows, out): (written figure paths, extra suite.json keys).
-    progress_line(done, total, row): one progress line; overwrite: redraw it in place (\\r).
+    progress_line(done, total, row): a finished row's line; overwrite: show it on the progress bar (else log it).
     rows_file: also stream every row into DIR/rows.jsonl as it is finished.
     add_arguments(parser) / options(args, levels, counts): the regime's own suite options.
     print_result(result, out, train_seconds): what the suite commands print at the end.
@@ -83,23 +83,31 @@ class SuiteSpec:
         return counts if counts is not None else tuple(self.default_counts.get(lv, 10) for lv in levels)
 
 
-def _progress(spec: SuiteSpec, out: Path, quiet: bool):
+def _progress(spec: SuiteSpec, out: Path, quiet: bool, total: int):
+    """(show(done, total, row), close()): every finished row into rows.jsonl (``rows_file``) and a
+    progress bar on standard error, the row's line as its postfix (``overwrite``) or logged above it."""
+    from tqdm import tqdm
+
     stream = (out / "rows.jsonl").open("w", encoding="utf-8") if spec.rows_file else None
+    bar = tqdm(total=total, desc=spec.command, unit="scene", file=sys.stderr, disable=quiet, dynamic_ncols=True)
 
     def show(done, total, row):
         if stream is not None:
             stream.write(strict_json(row, indent=None) + "\n")
             stream.flush()
-        if not quiet:
-            line = spec.progress_line(done, total, row)
-            if spec.overwrite:
-                print("\r" + line, end="" if done < total else "\n", file=sys.stderr, flush=True)
-            else:
-                print(line, file=sys.stderr, flush=True)
+        bar.update(1)
+        line = spec.progress_line(done, total, row)
+        if spec.overwrite:
+            bar.set_postfix_str(line.strip(), refresh=False)
+        else:
+            bar.write(line, file=sys.stderr)
 
-    if stream is None and quiet:
-        return None, None
-    return show, stream
+    def close():
+        bar.close()
+        if stream is not None:
+            stream.close()
+
+    return show, close
 
 
 def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: bool = False,
@@ -112,13 +120,12 @@ def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: 
     levels = opts.levels_used()
     ev = spec.evaluator(field, cfg, opts)
     opts = ev.opts
-    show, stream = _progress(spec, out, quiet)
+    show, close = _progress(spec, out, quiet, sum(lv.count for lv in levels))
     t0 = time.perf_counter()
     try:
         rows = run_suite(levels, ev.case, ev, show)
     finally:
-        if stream is not None:
-            stream.close()
+        close()
     seconds = {"suite": time.perf_counter() - t0}
     if train_seconds is not None:
         seconds["train"] = train_seconds
