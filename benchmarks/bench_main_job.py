@@ -63,6 +63,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--regime", default="btz3d", help="regime to train (default btz3d, the README's main job)")
     ap.add_argument("--epochs", type=int, default=400, help="training epochs (default 400, the paper's)")
+    ap.add_argument("--train-only", action="store_true", help="only the pure steps and the training command "
+                    "(e.g. the 4D target: 400 epochs ≤ 90 s)")
     ap.add_argument("--json", default=None, metavar="OUT", help="also write the figures as JSON")
     args = ap.parse_args()
     torch.set_num_threads(1)
@@ -71,18 +73,25 @@ def main() -> None:
         bare, full = Path(tmp) / "bare", Path(tmp) / "full"
         ep = ["--set", f"train.epochs={args.epochs}", "--quiet"]
         rows = {"pure steps": pure_steps(args.regime, args.epochs)}
-        rows["train only"] = timed([py, "-m", "lorentz", "train", args.regime, "--out", str(bare), "--no-rerun",
-                                    "--no-report", *ep])
+        if not args.train_only:
+            rows["train only"] = timed([py, "-m", "lorentz", "train", args.regime, "--out", str(bare), "--no-rerun",
+                                        "--no-report", *ep])
         rows["train"] = timed([py, "-m", "lorentz", "train", args.regime, "--out", str(full), *ep])
-        rows["validator"] = timed([py, "-m", "analysis.horizon", str(full / "ckpt.pt"), "--html",
-                                   str(full / "analysis.html")])
+        if not args.train_only:
+            rows["validator"] = timed([py, "-m", "analysis.horizon", str(full / "ckpt.pt"), "--html",
+                                       str(full / "analysis.html")])
         steps = sum(h["step_seconds"] for h in torch.load(full / "ckpt.pt", weights_only=True)["history"])
-    job = rows["train"] + rows["validator"]
     base = rows["pure steps"]
     print(f"{args.regime}, {args.epochs} epochs, one torch thread")
     print(f"{'phase':<34}{'seconds':>9}{'× pure steps':>14}")
     for k, v in rows.items():
         print(f"{k:<34}{v:9.2f}{v / base:14.2f}")
+    if args.train_only:
+        if args.json:
+            Path(args.json).write_text(json.dumps({"regime": args.regime, "epochs": args.epochs, "seconds": rows,
+                                                   "steps_inside_train": steps}, indent=2, allow_nan=False))
+        return
+    job = rows["train"] + rows["validator"]
     extra = {"steps inside train (step_seconds)": steps,
              "evaluation, checkpoints, start-up": rows["train only"] - steps,
              "recording + report.html": rows["train"] - rows["train only"]}

@@ -1,0 +1,132 @@
+"""Every speed target of issue 14, measured in one sitting, printed and written to reports/benchmarks.md.
+
+    python benchmarks/run_all.py [--out reports/benchmarks.md] [--ckpt2d CKPT] [--skip NAME,…]
+
+Runs, each as its own process on one torch thread (about 12 minutes on the project's 2-core machine):
+  cli        benchmarks/bench_cli.py                 every --help ≤ 0.5 s
+  main       benchmarks/bench_main_job.py            train btz3d 400 epochs + validator ≤ 40 s, ≤ 1.5× pure steps
+  4d         benchmarks/bench_main_job.py --regime schwarzschild4d --train-only      400 epochs ≤ 90 s
+  floor      benchmarks/bench_floor.py               each training step within 2× of its FLOP floor
+  planar2d   benchmarks/bench_planar2d.py [CKPT]     query ≤ 100 ms median, 90-scene suite ≤ 30 s
+Each figure sits beside the baseline it was measured against in the same run (the pure training
+steps, the bare interpreter, the oracle planner, the FLOP floor at this machine's measured rates).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+def run(name: str, args: list[str], tmp: Path) -> tuple[dict | None, str, float]:
+    """(its JSON, its printed output, seconds) of one benchmark script."""
+    out = tmp / f"{name}.json"
+    cmd = [sys.executable, str(HERE / args[0]), *args[1:], "--json", str(out)]
+    print(f"== {name}: {' '.join(['python', 'benchmarks/' + args[0], *args[1:]])}", flush=True)
+    t0 = time.perf_counter()
+    res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env={**os.environ, "OMP_NUM_THREADS": "1"})
+    dt = time.perf_counter() - t0
+    print(res.stdout, end="", flush=True)
+    if res.returncode != 0:
+        print(f"   failed: {(res.stderr.strip().splitlines() or ['?'])[-1]}", flush=True)
+        return None, res.stdout, dt
+    return json.loads(out.read_text()), res.stdout, dt
+
+
+def status(ok: bool | None) -> str:
+    return "—" if ok is None else ("met" if ok else "**not met**")
+
+
+def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | None]]:
+    """(figure, measured, baseline in the same run, target, met) rows of one benchmark's JSON."""
+    if name == "cli":
+        worst = max(r["seconds"], key=r["seconds"].get)
+        return [(f"`{k}`", f"{v:.2f} s", f"{v / r['interpreter']:.1f}× `python -c pass` ({r['interpreter']:.2f} s)",
+                 "≤ 0.5 s", v <= 0.5) for k, v in r["seconds"].items()] + [
+            ("slowest --help", f"{r['seconds'][worst]:.2f} s (`{worst}`)", "", "≤ 0.5 s", r["met"])]
+    if name == "main":
+        s = r["seconds"]
+        return [("main job: train btz3d (recording, report) + validator", f"{r['job']:.1f} s",
+                 f"{r['ratio']:.2f}× its pure steps ({s['pure steps']:.1f} s)", "≤ 40 s and ≤ 1.5×", r["met"]),
+                ("  train", f"{s['train']:.1f} s", f"{s['train'] / s['pure steps']:.2f}×", "", None),
+                ("  of which evaluation, checkpoints, start-up",
+                 f"{r['breakdown']['evaluation, checkpoints, start-up']:.1f} s", "", "", None),
+                ("  of which recording + report.html", f"{r['breakdown']['recording + report.html']:.1f} s", "", "", None),
+                ("  validator (--html)", f"{s['validator']:.1f} s", f"{s['validator'] / s['pure steps']:.2f}×", "", None)]
+    if name == "4d":
+        s = r["seconds"]
+        return [("schwarzschild4d, 400 epochs (recording, report)", f"{s['train']:.1f} s",
+                 f"{s['train'] / s['pure steps']:.2f}× its pure steps ({s['pure steps']:.1f} s)", "≤ 90 s",
+                 s["train"] <= 90.0)]
+    if name == "floor":
+        out = []
+        for v in r.get("regimes", []):
+            meas, floor = 1e3 * v["step"]["measured_real_s"], 1e3 * v["step"]["floor_s"]
+            out.append((f"{v['regime']}: one training step", f"{meas:.1f} ms",
+                        f"{meas / floor:.1f}× its floor {floor:.1f} ms (FLOPs at this machine's measured rates)",
+                        "≤ 2× floor", meas <= 2 * floor))
+        return out
+    if name == "planar2d":
+        q, s = r["query_ms"], r["suite"]
+        rows = [("2D query (raster, encoder, edge costs, search), median", f"{q['learned']:.1f} ms",
+                 f"{q['learned'] / q['oracle']:.2f}× the oracle planner ({q['oracle']:.1f} ms)", "≤ 100 ms",
+                 q["learned"] <= 100.0)]
+        if s:
+            rows.append(("2D suite, 90 scenes (refinement on)", f"{s['suite_seconds']:.1f} s",
+                         f"pass {s['pass_rate']:.0f}%, after refinement {s['pass_refined']:.0f}%", "≤ 30 s",
+                         s["suite_seconds"] <= 30.0))
+        return rows
+    return []
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default=str(ROOT / "reports" / "benchmarks.md"), help="the markdown report to write")
+    ap.add_argument("--ckpt2d", default=None, help="a planar2d checkpoint for the 2D figures (default: train one)")
+    ap.add_argument("--skip", default="", help="comma-separated benchmarks to leave out (cli, main, 4d, floor, planar2d)")
+    args = ap.parse_args()
+    plan = {"cli": ["bench_cli.py"], "main": ["bench_main_job.py"],
+            "4d": ["bench_main_job.py", "--regime", "schwarzschild4d", "--train-only"],
+            "floor": ["bench_floor.py"],
+            "planar2d": ["bench_planar2d.py", *([args.ckpt2d] if args.ckpt2d else [])]}
+    skip = {s for s in args.skip.split(",") if s}
+    unknown = skip - set(plan)
+    if unknown:
+        raise SystemExit(f"error: unknown benchmark(s) {', '.join(sorted(unknown))}; known: {', '.join(plan)}")
+    results, outputs, seconds = {}, {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, cmd in plan.items():
+            if name in skip:
+                continue
+            results[name], outputs[name], seconds[name] = run(name, cmd, Path(tmp))
+    table = [row for name, r in results.items() if r for row in rows_for(name, r)]
+    when = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
+    lines = ["# Benchmarks", "",
+             f"Written by `python benchmarks/run_all.py` on {when}: {platform.machine()}, {os.cpu_count()} CPU cores "
+             "(shared), one torch thread per process. Every ratio is against a baseline measured in the same run.", "",
+             "| figure | measured | against (same run) | target | status |", "|---|---|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} | {d} | {status(e)} |" for a, b, c, d, e in table]
+    failed = [n for n in plan if n not in skip and results.get(n) is None]
+    if failed:
+        lines += ["", "Failed to run: " + ", ".join(failed) + "."]
+    lines += ["", "## Output of each benchmark", ""]
+    for name, text in outputs.items():
+        lines += [f"### {name} ({seconds[name]:.0f} s)", "", "```", text.rstrip(), "```", ""]
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text("\n".join(lines) + "\n")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
