@@ -317,3 +317,22 @@ def test_horizon_writes_html_and_recording(tmp_path, capsys):
     data = read_recording(rrd, timeline="slice")
     assert [k for k, _ in data["/profile/slice"]["BarChart:values"]] == [0, 1]
     assert "/profile/fit/0" in data  # the BTZ fit
+
+
+def test_a_failed_report_is_a_warning_not_a_lost_run(tmp_path):
+    """The post-training report of a directory it cannot read warns (LorentzWarning, which a caller
+    can silence) and returns None: the checkpoint is the run's result, the report only a view."""
+    import warnings
+
+    from lorentz.train.warn import LorentzWarning
+    from lorentz.viz.report import write_report
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert write_report(tmp_path, tmp_path / "ckpt.pt", {}) is None
+    assert [w.category for w in caught] == [LorentzWarning]
+    assert "report failed" in str(caught[0].message) and str(tmp_path / "ckpt.pt") in str(caught[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", LorentzWarning)
+        assert write_report(tmp_path, tmp_path / "ckpt.pt", {}) is None

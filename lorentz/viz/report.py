@@ -14,6 +14,8 @@ import sys
 from importlib.util import find_spec
 from pathlib import Path
 
+from lorentz.train.warn import warn
+
 
 def report_command(out_dir: Path) -> list[str]:
     """The report of a finished run, without the validator (``--no-analyse``): the main job runs
@@ -24,11 +26,11 @@ def report_command(out_dir: Path) -> list[str]:
 
 def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
     """DIR/report.html, or None (switched off, analysis not installed,
-    or the report failed: then one warning line on standard error)."""
+    or the report failed: then a ``LorentzWarning``, one line on the command line)."""
     if options.get("report", True) is False:
         return None
     if find_spec("analysis") is None or find_spec("analysis.report") is None:
-        print("warning: analysis.report is not installed; no report.html written", file=sys.stderr)
+        warn("analysis.report is not installed; no report.html written")
         return None
     env = dict(os.environ)
     env.setdefault("OMP_NUM_THREADS", "1")
@@ -36,6 +38,6 @@ def write_report(out_dir: Path, ckpt: Path, options: dict) -> Path | None:
     target = Path(out_dir) / "report.html"
     if res.returncode != 0 or not target.exists():
         last = (res.stderr.strip().splitlines() or [f"exit status {res.returncode}"])[-1]
-        print(f"warning: report failed ({last}); the checkpoint {ckpt} is complete", file=sys.stderr)
+        warn(f"report failed ({last}); the checkpoint {ckpt} is complete")
         return None
     return target
