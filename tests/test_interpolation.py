@@ -197,3 +197,24 @@ def test_gradcheck_quadrilinear():
     g = torch.Generator().manual_seed(8)
     x = (torch.rand(6, 4, generator=g, dtype=torch.float64) * 1.8 - 0.9).requires_grad_(True)
     assert torch.autograd.gradcheck(lambda f, p: multilinear_interpolate(f, p, -1.0, 1.0), (fmap, x))
+
+
+@pytest.mark.parametrize("d", [2, 3, 4, 6])
+def test_sparse_product_and_corner_gathers_agree(d):
+    """Two implementations: points without gradient go through one CSR product W @ F, points with
+    one through the 2^d corner gathers; the same values and the same feature-map gradient, to
+    float64 rounding, inside, on nodes and faces, and outside the box (clamped)."""
+    shape = {2: (5, 7), 3: (4, 5, 3), 4: (3, 4, 3, 4), 6: (3, 2, 3, 2, 3, 2)}[d]
+    rng = np.random.default_rng(200 + d)
+    x = np.concatenate([rng.uniform(-1.3, 1.3, (300, d)), special_points(shape, -1.0, 1.0, 210 + d)[:100]])
+    cot = torch.from_numpy(rng.standard_normal((len(x), 3)))
+    grads, values = [], []
+    for with_grad in (False, True):
+        fmap = random_fmap(shape, 3, seed=220 + d).requires_grad_(True)
+        xt = torch.from_numpy(x).requires_grad_(with_grad)
+        v = multilinear_interpolate(fmap, xt, -1.0, 1.0)
+        (v * cot).sum().backward()
+        values.append(v.detach())
+        grads.append(fmap.grad)
+    torch.testing.assert_close(values[0], values[1], rtol=0, atol=TOL64)
+    torch.testing.assert_close(grads[0], grads[1], rtol=0, atol=TOL64)
