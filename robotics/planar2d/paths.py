@@ -136,15 +136,23 @@ def free_paths(scene: Scene, rm: Roadmap, n: int, segments: int, rng: np.random.
         s, g = s[keep], g[keep]
         if not len(s):
             continue
-        us, inv = np.unique(s, return_inverse=True)
-        dist, pred = dijkstra(graph, directed=True, indices=us, return_predecessors=True)
-        reach = np.isfinite(dist[inv, g])
-        if not reach.any():
-            continue
-        # every reachable pair's resampled path, checked in one batch; kept in the draw order
-        paths = np.stack([resample_polyline(nodes[_reconstruct(pred[row], int(goal))], segments + 1)
-                          for row, goal in zip(inv[reach], g[reach])])
-        got.extend(paths[~path_collides(scene, paths)][:need])
+        # the pairs in draw order, a chunk at a time (a chunk of a few more pairs than still needed):
+        # shortest paths only from the sources a chunk uses, its reachable pairs' resampled paths
+        # checked in one batch, the first collision-free ones kept
+        start = 0
+        while start < len(s) and len(got) < n:
+            need = n - len(got)
+            stop = min(len(s), start + need + 8)
+            cs, cg = s[start:stop], g[start:stop]
+            start = stop
+            us, inv = np.unique(cs, return_inverse=True)
+            dist, pred = dijkstra(graph, directed=True, indices=us, return_predecessors=True)
+            reach = np.isfinite(dist[inv, cg])
+            if not reach.any():
+                continue
+            paths = np.stack([resample_polyline(nodes[_reconstruct(pred[row], int(goal))], segments + 1)
+                              for row, goal in zip(inv[reach], cg[reach])])
+            got.extend(paths[~path_collides(scene, paths)][:need])
     if len(got) < n:
         raise ValueError(f"found only {len(got)} of {n} collision-free paths in this scene")
     return np.stack(got[:n])
