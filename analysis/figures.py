@@ -10,17 +10,29 @@ pyplot's global state; ``lorentz.viz.html.img`` embeds one in a page.
   violations marked) and the cross terms G_ti split into radial c·x̂ and tangential |c − (c·x̂)x̂|.
 * ``history_figure``: small multiples of every numeric training metric over epochs.
 * ``plane_figure``: Riemannian fields: ½·log det G over a plane with unit-cost ellipses.
+
+Matplotlib is imported by the functions that draw, so that importing this module (the commands'
+``--help``) does not load it.
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.colors import SymLogNorm
-from matplotlib.figure import Figure
 
 from lorentz.viz.colours import LINTHRESH
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+
+def _figure(**kwargs) -> Figure:
+    """A figure outside pyplot's global state."""
+    from matplotlib.figure import Figure
+
+    return Figure(**kwargs)
 
 
 def _symlog_axis(ax, values: np.ndarray) -> None:
@@ -33,7 +45,7 @@ def profiles_figure(r: np.ndarray, g_tt: np.ndarray, times: np.ndarray, over_tim
                     horizons: list[float], fits: list[tuple[str, np.ndarray, np.ndarray]] = (),
                     title: str = "G_tt(r)") -> Figure:
     """r: (B,), g_tt: (T, B) per slice, times: (T,), over_time: (B,); fits: (label, r_fit, g_fit)."""
-    fig = Figure(figsize=(7.5, 4.2))
+    fig = _figure(figsize=(7.5, 4.2))
     ax = fig.add_subplot()
     from matplotlib import colormaps
 
@@ -63,8 +75,9 @@ def sheet_figure(x1: np.ndarray, x2: np.ndarray, sheets: list[tuple[str, np.ndar
     """Surfaces of G_tt(x¹, x²), one per (title, g_tt (N1, N2) indexed [i1, i2]); height
     sign·log10(1 + |G_tt|/0.05), diverging colours (red G_tt > 0, blue < 0) on one shared scale."""
     from matplotlib import colormaps
+    from matplotlib.colors import SymLogNorm
 
-    fig = Figure(figsize=(4.6 * len(sheets), 4.4))
+    fig = _figure(figsize=(4.6 * len(sheets), 4.4))
     X, Y = np.meshgrid(x1, x2, indexing="ij")
     vmax = max(max(float(np.abs(g).max()) for _, g in sheets), 2 * LINTHRESH)
     norm = SymLogNorm(linthresh=LINTHRESH, vmin=-vmax, vmax=vmax)
@@ -104,7 +117,7 @@ def maps_figure(x1: np.ndarray, x2: np.ndarray, G: np.ndarray, x: np.ndarray, ti
     neg, degenerate = signature_counts(G)
     radial, tangential = cross_parts(G, x)
     d = G.shape[-1]
-    fig = Figure(figsize=(12.0, 3.8))
+    fig = _figure(figsize=(12.0, 3.8))
     axes = fig.subplots(1, 3)
     ext = _plane_extent(x1, x2)
     im = axes[0].imshow(neg.T, origin="lower", extent=ext, cmap="coolwarm", vmin=0, vmax=d, interpolation="nearest")
@@ -166,7 +179,7 @@ def history_figure(history: list[dict]) -> Figure | None:
         first, last = first - 0.5, last + 0.5
     cols = 3
     rows = math.ceil(len(panels) / cols)
-    fig = Figure(figsize=(12.0, 2.9 * rows))
+    fig = _figure(figsize=(12.0, 2.9 * rows))
     axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
     for ax, (title, keys, scale) in zip(axes, panels):
         for k in keys:
@@ -192,7 +205,7 @@ def history_figure(history: list[dict]) -> Figure | None:
 def plane_figure(x1: np.ndarray, x2: np.ndarray, half_logdet: np.ndarray, ellipses: np.ndarray | None,
                  scene: np.ndarray | None, title: str) -> Figure:
     """½ log det G: (N1, N2) indexed [i1, i2]; ellipses: (k, P, 2) world outlines; scene (M1, M2) density."""
-    fig = Figure(figsize=(6.4, 5.4))
+    fig = _figure(figsize=(6.4, 5.4))
     ax = fig.add_subplot()
     ext = _plane_extent(x1, x2)
     im = ax.imshow(half_logdet.T, origin="lower", extent=ext, cmap="viridis", interpolation="nearest")
@@ -213,7 +226,7 @@ def plane_figure(x1: np.ndarray, x2: np.ndarray, half_logdet: np.ndarray, ellips
 
 def invariants_figure(r: np.ndarray, ricci, kretschmann, fits: list[tuple[str, list | None, list | None]]) -> Figure:
     """The field's Ricci and Kretschmann scalars over r (None entries: not computed) beside the fits'."""
-    fig = Figure(figsize=(11.0, 3.6))
+    fig = _figure(figsize=(11.0, 3.6))
     axes = fig.subplots(1, 2)
     for ax, own, k, name in ((axes[0], ricci, 1, "Ricci scalar R"), (axes[1], kretschmann, 2, "Kretschmann K")):
         if own is not None:
