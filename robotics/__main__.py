@@ -11,6 +11,10 @@
 Training a regime with --scene caches what it derives from the run directory (for manipulator6d
 its pools in OUT/pools), records OUT/train.rrd and writes OUT/report.html."""
 
+# Each robot regime declares its own commands (``Regime.commands``: name, help, the function that
+# adds its arguments); the parser lists them all, and imports the module that fills one only when
+# that command is chosen, so ``--help`` loads no torch.
+
 from __future__ import annotations
 
 import argparse
@@ -24,7 +28,14 @@ from lorentz.cli import (Parser, add_json_argument, add_train_arguments, config_
 from lorentz.train.budget import set_budget
 from lorentz.train.regime import get_regime, load_object, regime_names
 
-def build_parser() -> argparse.ArgumentParser:
+def regime_commands() -> list:
+    """The commands the robot regimes declare (``Regime.commands``), in regime order."""
+    return [c for n in regime_names() if get_regime(n).program == "robotics" for c in get_regime(n).commands]
+
+
+def build_parser(chosen=None) -> argparse.ArgumentParser:
+    """The command line; chosen: the regime commands whose arguments are built (None: every one),
+    the others are listed with their help alone (their modules are not imported)."""
     p = Parser(prog="python -m robotics", description=__doc__, version=True,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -37,11 +48,10 @@ def build_parser() -> argparse.ArgumentParser:
     t.set_defaults(run=_train_command)
 
     host = argparse.Namespace(train=_train, print_run=_print_run, add_train_arguments=add_train_arguments)
-    for name in regime_names():  # each robot regime adds its own plan / suite / reproduce commands
-        regime = get_regime(name)
-        if regime.program == "robotics":
-            for ref in regime.commands:
-                load_object(ref)(sub, host)
+    for command in regime_commands():  # each robot regime's own plan / suite / reproduce commands
+        c = sub.add_parser(command.name, help=command.help)
+        if chosen is None or command.name in chosen:
+            load_object(command.add)(c, host)
 
     cm = sub.add_parser("compare", help="suite results side by side, with pass rates on the queries they share")
     cm.add_argument("suites", nargs="+", metavar="SUITE", help="a suite directory (suite.json) or suite.json")
@@ -151,10 +161,16 @@ def _join_negative_points(argv: list[str]) -> list[str]:
     return out
 
 
+def chosen_command(argv: list[str]) -> str | None:
+    """The command ``argv`` names: its first word that is not an option (the program itself takes
+    no option with a value), or None."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
 @guarded
 def main(argv=None) -> int:
     argv = _join_negative_points(list(sys.argv[1:] if argv is None else argv))
-    args = build_parser().parse_args(argv)
+    args = build_parser(chosen=(chosen_command(argv),)).parse_args(argv)
     args.command_line = "python -m robotics " + shlex.join(argv)  # written into suite reports
     if getattr(args, "max_memory", None) is not None:
         set_budget(args.max_memory)

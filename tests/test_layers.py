@@ -79,7 +79,7 @@ def _within(name: str, prefixes) -> bool:
 def test_the_graph_sees_the_imports():
     # the reader itself: known edges must be there, lazy (in-function) imports included
     assert "lorentz.geometry.signature" in GRAPH["lorentz.field.metric_field"]
-    assert "lorentz.train.regime" in GRAPH["lorentz.spacetime.regime"]
+    assert "lorentz.train.regime" in GRAPH["lorentz.spacetime.plugin"]
     assert any(t.startswith("lorentz.") for t in GRAPH["analysis.horizon"])
 
 

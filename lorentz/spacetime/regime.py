@@ -1,5 +1,6 @@
 """The Lorentzian spacetime regimes of the paper (3D BTZ-like, 4D Schwarzschild-like): one run
-configuration, one task (ingoing worldlines positive, outgoing negative), two defaults.
+configuration, one task (ingoing worldlines positive, outgoing negative), two defaults.  The
+``Regime`` objects that name them are in ``lorentz.spacetime.plugin``.
 
 Signature (−, +, +, …), time first, coordinates in [−1, 1]^n.
 """
@@ -15,7 +16,6 @@ from lorentz.field.metric_field import FieldConfig, MetricField
 from lorentz.spacetime.paths import PathConfig, ingoing_paths, outgoing_paths
 from lorentz.spacetime.probes import lorentzian_probe
 from lorentz.train.loop import TrainConfig, draw_from_pools, held_out_separation
-from lorentz.train.regime import Regime
 
 
 @dataclass(frozen=True)
@@ -87,9 +87,3 @@ def schwarzschild4d() -> SpacetimeRun:
 
 def spacetime_field(cfg: SpacetimeRun) -> MetricField:
     return MetricField(cfg.field)
-
-
-_HOOKS = dict(recorders=("lorentz.spacetime.recorder:recorder_factory",), report="lorentz.viz.report:write_report")
-BTZ3D = Regime("btz3d", SpacetimeRun, btz3d, SpacetimeTask, spacetime_field, "3D Lorentzian, BTZ-like horizon", **_HOOKS)
-SCHWARZSCHILD4D = Regime("schwarzschild4d", SpacetimeRun, schwarzschild4d, SpacetimeTask, spacetime_field,
-                         "4D Lorentzian, Schwarzschild-like horizon", **_HOOKS)

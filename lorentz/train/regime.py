@@ -3,13 +3,15 @@
 A package adds a regime with one entry point in its ``pyproject.toml``::
 
     [project.entry-points."lorentz.regimes"]
-    planar2d = "robotics.planar2d.regime:PLANAR2D"
+    planar2d = "robotics.planar2d.plugin:PLANAR2D"
 
 so a checkpoint of any installed regime loads without importing its package first, and a new
 regime is one folder and one entry-point line.  ``register_regime`` adds one at run time (a test,
-a notebook).  The hooks that draw or write files (recorders, the report) are named as
-``"module:attribute"`` strings and imported only when a run uses them: the engine imports no
-regime and no drawing, and ``--help`` loads neither.
+a notebook).  The module an entry point names only builds the ``Regime``: everything it holds
+can be a ``"module:attribute"`` string, imported on first use (the configuration class, the
+defaults, the task and field factories on first access; the recorders and the report when a run
+uses them; a command's arguments when that command is the one chosen).  So the engine imports no
+regime and no drawing, and ``--help`` loads neither, nor torch.
 """
 
 from __future__ import annotations
@@ -22,15 +24,45 @@ from typing import Any, Callable
 GROUP = "lorentz.regimes"
 
 
+def _is_ref(ref: Any) -> bool:
+    module, _, attr = ref.partition(":") if isinstance(ref, str) else ("", "", "")
+    return bool(module) and bool(attr)
+
+
 def load_object(ref: str) -> Any:
     """The object a ``"package.module:attribute"`` reference names."""
     module, _, attr = ref.partition(":")
-    if not module or not attr:
+    if not _is_ref(ref):
         raise ValueError(f"{ref!r} is not of the form 'module:attribute'")
     obj = importlib.import_module(module)
     for part in attr.split("."):
         obj = getattr(obj, part)
     return obj
+
+
+@dataclass(frozen=True)
+class Command:
+    """A subcommand a regime adds to its program's command line.
+
+    name / help: the subcommand and its one-line help, as ``PROGRAM --help`` lists it (known
+    without importing anything); add: ``"module:function"``, function(parser, host) adds the
+    command's arguments to its own subparser and sets its ``run``; host gives the program's
+    ``train``, ``print_run`` and ``add_train_arguments``.  Imported only when the command is the
+    one chosen (or a caller builds every command's parser)."""
+
+    name: str
+    help: str
+    add: str
+
+    def __post_init__(self) -> None:
+        if not self.name or not self.help.strip():
+            raise ValueError(f"a command needs a name and a help line, got {self.name!r}, {self.help!r}")
+        if not _is_ref(self.add):
+            raise ValueError(f"command {self.name}: {self.add!r} is not of the form 'module:attribute'")
+
+
+# given as "module:attribute", these are imported on first access (and kept)
+LAZY_FIELDS = ("config_cls", "default", "make_task", "make_field")
 
 
 @dataclass(frozen=True)
@@ -41,35 +73,57 @@ class Regime:
     config_cls / default: its typed run configuration (a frozen dataclass) and the paper's values.
     make_task(cfg) → Task: batches of positive and negative paths, the scene, held-out evaluation.
     make_field(cfg) → MetricField.
+    (Each of these four is the object or its ``"module:attribute"`` name, imported on first access:
+    ``regime.config_cls`` is the class either way.)
     program: the command that trains it (``python -m <program> train <name>``).
     recorders: ``"module:factory"``; factory(out_dir, cfg, options) → Observer | None (Rerun).
     report: ``"module:function"``; function(out_dir, ckpt, options) → Path | None, after training.
     scene_option: ``"module:function"`` translating ``--scene VALUE`` into the config's ``scene``.
     run_sets: ``--set`` values that depend on the run directory, formatted with ``out``
     (e.g. ``"paths.pool_dir={out}/pools"``).
-    commands: ``"module:function"``; function(subparsers, host) adds the regime's own subcommands
-    (plan, suite, reproduce) to its program's command line; host gives the program's ``train`` and
-    ``print_run``."""
+    commands: the regime's own subcommands (plan, suite, reproduce) on its program's command line,
+    each a ``Command`` (name, help, the function that adds its arguments)."""
 
     name: str
-    config_cls: type
-    default: Callable[[], Any]
-    make_task: Callable[[Any], Any]
-    make_field: Callable[[Any], Any]
+    config_cls: type | str
+    default: Callable[[], Any] | str
+    make_task: Callable[[Any], Any] | str
+    make_field: Callable[[Any], Any] | str
     summary: str = ""
     program: str = "lorentz"
     recorders: tuple[str, ...] = ()
     report: str | None = None
     scene_option: str | None = None
     run_sets: tuple[str, ...] = ()
-    commands: tuple[str, ...] = ()
+    commands: tuple[Command, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.isidentifier():
             raise ValueError(f"a regime name must be an identifier, got {self.name!r}")
-        for ref in self.recorders + self.commands + tuple(r for r in (self.report, self.scene_option) if r):
-            if ":" not in ref:
+        for ref in self.recorders + tuple(r for r in (self.report, self.scene_option) if r):
+            if not _is_ref(ref):
                 raise ValueError(f"regime {self.name}: {ref!r} is not of the form 'module:attribute'")
+        for key in LAZY_FIELDS:
+            value = object.__getattribute__(self, key)
+            if isinstance(value, str) and not _is_ref(value):
+                raise ValueError(f"regime {self.name}: {key} {value!r} is not of the form 'module:attribute'")
+            if not isinstance(value, str) and not callable(value):
+                raise ValueError(f"regime {self.name}: {key} must be callable or a 'module:attribute' name")
+        if not all(isinstance(c, Command) for c in self.commands):
+            raise ValueError(f"regime {self.name}: commands must be Command(name, help, 'module:function')")
+        names = [c.name for c in self.commands]
+        if len(set(names)) != len(names):
+            raise ValueError(f"regime {self.name}: a command is declared twice in {names}")
+        object.__setattr__(self, "_resolved", {})
+
+    def __getattribute__(self, key: str) -> Any:
+        value = object.__getattribute__(self, key)
+        if key in LAZY_FIELDS and isinstance(value, str):  # a name: the object it names, imported once
+            resolved = object.__getattribute__(self, "_resolved")
+            if key not in resolved:
+                resolved[key] = load_object(value)
+            return resolved[key]
+        return value
 
 
 _REGISTERED: dict[str, Regime] = {}

@@ -4,7 +4,9 @@ DIR/report.html, DIR/scenes/L?_i.json and the figure panels.
 
 What differs per regime is data, a ``SuiteSpec`` (``robotics.planar2d.reproduce.SUITE``,
 ``robotics.manipulator6d.reproduce.SUITE``): the evaluator, the paper's values, the statistics,
-the figure writer, the progress line, the command-line options of its suite command.
+the figure writer, the progress line, the command-line options of its suite command.  Importing
+this module (and a spec) loads no torch: the suite and reproduce commands build their arguments
+from it for ``--help``, and the suite itself is imported when it runs.
 """
 
 from __future__ import annotations
@@ -18,16 +20,16 @@ from typing import Any, Callable
 
 from lorentz.train.options import positive_int
 from lorentz.train.budget import require
-from lorentz.train.checkpoint import load_field
 from lorentz.train.files import strict_json
 
 from robotics.common.suite_files import write_suite_files
 from robotics.common.suite_tables import table_lines
-from robotics.common.suites import aggregate, run_suite
 
 
 def load_regime_field(ckpt, regime: str):
     """(field, config, checkpoint data) of ``ckpt``, which must hold a ``regime`` run."""
+    from lorentz.train.checkpoint import load_field
+
     field, cfg, data = load_field(ckpt)
     if data["regime"] != regime:
         raise ValueError(f"{ckpt} holds a {data['regime']} run; this command needs a {regime} checkpoint")
@@ -39,8 +41,8 @@ class SuiteSpec:
     """A regime's suite, as data.
 
     regime / train_scene: the checkpoint's regime, and the scene its reproduce command trains on.
-    format / title / command: suite.json's "format", the page title, the suite command's name;
-    help / reproduce_command / reproduce_help: the command-line help and the reproduce command.
+    format / title / command: suite.json's "format", the page title, the suite command's name (the
+    commands themselves, with their help, are the regime's ``Command`` declarations).
     levels / counts: the default levels and scenes per level of the command line.
     paper: the paper's values per level; stats(options): the table's statistics, for the
     suite's options as a dict (as in suite.json).
@@ -66,9 +68,6 @@ class SuiteSpec:
     add_arguments: Callable[[Any], None]
     options: Callable[[Any, tuple[str, ...], tuple[int, ...] | None], Any]
     print_result: Callable[[dict, Path, float | None], None]
-    help: str = ""
-    reproduce_command: str = ""
-    reproduce_help: str = ""
     overwrite: bool = False
     rows_file: bool = False
     train_scene: str = "T1"
@@ -114,6 +113,8 @@ def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: 
                  train_seconds: float | None = None, command: str | None = None) -> dict:
     """Run ``spec``'s suite with the field in ``ckpt``; write the outputs into ``out``; return
     suite.json's dict."""
+    from robotics.common.suites import aggregate, run_suite
+
     out = Path(out)
     field, cfg, data = load_regime_field(ckpt, spec.regime)  # a bad checkpoint leaves no output folder
     out.mkdir(parents=True, exist_ok=True)
@@ -186,17 +187,19 @@ def suite_options(spec: SuiteSpec, args):
 
 # --- the suite and reproduce commands of a regime ------------------------------------------------
 
-def add_suite_commands(sub, spec: SuiteSpec, host) -> None:
-    """``spec.command CKPT --out DIR …`` and ``spec.reproduce_command --out DIR …`` on the
-    subparsers ``sub``; host: the program's ``train(regime, args, scene)`` and ``print_run``."""
-    s = sub.add_parser(spec.command, help=spec.help)
-    s.add_argument("ckpt", help=f"a {spec.regime} checkpoint (ckpt.pt)")
-    add_suite_arguments(s, spec)
-    s.set_defaults(run=lambda args: _suite(spec, args))
-    r = sub.add_parser(spec.reproduce_command, help=spec.reproduce_help)
-    host.add_train_arguments(r)
-    add_suite_arguments(r, spec, out=False)
-    r.set_defaults(run=lambda args: _reproduce(spec, host, args))
+def add_suite_command(p, spec: SuiteSpec) -> None:
+    """The arguments of ``spec``'s suite command (``CKPT --out DIR …``) on its subparser ``p``."""
+    p.add_argument("ckpt", help=f"a {spec.regime} checkpoint (ckpt.pt)")
+    add_suite_arguments(p, spec)
+    p.set_defaults(run=lambda args: _suite(spec, args))
+
+
+def add_reproduce_command(p, spec: SuiteSpec, host) -> None:
+    """The arguments of ``spec``'s reproduce command (train, then the suite) on its subparser ``p``;
+    host: the program's ``train(regime, args, scene)``, ``print_run`` and ``add_train_arguments``."""
+    host.add_train_arguments(p)
+    add_suite_arguments(p, spec, out=False)
+    p.set_defaults(run=lambda args: _reproduce(spec, host, args))
 
 
 def _suite(spec: SuiteSpec, args) -> int:

@@ -1,5 +1,6 @@
 """The manipulator6d regime: a Riemannian metric field on the joint space [−π, π]⁶ of the
-paper's 6-DOF arm, trained on one sphere scene (T1), on the core's one loop.
+paper's 6-DOF arm, trained on one sphere scene (T1), on the core's one loop.  The ``Regime`` that
+names this code is in ``robotics.manipulator6d.plugin``.
 
 Field (section 6D of the paper): η = I, m = 21, uniform Cartan clamp L = 3, eigenvalue floor
 0.05, a 3D CNN (feature dimension 16) over the 32³ voxel grid of the workspace [−0.75, 0.75]³.
@@ -44,7 +45,6 @@ from lorentz.geometry.clamp import ClampConfig
 from lorentz.field.encoders import FourierEncoding, multilinear_interpolate
 from lorentz.field.metric_field import FieldConfig, MetricField, register_readout
 from lorentz.train.config import setting
-from lorentz.train.regime import Regime
 from lorentz.train.loop import PooledTask, TrainConfig
 
 from robotics.common.pools import PoolConfig
@@ -228,12 +228,3 @@ class Manipulator6DTask(PooledTask):
         self.eval_pos, self.eval_neg, self.eval_info = build_pools(cfg, "eval", pc.eval_pos, pc.eval_neg)
         self.grid = scene_grid(self.scene_obj, cfg.field)
         self.batch_sizes = (pc.batch_pos, pc.batch_neg)
-
-
-MANIPULATOR6D = Regime("manipulator6d", Manipulator6DRun, manipulator6d, Manipulator6DTask, make_field,
-                       "6D Riemannian joint space of a 6-DOF arm, zero-shot sphere avoidance from one scene",
-                       program="robotics",
-                       recorders=("robotics.common.recorder:recorder_factory", "robotics.manipulator6d.recorder:recorder_factory"),
-                       report="robotics.manipulator6d.recorder:write_report",
-                       scene_option="robotics.manipulator6d.regime:scene_spec", run_sets=("paths.pool_dir={out}/pools",),
-                       commands=("robotics.manipulator6d.plan:add_command", "robotics.manipulator6d.reproduce:add_commands"))

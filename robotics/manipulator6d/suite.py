@@ -56,18 +56,13 @@ from robotics.manipulator6d.paths import random_free
 from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
 from robotics.common.planning import polyline_cost
 from robotics.common.suites import Level, Stat, TABLE1, level_seed, select_levels
+from robotics.manipulator6d import suite_defaults as defaults
 from robotics.manipulator6d.scene import SphereScene, perturbed, random_sphere, t1, voxelize
 
 CERTIFY_CAP_SECONDS = 600.0  # only stops a runaway search when certifying by checks
 
 LEVELS = (Level("L0", "baseline", 1), Level("L1", "perturbation", 10), Level("L2", "position", 10),
           Level("L3", "count", 10), Level("L4", "size", 10), Level("L5", "random", 50))
-
-PAPER = {
-    "Pass rate (%)": {c: 100.0 for c in ("L0", "L1", "L2", "L3", "L4", "L5", "All")},
-    "Median sep (×)": {"L0": 6.16, "L1": 3.25, "L2": 2.80, "L3": 2.77, "L4": 2.83, "L5": 3.34, "All": 3.07},
-    "Strong sep (≥2×, %)": {"L0": 100.0, "L1": 100.0, "L2": 90.0, "L3": 90.0, "L4": 90.0, "L5": 86.0, "All": 89.0},
-}
 
 STATS = TABLE1 + (
     Stat("Pass, paper's 20-point check (%)", "pass_20pt", "percent", 0),
@@ -91,12 +86,12 @@ STATS = TABLE1 + (
 @dataclass(frozen=True)
 class SuiteOptions6D:
     seed: int = 0
-    levels: tuple[str, ...] = ("L0", "L1", "L2", "L3", "L4", "L5")
-    counts: tuple[int, ...] = (1, 10, 10, 10, 10, 50)
-    test_paths: int = 1000
-    certify_checks: int = 250_000  # the certifying RRTConnect's budget in collision checks (0: certify_seconds)
+    levels: tuple[str, ...] = defaults.LEVEL_NAMES
+    counts: tuple[int, ...] = defaults.COUNTS
+    test_paths: int = defaults.TEST_PATHS
+    certify_checks: int = defaults.CERTIFY_CHECKS  # the certifying RRTConnect's budget in collision checks (0: certify_seconds)
     certify_seconds: float = 2.0  # wall-clock budget, used only with certify_checks = 0
-    rrt_seconds: float = 10.0
+    rrt_seconds: float = defaults.RRT_SECONDS
     plan: PlanConfig = dc_field(default_factory=PlanConfig)
     compare: tuple[str, ...] = ()  # other neighbour sets to run A* with, e.g. ("axis",)
 

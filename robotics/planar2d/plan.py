@@ -1,20 +1,15 @@
 """The plan2d command (``python -m robotics plan2d CKPT --scene S --start x,y --goal x,y``): a path
-on a trained planar field, planned without obstacle knowledge and checked exactly afterwards."""
+on a trained planar field, planned without obstacle knowledge and checked exactly afterwards.
+Light to import: ``--help`` loads no torch; the planner is imported when it runs."""
 
 from __future__ import annotations
 
 import json
 import sys
 
-import numpy as np
-import torch
 
-from robotics.planar2d.scene import check_in_world, load_scene
-
-
-def add_command(sub, host=None) -> None:
-    """The plan command (``Regime.commands``; host unused)."""
-    p = sub.add_parser("plan2d", help="plan a path on a trained planar field (no obstacle knowledge)")
+def add_arguments(p, host=None) -> None:
+    """The plan2d command's arguments (``Command`` plan2d of ``robotics.planar2d.plugin``; host unused)."""
     p.add_argument("ckpt", help="a planar2d checkpoint (ckpt.pt)")
     p.add_argument("--scene", required=True, help="scene JSON file or a built-in name (T1)")
     p.add_argument("--start", required=True, metavar="X,Y", help="start point in world coordinates, e.g. -1.2,-1.0")
@@ -24,7 +19,12 @@ def add_command(sub, host=None) -> None:
     p.set_defaults(run=plan2d)
 
 
-def point(text: str, what: str) -> np.ndarray:
+def point(text: str, what: str):
+    """A point x,y in the world (float64 array)."""
+    import numpy as np
+
+    from robotics.planar2d.scene import check_in_world
+
     try:
         v = np.array([float(t) for t in text.split(",")], dtype=np.float64)
     except ValueError:
@@ -36,10 +36,13 @@ def point(text: str, what: str) -> np.ndarray:
 
 
 def plan2d(args) -> int:
+    import torch
+
     from robotics.common.suite_report import load_regime_field
     from robotics.planar2d.collision import path_clearance
     from robotics.planar2d.paths import Roadmap, plan_metric
     from robotics.planar2d.raster import scene_tensor
+    from robotics.planar2d.scene import load_scene
 
     start, goal = point(args.start, "--start"), point(args.goal, "--goal")
     scene = load_scene(args.scene)

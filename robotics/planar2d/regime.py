@@ -1,5 +1,6 @@
 """The planar2d regime: a Riemannian metric field on [−1.5, 1.5]² trained on one scene (T1),
-on the core's one loop (``lorentz.train.train``).
+on the core's one loop (``lorentz.train.train``).  The ``Regime`` that names this code is in
+``robotics.planar2d.plugin``.
 
 Field (section 2D of the paper): η = I, m = 3, a 2D CNN over the 64 × 64 density grid,
 bilinear features ⊕ positional encoding, MLP, uniform Cartan clamp L = 12, the eigenvalue
@@ -28,7 +29,6 @@ import torch
 from lorentz.geometry.clamp import ClampConfig
 from lorentz.field.metric_field import FieldConfig, MetricField
 from lorentz.train.config import setting
-from lorentz.train.regime import Regime
 from lorentz.train.loop import PooledTask, TrainConfig
 
 from robotics.common.pools import PoolConfig
@@ -112,10 +112,3 @@ class Planar2DTask(PooledTask):
                                                    pc.eval_neg, rm)
         self.grid = scene_grid(cfg, self.scene_obj)
         self.batch_sizes = (pc.batch_pos, pc.batch_neg)
-
-
-PLANAR2D = Regime("planar2d", Planar2DRun, planar2d, Planar2DTask, make_field,
-                  "2D Riemannian, zero-shot obstacle avoidance from one scene",
-                  program="robotics", recorders=("robotics.common.recorder:recorder_factory",),
-                  report="lorentz.viz.report:write_report", scene_option="robotics.planar2d.scene:scene_spec",
-                  commands=("robotics.planar2d.plan:add_command", "robotics.planar2d.reproduce:add_commands"))

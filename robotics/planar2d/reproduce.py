@@ -2,24 +2,27 @@
 trained field, write DIR/suite.json (every row, the aggregated table, options, timings),
 DIR/table.md / table.txt, DIR/suite.md (table and figures), DIR/report.html (one offline page),
 DIR/scenes/L?_i.json (each case's scene, for plan2d) and the four Fig. 2 panels DIR/fig2_[a-d].png
-(+ the strip DIR/fig2.png)."""
+(+ the strip DIR/fig2.png).  Light to import (``--help`` of the suite commands loads no torch):
+the suite itself (``robotics.planar2d.suite``) is imported when it runs."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
-from robotics.common.suite_report import SuiteSpec, add_suite_commands, ints, load_regime_field, print_table
-from robotics.planar2d.suite import PAPER, STATS, Evaluator2D, SuiteOptions, hard_cases
+from robotics.common import suite_report as wiring
+from robotics.common.suite_report import SuiteSpec, ints, load_regime_field, print_table
+from robotics.planar2d import suite_defaults as defaults
 
 
 def load_planar_field(ckpt: str | Path):
     return load_regime_field(ckpt, "planar2d")
 
 
-def _figures(ev: Evaluator2D, rows: list[dict], out: Path) -> tuple[list[Path], dict]:
+def _figures(ev, rows: list[dict], out: Path) -> tuple[list[Path], dict]:
+    import numpy as np
+
     from robotics.planar2d.figures import write_panels
+    from robotics.planar2d.suite import hard_cases
 
     picks = hard_cases(rows)
     items = []
@@ -43,11 +46,14 @@ def _progress_line(done: int, total: int, row: dict) -> str:
 
 
 def _add_arguments(p) -> None:
-    p.add_argument("--test-paths", default="100,200", metavar="POS,NEG", help="test paths per scene")
+    p.add_argument("--test-paths", default=f"{defaults.TEST_POS},{defaults.TEST_NEG}", metavar="POS,NEG",
+                   help="test paths per scene")
     p.add_argument("--no-refine", action="store_true", help="skip the geodesic refinement column")
 
 
-def _options(args, levels: tuple[str, ...], counts: tuple[int, ...]) -> SuiteOptions:
+def _options(args, levels: tuple[str, ...], counts: tuple[int, ...]):
+    from robotics.planar2d.suite import SuiteOptions
+
     tp = ints(args.test_paths, "--test-paths")
     if len(tp) != 2 or min(tp) < 1:
         raise ValueError("--test-paths takes POS,NEG (two positive integers)")
@@ -69,16 +75,30 @@ def _print_result(result: dict, out: Path, train_seconds: float | None) -> None:
     print(f"{train}suite {result['seconds']['suite']:.1f} s; wrote {out / 'suite.json'}")
 
 
+def _stats(options: dict) -> tuple:
+    from robotics.planar2d.suite import STATS
+
+    return STATS
+
+
+def _evaluator(field, cfg, opts):
+    from robotics.planar2d.suite import Evaluator2D
+
+    return Evaluator2D(field, opts, cfg.pools.clearance)
+
+
 SUITE = SuiteSpec(
     regime="planar2d", format="robotics-suite2d", title="Planar zero-shot suite", command="suite",
-    levels=SuiteOptions().levels, counts=SuiteOptions().counts, paper=PAPER, stats=lambda options: STATS,
-    evaluator=lambda field, cfg, opts: Evaluator2D(field, opts, cfg.pools.clearance),
+    levels=defaults.LEVEL_NAMES, counts=defaults.COUNTS, paper=defaults.PAPER, stats=_stats, evaluator=_evaluator,
     figures=_figures, progress_line=_progress_line, overwrite=True,
-    add_arguments=_add_arguments, options=_options, print_result=_print_result,
-    help="the planar zero-shot suite L1-L5 with baselines and Fig. 2", reproduce_command="reproduce2d",
-    reproduce_help="train planar2d on T1 (paper settings) and run the suite")
+    add_arguments=_add_arguments, options=_options, print_result=_print_result)
 
 
-def add_commands(sub, host) -> None:
-    """This regime's suite and reproduce commands (``Regime.commands``)."""
-    add_suite_commands(sub, SUITE, host)
+def add_suite_command(p, host=None) -> None:
+    """The suite command's arguments (``Command`` suite of ``robotics.planar2d.plugin``; host unused)."""
+    wiring.add_suite_command(p, SUITE)
+
+
+def add_reproduce_command(p, host) -> None:
+    """The reproduce2d command's arguments (``Command`` reproduce2d of ``robotics.planar2d.plugin``)."""
+    wiring.add_reproduce_command(p, SUITE, host)

@@ -44,6 +44,7 @@ from robotics.common.planning import refine_geodesic, polyline_cost
 from robotics.planar2d.raster import scene_tensor
 from robotics.planar2d.scene import (WORLD, Circle, Corridor, LShape, Polygon, Rectangle, Scene, Triangle, t1)
 from robotics.common.suites import Level, Stat, TABLE1, level_seed, select_levels
+from robotics.planar2d import suite_defaults as defaults
 
 LEVELS = (Level("L1", "start/goal", 10), Level("L2", "position", 10), Level("L3", "count", 10),
           Level("L4", "shape", 10), Level("L5", "random", 50))
@@ -61,16 +62,13 @@ STATS = TABLE1 + (
     Stat("Oracle: search ms (median)", "oracle_search_ms", "median", 1),
 )
 
-PAPER = {"Pass rate (%)": {c: 100.0 for c in ("L1", "L2", "L3", "L4", "L5", "All")}}
-
-
 @dataclass(frozen=True)
 class SuiteOptions:
     seed: int = 0
-    levels: tuple[str, ...] = ("L1", "L2", "L3", "L4", "L5")
-    counts: tuple[int, ...] = (10, 10, 10, 10, 50)
-    test_pos: int = 100
-    test_neg: int = 200
+    levels: tuple[str, ...] = defaults.LEVEL_NAMES
+    counts: tuple[int, ...] = defaults.COUNTS
+    test_pos: int = defaults.TEST_POS
+    test_neg: int = defaults.TEST_NEG
     segments: int = 64
     path_clearance: float | None = None  # of the test positives; None: the training pool's
     query_clearance: float = 0.1
