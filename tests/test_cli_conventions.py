@@ -24,3 +24,46 @@ def test_version_everywhere(capsys, name):
         main(["--version"])
     assert e.value.code == 0
     assert capsys.readouterr().out.strip().endswith(__version__)
+
+
+# ---------------------------------------------------------------- --help loads no heavy library (issue 14)
+
+HEAVY = ("torch", "scipy", "matplotlib", "rerun", "ompl")
+PROBE = """import runpy, sys
+sys.argv = [sys.argv[1]] + sys.argv[2:]
+try:
+    runpy.run_module(sys.argv[0], run_name="__main__", alter_sys=True)
+except SystemExit as e:
+    assert e.code in (0, None), e.code
+print(" ".join(sorted(m for m in sys.modules if m.split(".")[0] in {heavy!r} or m.startswith("robotics."))))
+"""
+
+
+def _imported_by(*argv: str) -> set[str]:
+    """The heavy libraries and robotics modules a fresh interpreter has imported after ``python -m ARGV``."""
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-c", PROBE.format(heavy=set(HEAVY)), *argv], capture_output=True,
+                         text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    return set(res.stdout.strip().splitlines()[-1].split())
+
+
+@pytest.mark.parametrize("argv", [("robotics", "--help"), ("robotics", "suite", "--help"),
+                                  ("robotics", "plan6d", "--help"), ("lorentz", "--help"),
+                                  ("lorentz", "train", "--help"), ("analysis.horizon", "--help"),
+                                  ("analysis.report", "--help")], ids=" ".join)
+def test_help_imports_no_heavy_library(argv):
+    assert {m.split(".")[0] for m in _imported_by(*argv)} & set(HEAVY) == set()
+
+
+def test_robotics_help_imports_only_the_chosen_commands_module():
+    # every regime command is listed with its help, but the module that fills one is imported
+    # only when that command is the one chosen
+    assert {m for m in _imported_by("robotics", "--help") if m.endswith((".plan", ".plan_command", ".reproduce",
+                                                                           ".suite", ".regime"))} == set()
+    chosen = _imported_by("robotics", "suite", "--help")
+    assert "robotics.planar2d.reproduce" in chosen
+    assert not chosen & {"robotics.planar2d.suite", "robotics.planar2d.regime", "robotics.manipulator6d.reproduce",
+                         "robotics.manipulator6d.plan_command", "robotics.planar2d.plan"}
