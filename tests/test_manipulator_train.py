@@ -12,11 +12,11 @@ from lorentz.train.loop import new_state, train
 pytest.importorskip("ompl")
 
 from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
-from robotics.manipulator6d.regime import Manipulator6DTask, manipulator6d  # noqa: E402
+from robotics.manipulator6d.regime import Manipulator6DTask, build_pools, manipulator6d  # noqa: E402
 from robotics.manipulator6d.scene import t1  # noqa: E402
 
 SMALL = ["batch_pos=8", "batch_neg=16", "n_pos=16", "n_neg=48", "eval_pos=12", "eval_neg=24", "epochs=25",
-         "eval_every=25", "checkpoint_every=25", "plan_seconds=0.2", "simplify_seconds=0.02"]
+         "eval_every=25", "checkpoint_every=25", "plan_checks=20000", "simplify_checks=2000"]
 
 
 @pytest.fixture(scope="module")
@@ -80,3 +80,35 @@ def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
     assert row["test_pos"] + row["test_neg"] == 40
     page = (out / "report.html").read_text()
     assert "lattice alone: pass (%)" in page and "python -m robotics suite6d" in page
+
+
+def _burn(seconds: float) -> None:
+    import time
+
+    end = time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        pass
+
+
+def test_pools_are_bit_identical_under_load():
+    """Work budgets (collision checks), not wall time, bound RRTConnect and the simplification,
+    and each pool is planned in a fresh process (OMPL seeds its generator once per process), so
+    the same configuration gives the same pool twice in one process, once on an idle machine and
+    once with three processes spinning on its two cores."""
+    import multiprocessing
+
+    # hard queries only (the straight segment collides): with plan_checks=0, plan_seconds=0.03 and
+    # simplify_seconds=0.02 instead, the two pools differ
+    cfg = apply_overrides(manipulator6d(), ["batch_pos=2", "batch_neg=2", "n_pos=6", "n_neg=6", "hard_fraction=1.0",
+                                            "plan_checks=20000", "simplify_checks=2000"])
+    quiet = build_pools(cfg, "train", 6, 6)
+    ctx = multiprocessing.get_context("spawn")
+    burners = [ctx.Process(target=_burn, args=(120.0,), daemon=True) for _ in range(3)]
+    for b in burners:
+        b.start()
+    try:
+        loaded = build_pools(cfg, "train", 6, 6)
+    finally:
+        for b in burners:
+            b.terminate()
+    assert torch.equal(quiet[0], loaded[0]) and torch.equal(quiet[1], loaded[1])

@@ -5,7 +5,8 @@ The state space is R⁶ with bounds [−π, π]⁶.  States are checked by ``Arm
 by a motion validator that checks the straight segment at joint steps ≤ 0.01 rad in one
 batched call, the same resolution as the dense pass/fail check, so an OMPL path passes the
 dense check by construction.  After a solution, OMPL's path simplifier (shortcutting and
-smoothing with the same validator) runs for at most ``simplify_seconds``.
+smoothing with the same validator) runs for at most ``simplify_seconds``, or for a number of
+collision checks (``simplify_checks``), which makes the path independent of the machine's load.
 
 OMPL is an optional dependency (``pip install ompl``); without it these functions raise a
 one-line ``OMPLMissing`` (a ValueError).
@@ -103,27 +104,35 @@ class RRTConnectPlanner:
             s[i] = float(q[i])
         return s
 
+    def _work_limit(self, checks: int, seconds: float):
+        """Stop after ``checks`` more collision-checked configurations (or, against a runaway,
+        ``seconds`` of wall time)."""
+        c0, deadline = self.checks, time.perf_counter() + float(seconds)
+        return self._ob.PlannerTerminationCondition(lambda: self.checks - c0 >= checks or time.perf_counter() > deadline)
+
     def plan(self, start: np.ndarray, goal: np.ndarray, time_limit: float = 10.0,
-             simplify_seconds: float = 1.0, max_checks: int | None = None) -> PlanResult:
-        """RRTConnect from start to goal (each (6,)) within time_limit seconds, then simplify.
-        With ``max_checks`` the search instead stops after that many collision-checked
-        configurations (a budget of work, not of time: the outcome is the same on a fast or a
-        loaded machine, given the seed); time_limit then only caps a runaway search."""
+             simplify_seconds: float = 1.0, max_checks: int | None = None,
+             simplify_checks: int | None = None) -> PlanResult:
+        """RRTConnect from start to goal (each (6,)) within time_limit seconds, then simplify for
+        simplify_seconds.  With ``max_checks`` (``simplify_checks``) the search (the simplification)
+        instead stops after that many collision-checked configurations: a budget of work, not of
+        time, so the outcome is the same on a fast or a loaded machine, given the seed; the
+        seconds then only cap a runaway."""
         self.setup.clear()
         self.setup.setStartAndGoalStates(self._state(start), self._state(goal))
         t0 = time.perf_counter()
         if max_checks is None:
             status = self.setup.solve(float(time_limit))
         else:
-            c0, deadline = self.checks, t0 + float(time_limit)
-            stop = self._ob.PlannerTerminationCondition(
-                lambda: self.checks - c0 >= max_checks or time.perf_counter() > deadline)
-            status = self.setup.solve(stop)
+            status = self.setup.solve(self._work_limit(max_checks, time_limit))
         t_solve = time.perf_counter() - t0
         text = str(status)
         if not self.setup.haveExactSolutionPath():
             return PlanResult(None, t_solve, t_solve, text)
-        if simplify_seconds > 0:
+        if simplify_checks is not None:
+            if simplify_checks > 0:
+                self.setup.simplifySolution(self._work_limit(simplify_checks, simplify_seconds))
+        elif simplify_seconds > 0:
             self.setup.simplifySolution(float(simplify_seconds))
         p = self.setup.getSolutionPath()
         path = np.array([p.getState(k)[0:self.n] for k in range(p.getStateCount())], dtype=np.float64)

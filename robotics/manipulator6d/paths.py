@@ -9,7 +9,11 @@ collision-free configurations, sampled at ``points`` equally spaced points, whos
 between two collision-free configurations (a share ``hard_fraction`` of the queries is drawn
 so that their straight segment collides, forcing a detour), resampled to ``points`` points
 *keeping its vertices* (so the polyline, and its collision-freedom at joint steps ≤ 0.01 rad,
-is unchanged).  Queries RRTConnect cannot solve within ``plan_seconds`` are redrawn.
+is unchanged).  Queries RRTConnect cannot solve within its budget are redrawn.  The budgets are
+collision checks (``plan_checks`` per query, ``simplify_checks`` per simplification), so the
+same seed gives the same pool on any machine under any load; with plan_checks = 0 they are
+wall time (``plan_seconds``, ``simplify_seconds``), as before, and a loaded machine solves
+fewer queries and simplifies less.
 
 With a ``clearance`` c > 0 the positives are planned with the moving links inflated to
 capsules of radius ρ + c (ρ = 0.08; the fixed base link keeps ρ, no path can move it, and in T1
@@ -147,12 +151,31 @@ class PositiveStats:
     seconds: float = 0.0
 
 
+RUNAWAY_SECONDS = 60.0  # the wall-time cap of a work-bounded query: never reached unless a check hangs
+
+
 def rrt_positives(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20,
                   hard_fraction: float = 0.5, plan_seconds: float = 0.5, simplify_seconds: float = 0.2,
-                  seed: int = 0, progress=None, clearance: float = 0.0) -> tuple[np.ndarray, PositiveStats]:
+                  seed: int = 0, progress=None, clearance: float = 0.0, plan_checks: int = 0,
+                  simplify_checks: int = 0) -> tuple[np.ndarray, PositiveStats]:
     """count RRTConnect + simplification paths (count, points, 6) and the planning statistics;
-    with clearance > 0 planned for the arm with links inflated by it (module docstring)."""
+    with clearance > 0 planned for the arm with links inflated by it (module docstring).
+    plan_checks > 0: each query may spend that many collision checks, and the simplification
+    simplify_checks (reproducible); else plan_seconds and simplify_seconds of wall time.
+    progress(done, count) after each path; None: a tqdm bar (shown on a terminal only)."""
     from robotics.manipulator6d.ompl import RRTConnectPlanner
+
+    bar = None
+    if progress is None:
+        from tqdm import tqdm
+
+        bar = tqdm(total=count, desc="pool positives (RRTConnect)", unit="path", disable=None, leave=False)
+        progress = lambda done, total: bar.update(1)  # noqa: E731
+    if plan_checks > 0:
+        budget = dict(time_limit=RUNAWAY_SECONDS, max_checks=plan_checks, simplify_seconds=RUNAWAY_SECONDS,
+                      simplify_checks=simplify_checks)
+    else:
+        budget = dict(time_limit=plan_seconds, simplify_seconds=simplify_seconds)
 
     if clearance < 0:
         raise ValueError("clearance must be >= 0")
@@ -170,15 +193,40 @@ def rrt_positives(checker: ArmCollision, rng: np.random.Generator, count: int, p
             continue
         i = int(idx[0])
         st.queries += 1
-        res = planner.plan(a[i], b[i], plan_seconds, simplify_seconds)
+        res = planner.plan(a[i], b[i], **budget)
         if not res.solved:
             st.unsolved += 1
             continue
         out.append(resample_keep_vertices(res.path, points))
-        if progress is not None:
-            progress(len(out), count)
+        progress(len(out), count)
     st.seconds = time.perf_counter() - t0
+    if bar is not None:
+        bar.close()
     return np.stack(out), st
+
+
+def _positives_job(args: tuple) -> tuple[np.ndarray, PositiveStats, dict]:
+    import torch as _torch
+
+    _torch.set_num_threads(1)
+    checker, rng, count, kwargs = args
+    pos, st = rrt_positives(checker, rng, count, **kwargs)
+    return pos, st, rng.bit_generator.state
+
+
+def rrt_positives_fresh(checker: ArmCollision, rng: np.random.Generator, count: int, **kwargs
+                        ) -> tuple[np.ndarray, PositiveStats]:
+    """``rrt_positives`` in a new process: OMPL has one random-number generator per process,
+    seeded once (a second ``RNG.setSeed`` is ignored), so a pool built after another in the same
+    process would depend on what ran before it.  A fresh process makes the pool a function of its
+    own seed; ``rng`` continues where the worker left it."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as ex:
+        pos, st, state = ex.submit(_positives_job, (checker, rng, count, kwargs)).result()
+    rng.bit_generator.state = state
+    return pos, st
 
 
 def cache_key(payload: dict) -> str:

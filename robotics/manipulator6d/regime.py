@@ -49,7 +49,7 @@ from lorentz.train.loop import PooledTask, TrainConfig
 
 from robotics.common.pools import PoolConfig
 from robotics.manipulator6d.collision import ArmCollision
-from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives
+from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
 from robotics.manipulator6d.scene import VOXELS, WORKSPACE_BOX, SphereScene, resolve_scene, scene_from_dict, voxelize
 
@@ -102,8 +102,15 @@ class ArmPathConfig(PoolConfig):
     n_neg: int = 14400
     points: int = setting(20, "every path has this many points (K = points − 1 segments)")
     hard_fraction: float = setting(0.25, "share of positive queries whose straight segment collides")
-    plan_seconds: float = setting(0.25, "RRTConnect time budget per positive query, s (unsolved: redrawn)")
-    simplify_seconds: float = setting(0.05, "OMPL path simplification budget per positive, s")
+    plan_seconds: float = setting(0.25, "RRTConnect time budget per positive query, s, when plan_checks = 0 "
+                                        "(unsolved: redrawn)")
+    simplify_seconds: float = setting(0.05, "OMPL path simplification budget per positive, s, when plan_checks = 0")
+    # work budgets make the pools the same on any machine and load; 50 000 checks ≈ 0.22 s and 6 000 ≈ 0.05 s
+    # here (RRTConnect on T1, one thread), the time budgets above
+    plan_checks: int = setting(50_000, "collision checks RRTConnect may spend per positive query (unsolved: "
+                                       "redrawn); 0: plan_seconds of wall time instead (not reproducible under load)")
+    simplify_checks: int = setting(6_000, "collision checks OMPL's simplification may spend per positive "
+                                          "(with plan_checks > 0)")
     # positives are planned with the moving links inflated by this margin (capsule radius 0.08 +
     # clearance), so they keep at least this distance from every sphere; 0 = the paper
     # (robotics.manipulator6d.paths docstring)
@@ -123,6 +130,8 @@ class ArmPathConfig(PoolConfig):
             raise ValueError("hard_fraction must be in [0, 1]")
         if self.plan_seconds <= 0 or self.simplify_seconds < 0:
             raise ValueError("plan_seconds must be > 0 and simplify_seconds >= 0")
+        if self.plan_checks < 0 or self.simplify_checks < 0:
+            raise ValueError("plan_checks and simplify_checks must be >= 0")
         if not 0.0 <= self.clearance < 1.0:
             raise ValueError("clearance must be in [0, 1)")
         if not 0.0 <= self.perturbed_negatives <= 1.0 or self.perturb_sigma <= 0:
@@ -185,10 +194,13 @@ def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> d
                "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}
     if pc.clearance > 0:  # only then, so the paper's pools (clearance 0) keep their cache key
         payload["clearance"] = pc.clearance
+    if pc.plan_checks > 0:  # work budgets: the time budgets do not enter the pool
+        del payload["plan_seconds"], payload["simplify_seconds"]
+        payload["plan_checks"], payload["simplify_checks"] = pc.plan_checks, pc.simplify_checks
     return payload
 
 
-def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, progress=None):
+def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int):
     """(positives (n_pos, K+1, 6), negatives (n_neg, K+1, 6), info) of the run's scene, cached."""
     pc = cfg.paths
     checker = ArmCollision(run_scene(cfg))
@@ -202,9 +214,10 @@ def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, progr
         t0 = time.perf_counter()
         neg = colliding_lines(checker, rng, n_neg, pc.points)
         t_neg = time.perf_counter() - t0
-        pos, st = rrt_positives(checker, rng, n_pos, pc.points, pc.hard_fraction, pc.plan_seconds,
-                                pc.simplify_seconds, seed=seed % (2**31), progress=progress,
-                                clearance=pc.clearance)
+        pos, st = rrt_positives_fresh(checker, rng, n_pos, points=pc.points, hard_fraction=pc.hard_fraction,
+                                      plan_seconds=pc.plan_seconds, simplify_seconds=pc.simplify_seconds,
+                                      seed=seed % (2**31), clearance=pc.clearance, plan_checks=pc.plan_checks,
+                                      simplify_checks=pc.simplify_checks)
         return {"pos": pos, "neg": neg}, {"neg_seconds": t_neg, "pos_seconds": st.seconds,
                                           "pos_queries": st.queries, "pos_unsolved": st.unsolved}
 
@@ -213,11 +226,11 @@ def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, progr
 
 
 class Manipulator6DTask(PooledTask):
-    def __init__(self, cfg: Manipulator6DRun, progress=None):
+    def __init__(self, cfg: Manipulator6DRun):
         self.cfg = cfg
         pc = cfg.paths
         self.scene_obj = run_scene(cfg)
-        self.pool_pos, self.pool_neg, self.pool_info = build_pools(cfg, "train", pc.n_pos, pc.n_neg, progress)
+        self.pool_pos, self.pool_neg, self.pool_info = build_pools(cfg, "train", pc.n_pos, pc.n_neg)
         k = round(pc.perturbed_negatives * pc.n_neg)
         if k:  # made from the (cached) positives on every start: seeded, cheap, not cached
             rng = np.random.default_rng([pc.pool_seed, 3])
