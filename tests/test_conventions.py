@@ -49,11 +49,11 @@ def test_write_json_is_strict_and_nan_round_trips_to_null(tmp_path):
 def test_the_suite_rows_stream_is_strict_json(tmp_path):
     from robotics.common.suite_report import _progress
 
-    spec = SimpleNamespace(rows_file=True, overwrite=False, progress_line=lambda done, total, row: "")
-    show, stream = _progress(spec, tmp_path, quiet=True)
+    spec = SimpleNamespace(rows_file=True, overwrite=False, command="suite", progress_line=lambda done, total, row: "")
+    show, close = _progress(spec, tmp_path, quiet=True, total=2)
     show(1, 2, {"level": "L1", "separation": math.nan, "cost": np.float32(1.5)})
     show(2, 2, {"level": "L1", "separation": math.inf, "cost": 2.0})
-    stream.close()
+    close()
     rows = [_strict(line) for line in (tmp_path / "rows.jsonl").read_text().splitlines()]
     assert rows == [{"level": "L1", "separation": None, "cost": 1.5}, {"level": "L1", "separation": None, "cost": 2.0}]
 

@@ -29,22 +29,26 @@ from dataclasses import dataclass
 import torch
 
 from lorentz.geometry.cost import straight_paths
+from lorentz.train.config import setting
 
 
 @dataclass(frozen=True)
 class PathConfig:
-    n_pos: int = 200
-    n_neg: int = 400
-    segments: int = 16
-    r_outer: float = 0.5
-    r_inner: float = 0.25
-    radius: str = "spatial"
-    time: str = "rising"
-    duration: float = 1.0
-    shape: str = "straight"
-    bend: float = 0.2
-    pool: int = 0
-    eval_paths: int = 256
+    n_pos: int = setting(200, "ingoing (positive) worldlines per batch")
+    n_neg: int = setting(400, "outgoing (negative) worldlines per batch")
+    segments: int = setting(16, "K, the segments per path (K + 1 points)")
+    r_outer: float = setting(0.5, "the far end of a path lies at spatial radius r > r_outer")
+    r_inner: float = setting(0.25, "the near end of a path lies at spatial radius r < r_inner (0 < r_inner < r_outer < 1)")
+    radius: str = setting("spatial", "r is the norm of the spatial coordinates (spatial) or of all of them, t included "
+                          "(spacetime)", ("spatial", "spacetime"))
+    time: str = setting("rising", "how t runs along a path: rises by duration, stays constant, or moves by a random ±δt",
+                        ("rising", "constant", "random"))
+    duration: float = setting(1.0, "how far t advances along a path, in (0, 2]")
+    shape: str = setting("straight", "straight worldlines, or bent by a spatial sine bump of relative amplitude bend",
+                         ("straight", "bent"))
+    bend: float = setting(0.2, "amplitude of the bump of bent paths, relative to the chord length")
+    pool: int = setting(0, "0: fresh paths every epoch; N > 0: a fixed pool of N per kind drawn once")
+    eval_paths: int = setting(256, "held-out fresh paths per kind (another seed) for the separation metric")
 
     def __post_init__(self) -> None:
         if self.radius not in ("spatial", "spacetime"):

@@ -23,6 +23,7 @@ from typing import Any, Protocol
 import torch
 
 from lorentz.field.metric_field import MetricField
+from lorentz.train.config import setting
 from lorentz.train.loss import causal_contrastive_loss
 from lorentz.geometry.cost import midpoints_and_steps, path_costs, segment_costs, separation
 
@@ -32,13 +33,13 @@ MAX_EPOCHS = 10_000_000
 
 @dataclass(frozen=True)
 class TrainConfig:
-    epochs: int = 400
-    lr: float = 3e-3
-    grad_clip: float = 0.0  # 0: off
-    seed: int = 0
-    checkpoint_every: int = 25
-    eval_every: int = 10  # held-out evaluation and probes; the last epoch always
-    device: str = "auto"
+    epochs: int = setting(400, "training epochs (one batch of positives and negatives each); --resume may raise it")
+    lr: float = setting(3e-3, "Adam learning rate, in (0, 1]")
+    grad_clip: float = setting(0.0, "clip the gradient norm to this value; 0: no clipping")
+    seed: int = setting(0, "seeds the network weights and every epoch's batch")
+    checkpoint_every: int = setting(25, "write OUT/ckpt.pt every this many epochs (and at the end)")
+    eval_every: int = setting(10, "held-out evaluation and probes every this many epochs (and at the last)")
+    device: str = setting("auto", "auto (CUDA when present), cpu, cuda or cuda:K; --device sets it too")
 
     def __post_init__(self) -> None:
         if not 1 <= self.epochs <= MAX_EPOCHS:
