@@ -67,3 +67,23 @@ def test_robotics_help_imports_only_the_chosen_commands_module():
     assert "robotics.planar2d.reproduce" in chosen
     assert not chosen & {"robotics.planar2d.suite", "robotics.planar2d.regime", "robotics.manipulator6d.reproduce",
                          "robotics.manipulator6d.plan_command", "robotics.planar2d.plan"}
+
+
+def test_a_regime_names_its_parts_and_imports_them_on_first_access():
+    import fractions
+
+    from lorentz.train.regime import Command, Regime
+
+    r = Regime("lazy", "fractions:Fraction", "fractions:Fraction", "fractions:Fraction", "math:sqrt",
+               commands=(Command("go", "do it", "json:dumps"),))
+    assert object.__getattribute__(r, "config_cls") == "fractions:Fraction"  # stored as the name
+    assert r.config_cls is fractions.Fraction and r.default() == 0 and r.make_field(4.0) == 2.0
+    assert r.config_cls is r.config_cls  # resolved once, then kept
+    for bad in ({"make_task": "no_colon"}, {"default": ":attr"}, {"make_field": 3}):
+        with pytest.raises(ValueError, match="lazy"):
+            Regime(**{"name": "lazy", "config_cls": "a:b", "default": "a:b", "make_task": "a:b", "make_field": "a:b",
+                      **bad})
+    with pytest.raises(ValueError, match="twice"):
+        Regime("lazy", "a:b", "a:b", "a:b", "a:b", commands=(Command("go", "x", "a:b"), Command("go", "y", "a:c")))
+    with pytest.raises(ValueError, match="module:attribute"):
+        Command("go", "do it", "nocolon")
