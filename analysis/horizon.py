@@ -86,7 +86,8 @@ from analysis.checks import (CEILING_TOL, SIGNATURE_MARGIN, TIME_SHARE, clamp_ch
 from analysis.curvature import field_invariants
 from analysis.fits import reference_fits
 from analysis.profiles import REL_TOL, g_tt_profiles, radial_bins
-from analysis.references import FORMS, ReferenceError, looks_like_reference, parse_reference
+from analysis.reference_common import ReferenceError
+from analysis.reference_forms import FORMS, looks_like_reference
 from analysis.sampled import MIN_NODES, FieldError, LiveField, SampledField, grid_axes, sample_live, sample_reference
 from analysis.stationarity import STATIONARY_TOL
 from analysis.validate import analyse_horizons, genuine_horizon
@@ -148,6 +149,8 @@ def load_source(source: Any, opts: dict) -> tuple[SampledField, LiveField | None
         _within_budget(axes, opts)
         return sample_live(live, axes), live, None, "checkpoint", str(path)
     if looks_like_reference(text):
+        from analysis.references import parse_reference  # sympy: only for a named reference
+
         ref = parse_reference(text)
         include_origin = ref.regular_at_origin
         axes = grid_axes(ref.dimension, (-1.0, 1.0), opts["resolution"], opts["slices"], opts["times"], include_origin)

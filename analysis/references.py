@@ -1,6 +1,7 @@
 """Analytic reference spacetimes: the static spherically symmetric (A, B, C) forms in sympy here,
 the others (Kerr, rotating BTZ, Vaidya, boosted and isotropic Schwarzschild) in ``spacetimes``;
-``parse_reference`` reads the names of both, ``FORMS`` lists both.
+``parse_reference`` reads the names of both, ``FORMS`` lists both (the catalogue itself, forms,
+aliases and ``looks_like_reference``, is in ``reference_forms``, which imports no sympy).
 
 The forms here are written in coordinates (t, r, angles) as
 
@@ -54,9 +55,10 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
-from analysis.reference_common import (FormSpec, ReferenceError, radial_kinds, read_values, NamedForm,
-                               sign_change_roots, sphere, truth_facts, verdict_of)
-from analysis.spacetimes import SPACETIME_FORMS, SPACETIMES, Spacetime, make_spacetime
+from analysis.reference_common import (ReferenceError, radial_kinds, read_values, NamedForm, sign_change_roots,
+                               sphere, truth_facts, verdict_of)
+from analysis.reference_forms import ALIASES, FORMS, SPHERICAL_FORMS, looks_like_reference
+from analysis.spacetimes import SPACETIMES, Spacetime, make_spacetime
 from analysis.symbolic import curvature_scalars, r_sym, spherical_metric, t_sym
 
 __all__ = ["FORMS", "PARAM_SYMBOLS", "Reference", "ReferenceError", "SPHERICAL_FORMS", "cartesian_metric",
@@ -65,73 +67,6 @@ __all__ = ["FORMS", "PARAM_SYMBOLS", "Reference", "ReferenceError", "SPHERICAL_F
 
 PARAM_SYMBOLS = {"M": sp.Symbol("M", positive=True), "l": sp.Symbol("l", positive=True),
                  "Q": sp.Symbol("Q", positive=True)}
-
-
-@dataclass(frozen=True)
-class Form(FormSpec):
-    radial: Callable[[dict], tuple[sp.Expr, sp.Expr, sp.Expr]]  # symbols -> (A, B, C)
-
-
-def _btz_f(s):
-    return r_sym**2 / s["l"] ** 2 - s["M"]
-
-
-def _sch_f(s):
-    return 1 - 2 * s["M"] / r_sym
-
-
-def _rn_f(s):
-    return 1 - 2 * s["M"] / r_sym + s["Q"] ** 2 / r_sym**2
-
-
-def _ds_f(s):
-    return 1 - r_sym**2 / s["l"] ** 2
-
-
-def _sds_f(s):
-    return 1 - 2 * s["M"] / r_sym - r_sym**2 / s["l"] ** 2
-
-
-def _ks(H):
-    """(A, B, C) of G = η + H l⊗l, l = (1, x̂)."""
-    return -1 + H, H, 1 + H
-
-
-def _static(f):
-    return -f, sp.Integer(0), 1 / f
-
-
-SPHERICAL_FORMS: dict[str, Form] = {f.name: f for f in [
-    Form("btz", 3, ("M", "l"), (("M", 0.25), ("l", 1.0)), "BTZ, static (Schwarzschild-like) coordinates",
-         lambda s: _static(_btz_f(s))),
-    Form("btz-ef", 3, ("M", "l"), (("M", 0.25), ("l", 1.0)), "BTZ, ingoing Eddington–Finkelstein coordinates",
-         lambda s: (-_btz_f(s), sp.Integer(1), sp.Integer(0))),
-    Form("schwarzschild", 4, ("M",), (("M", 0.15),), "Schwarzschild, static coordinates",
-         lambda s: _static(_sch_f(s))),
-    Form("schwarzschild-pg", 4, ("M",), (("M", 0.15),), "Schwarzschild, Painlevé–Gullstrand coordinates",
-         lambda s: (-_sch_f(s), sp.sqrt(2 * s["M"] / r_sym), sp.Integer(1))),
-    Form("schwarzschild-ks", 4, ("M",), (("M", 0.15),), "Schwarzschild, ingoing Kerr–Schild coordinates",
-         lambda s: _ks(2 * s["M"] / r_sym)),
-    Form("reissner-nordstrom", 4, ("M", "Q"), (("M", 0.25), ("Q", 0.2)), "Reissner–Nordström, static coordinates",
-         lambda s: _static(_rn_f(s))),
-    Form("reissner-nordstrom-ks", 4, ("M", "Q"), (("M", 0.25), ("Q", 0.2)),
-         "Reissner–Nordström, ingoing Kerr–Schild coordinates", lambda s: _ks(2 * s["M"] / r_sym - s["Q"] ** 2 / r_sym**2)),
-    Form("de-sitter", None, ("l", "n"), (("l", 0.8), ("n", 4.0)), "de Sitter, static coordinates",
-         lambda s: _static(_ds_f(s))),
-    Form("de-sitter-pg", None, ("l", "n"), (("l", 0.8), ("n", 4.0)),
-         "de Sitter, flat (Painlevé–Gullstrand) slicing, expanding", lambda s: (-_ds_f(s), -r_sym / s["l"], sp.Integer(1))),
-    Form("schwarzschild-de-sitter", 4, ("M", "l"), (("M", 0.1), ("l", 0.9)), "Schwarzschild–de Sitter, static coordinates",
-         lambda s: _static(_sds_f(s))),
-    Form("schwarzschild-de-sitter-ks", 4, ("M", "l"), (("M", 0.1), ("l", 0.9)),
-         "Schwarzschild–de Sitter, Kerr–Schild coordinates", lambda s: _ks(2 * s["M"] / r_sym + r_sym**2 / s["l"] ** 2)),
-    Form("minkowski", None, ("n",), (("n", 4.0),), "Minkowski, inertial coordinates",
-         lambda s: (sp.Integer(-1), sp.Integer(0), sp.Integer(1))),
-]}
-FORMS: dict[str, FormSpec] = dict(sorted({**SPHERICAL_FORMS, **SPACETIME_FORMS}.items()))
-ALIASES = {"btz-static": "btz", "schwarzschild-static": "schwarzschild", "rn": "reissner-nordstrom",
-           "reissner-nordstrom-static": "reissner-nordstrom", "kerr-schild": "schwarzschild-ks",
-           "painleve-gullstrand": "schwarzschild-pg", "rn-ks": "reissner-nordstrom-ks", "sds": "schwarzschild-de-sitter",
-           "sds-ks": "schwarzschild-de-sitter-ks", "kerr-bl": "kerr"}
 
 
 # ---------------------------------------------------------------- symbolic derivations
@@ -163,7 +98,7 @@ def _positive_roots(expr: sp.Expr) -> tuple[sp.Expr, ...]:
 def radial_derivation(form_name: str) -> tuple:
     """(A, B, C, g^{rr}, its positive roots, G_tt's positive roots, G_tt(0⁺) or None, regular at r = 0):
     everything but the curvature, which needs the dimension and takes longer."""
-    A, B, C = (sp.sympify(e) for e in SPHERICAL_FORMS[form_name].radial(PARAM_SYMBOLS))
+    A, B, C = (sp.sympify(e) for e in SPHERICAL_FORMS[form_name].radial({**PARAM_SYMBOLS, "r": r_sym}))
     grr = sp.simplify(A / (A * C - B**2))
     lim = sp.limit(A, r_sym, 0, "+")
     center = lim if lim.is_finite else None
@@ -359,9 +294,3 @@ def parse_reference(text: str) -> Reference | Spacetime:
     if name.startswith("de-sitter") and values["n"] not in (3.0, 4.0):
         raise ReferenceError(f"{name} needs n = 3 or 4")
     return Reference(name, tuple((k, values[k]) for k in form.params))
-
-
-def looks_like_reference(text: str) -> bool:
-    """Whether the text before ':' names a form (or an alias) of either module."""
-    name = text.strip().partition(":")[0].strip().lower()
-    return ALIASES.get(name, name) in FORMS

@@ -28,7 +28,7 @@ def test_version_everywhere(capsys, name):
 
 # ---------------------------------------------------------------- --help loads no heavy library (issue 14)
 
-HEAVY = ("torch", "scipy", "matplotlib", "rerun", "ompl")
+HEAVY = ("torch", "scipy", "sympy", "matplotlib", "rerun", "ompl")
 PROBE = """import runpy, sys
 sys.argv = [sys.argv[1]] + sys.argv[2:]
 try:
