@@ -52,8 +52,13 @@ def test_cache_key_includes_the_clearance_and_keeps_the_papers():
     paper = manipulator6d()
     clear = apply_overrides(paper, ["paths.clearance=0.05"])
     assert "clearance" not in pool_payload(paper, "train", 4800, 14400)
-    # the key of the paper's cached training pool (runs/m6d_paper/pools/pools-train-<key>.npz)
-    assert cache_key(pool_payload(paper, "train", 4800, 14400)) == "0e19ac8d549088af"
+    # the key of the paper's cached training pool (runs/m6d_paper/pools/pools-train-<key>.npz), built
+    # with wall-time budgets (plan_checks=0); the default work budgets make another pool, another key
+    timed = apply_overrides(paper, ["paths.plan_checks=0"])
+    assert cache_key(pool_payload(timed, "train", 4800, 14400)) == "0e19ac8d549088af"
+    work = pool_payload(paper, "train", 4800, 14400)
+    assert (work["plan_checks"], work["simplify_checks"]) == (50_000, 6_000) and "plan_seconds" not in work
+    assert cache_key(work) != "0e19ac8d549088af"
     assert cache_key(pool_payload(clear, "train", 4800, 14400)) != cache_key(pool_payload(paper, "train", 4800, 14400))
     assert pool_payload(clear, "eval", 200, 400)["clearance"] == 0.05
     with pytest.raises(ValueError, match="clearance"):
