@@ -218,3 +218,16 @@ def test_sparse_product_and_corner_gathers_agree(d):
         grads.append(fmap.grad)
     torch.testing.assert_close(values[0], values[1], rtol=0, atol=TOL64)
     torch.testing.assert_close(grads[0], grads[1], rtol=0, atol=TOL64)
+
+
+def test_a_dispatch_mode_without_sparse_support_falls_back_to_the_gathers():
+    """Under FlopCounterMode (a TorchDispatchMode, which cannot take CSR tensors) the interpolation
+    takes the corner gathers and gives the same values as outside it."""
+    from torch.utils.flop_counter import FlopCounterMode
+
+    fmap = random_fmap(SHAPES[3], 3, seed=9)
+    x = torch.from_numpy(np.random.default_rng(9).uniform(-1, 1, (50, 3)))
+    plain = multilinear_interpolate(fmap, x, -1.0, 1.0)
+    with FlopCounterMode(display=False):
+        counted = multilinear_interpolate(fmap, x, -1.0, 1.0)
+    torch.testing.assert_close(counted, plain, rtol=0, atol=TOL64)

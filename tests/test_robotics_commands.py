@@ -26,7 +26,7 @@ TINY2D = ["--set", "batch_pos=10", "--set", "batch_neg=20", "--set", "n_pos=20",
           "--set", "roadmap_nodes=24"]
 PLAN6D = ["--plan", "nodes=3", "--plan", "segments=8", "--plan", "via=8", "--plan", "iterations=3"]
 SUITE6D = ["--levels", "L0", "--test-paths", "20", "--rrt-seconds", "0.5", "--certify-checks", "2000"] + PLAN6D
-START, GOAL = "0,0,0,0,0,0", "1,-0.5,0.5,0,0,0"
+START, GOAL = "0,0,0,0,0,0", "1,0.5,-0.5,0,0,0"  # both free in T1 (clearance 0.039)
 
 
 @pytest.fixture(scope="module")
@@ -64,6 +64,8 @@ def test_plan6d_json_and_text(run6d, capsys):
     path = np.array(out["path"])
     assert path.shape[1] == 6 and np.allclose(path[0], out["start"]) and np.allclose(path[-1], out["goal"])
     assert out["cost"] > 0 and isinstance(out["collision_free"], bool) and not out["refined"]
+    assert (out["clearance"] >= 0) == out["collision_free"]  # the least clearance along the densified path
+    assert set(out["seconds"]) >= {"field", "search", "refine", "total"}
     assert main(["plan6d", str(run6d / "ckpt.pt"), "--scene", "T1", "--start", "-0.5,0,0,0,0,0", "--goal", GOAL,
                  "--no-refine"] + PLAN6D) == 0
     lines = capsys.readouterr().out.splitlines()
@@ -76,6 +78,19 @@ def test_plan6d_rejects_a_planar_checkpoint_and_bad_joints(run6d, tmp_path, caps
     with pytest.raises(SystemExit) as e:
         main(["plan6d", str(run6d / "ckpt.pt"), "--scene", "T1", "--start", "0,0,0", "--goal", GOAL])
     assert e.value.code == 2 and "six joint angles" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        main(["plan6d", str(run6d / "ckpt.pt"), "--scene", "T1", "--start", "0,0,0,0,0,3.5", "--goal", GOAL])
+    assert e.value.code == 2 and "outside [-pi, pi]" in capsys.readouterr().err
+    from robotics.manipulator6d.collision import ArmCollision
+    from robotics.manipulator6d.scene import t1
+
+    q = torch.from_numpy(np.random.default_rng(0).uniform(-np.pi, np.pi, (400, 6)))
+    hit = q[ArmCollision(t1()).collides(q)][0]  # a configuration in collision with T1
+    with pytest.raises(SystemExit) as e:
+        main(["plan6d", str(run6d / "ckpt.pt"), "--scene", "T1", "--start", START,
+              "--goal", ",".join(f"{v:.17g}" for v in hit.tolist())])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert e.value.code == 2 and len(err) == 1 and "--goal configuration collides with the scene" in err[0]
     with pytest.raises(SystemExit) as e:
         main(["plan2d", str(run6d / "ckpt.pt"), "--scene", "T1", "--start", "0,1", "--goal", "1,1"])
     assert e.value.code == 2 and "needs a planar2d checkpoint" in capsys.readouterr().err

@@ -103,7 +103,10 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
     for a in range(d - 2, -1, -1):
         strides[a] = strides[a + 1] * N[a + 1]
     if not frac.requires_grad and fmap.device.type == "cpu":
-        return _sparse_interpolate(fmap, i0, frac, N, strides).reshape(*batch, C)
+        try:
+            return _sparse_interpolate(fmap, i0, frac, N, strides).reshape(*batch, C)
+        except (RuntimeError, NotImplementedError):  # a tensor subclass or dispatch mode without CSR
+            pass  # support (FlopCounterMode, torch.func transforms): the gathers below
     flat = fmap.reshape(C, -1)
     out = torch.zeros(xf.shape[0], C, dtype=fmap.dtype, device=fmap.device)
     for corner in range(2**d):

@@ -64,8 +64,6 @@ def joints(text: str, what: str):
 def plan6d(args) -> int:
     import torch
 
-    from lorentz.train.warn import warn
-
     from robotics.common.suite_report import load_regime_field
     from robotics.manipulator6d.collision import ArmCollision, joint_path_length
     from robotics.manipulator6d.plan import plan_joint_path
@@ -74,9 +72,10 @@ def plan6d(args) -> int:
     start, goal = joints(args.start, "--start"), joints(args.goal, "--goal")
     scene = resolve_scene(args.scene)
     checker = ArmCollision(scene)
-    for q, what in ((start, "--start"), (goal, "--goal")):
+    for q, what in ((start, "--start"), (goal, "--goal")):  # no path can start or end in collision
         if bool(checker.collides(torch.from_numpy(q))):
-            warn(f"{what} configuration collides with the scene")
+            raise ValueError(f"{what} configuration collides with the scene (clearance "
+                             f"{float(checker.clearance(torch.from_numpy(q))):.4g})")
     field, cfg, _ = load_regime_field(args.ckpt, "manipulator6d")
     with torch.no_grad():
         fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
@@ -85,10 +84,12 @@ def plan6d(args) -> int:
                                            refine=not args.no_refine))
     if plan.points is None:
         raise ValueError(f"no joint path found ({plan.reason})")
-    free = checker.dense_free(torch.from_numpy(plan.points))
+    path = torch.from_numpy(plan.points)
+    clearance = checker.min_clearance(path)  # least link–sphere distance along the densified path
+    free = checker.dense_free(path)
     out = {"start": start.tolist(), "goal": goal.tolist(), "path": plan.points.tolist(), "cost": plan.cost,
-           "astar_cost": plan.astar_cost, "refined": plan.refined,
-           "length": joint_path_length(torch.from_numpy(plan.points)), "expanded": plan.expanded,
+           "astar_cost": plan.astar_cost, "refined": plan.refined, "source": plan.source,
+           "length": joint_path_length(path), "clearance": clearance, "expanded": plan.expanded,
            "collision_free": bool(free), "seconds": plan.seconds}
     if args.json:
         from lorentz.train.files import strict_json
@@ -98,7 +99,8 @@ def plan6d(args) -> int:
     print(f"path       {len(plan.points)} configurations, cost {plan.cost:.6g} "
           f"(metric; initial {plan.source} path {plan.astar_cost:.6g}), joint length {out['length']:.4f}, "
           f"refined {plan.refined}")
-    print(f"check      {'collision-free' if free else 'COLLIDES'} (dense, joint steps <= 0.01 rad, after planning)")
+    print(f"check      {'collision-free' if free else 'COLLIDES'} (dense, joint steps <= 0.01 rad, after planning), "
+          f"least clearance {clearance:.4g}")
     print("time       " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.seconds.items()))
     for q in plan.points:
         print(",".join(f"{v:.5f}" for v in q))
