@@ -82,10 +82,11 @@ def sheet_figure(x1: np.ndarray, x2: np.ndarray, sheets: list[tuple[str, np.ndar
     vmax = max(max(float(np.abs(g).max()) for _, g in sheets), 2 * LINTHRESH)
     norm = SymLogNorm(linthresh=LINTHRESH, vmin=-vmax, vmax=vmax)
     zmax = np.log10(1.0 + vmax / LINTHRESH)
+    step = max(1, round(max(len(x1), len(x2)) / 40))  # ≤ ~40 quads a side: a 4.6-inch panel shows no more
     for k, (title, g_tt) in enumerate(sheets):
         ax = fig.add_subplot(1, len(sheets), k + 1, projection="3d")
         z = np.sign(g_tt) * np.log10(1.0 + np.abs(g_tt) / LINTHRESH)
-        ax.plot_surface(X, Y, z, facecolors=colormaps["RdBu_r"](norm(g_tt)), rstride=1, cstride=1,
+        ax.plot_surface(X, Y, z, facecolors=colormaps["RdBu_r"](norm(g_tt)), rstride=step, cstride=step,
                         linewidth=0, antialiased=False, shade=False)
         ax.set_zlim(-zmax, zmax)
         ax.set_xlabel("x¹")

@@ -708,6 +708,19 @@ def strict(obj):
     return obj
 
 
+def gathers_only() -> None:
+    """Time and count the same computation: the library's CSR interpolation product cannot run under
+    a dispatch mode (FlopCounterMode), where it falls back to the 2^d corner gathers, so this
+    benchmark makes it take the gathers in every step, timed or counted.  The library's own steps
+    (points without gradient: the CSR product) are 1.06–1.09× faster than the ones timed here (3D/4D)."""
+    import lorentz.field.encoders as enc
+
+    def unavailable(*args, **kwargs):
+        raise NotImplementedError("bench_floor times the corner gathers")
+
+    enc._sparse_interpolate = unavailable
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--regimes", default=",".join(ALL_REGIMES), help="comma-separated regimes (default: all four)")
@@ -726,12 +739,14 @@ def main(argv=None) -> int:
     if unknown:
         ap.error(f"unknown regime(s) {unknown}; known: {', '.join(ALL_REGIMES)}")
     torch.set_num_threads(args.threads)
+    gathers_only()
     rates, replayer = Rates(), Replayer()
     for key in [("mm", "float32"), ("mm", "float64"), ("conv", 2, "fwd", "float32"), ("conv", 2, "bwd", "float32"),
                 ("conv", 3, "fwd", "float32"), ("conv", 3, "bwd", "float32"), ("ew", "float32"), ("ew", "float64"),
                 ("op",)] + [("eigh", k) for k in (2, 3, 4, 6)]:
         rates.get(key)
-    header = f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), median of {args.repeats} steps"
+    header = (f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), median of {args.repeats} steps; "
+              "interpolation by corner gathers in timed and counted steps alike (gathers_only)")
     print(header, flush=True)
     results, md = [], [f"# FLOP floor of one training step\n\n`python benchmarks/bench_floor.py "
                        f"{' '.join(sys.argv[1:] if argv is None else argv)}`\n\n{header}\n"]
