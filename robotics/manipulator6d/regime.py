@@ -19,7 +19,8 @@ tells the MLP *which* link is close, and the points and the positional encoding 
 it how the joints move those links (the pull-back direction), which is what the off-diagonal
 coefficients need.  A readout at q itself (a 6D grid) could not transfer to new scenes, since
 the scene lives in 3D.  FK is exact and differentiable, so ∂G/∂q exists for the geodesic
-refinement.
+refinement.  The readout ``pullback`` (``robotics.manipulator6d.pullback``) instead makes G(q) the
+pull-back Σ_k J_kᵀ g(p_k) J_k + ε·I of a workspace metric g built in 3D at those points.
 
 Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``robotics.manipulator6d.paths``),
 cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect paths are
@@ -51,6 +52,7 @@ from robotics.common.pools import PoolConfig
 from robotics.manipulator6d.collision import ArmCollision
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
+from robotics.manipulator6d.pullback import PullbackField, PullbackReadout
 from robotics.manipulator6d.scene import VOXELS, WORKSPACE_BOX, SphereScene, resolve_scene, scene_from_dict, voxelize
 
 # (link, fraction) of the readout points; link k runs from frame origin o_k to o_{k+1}
@@ -85,7 +87,9 @@ class ArmReadout(nn.Module):
                          dim=-1)
 
 
+PULLBACK = "pullback"
 register_readout("arm", ArmReadout)
+register_readout(PULLBACK, PullbackReadout)  # its field is PullbackField (make_field), not MetricField
 
 
 def manipulator_field_config() -> FieldConfig:
@@ -150,8 +154,8 @@ class Manipulator6DRun:
         f = self.field
         if f.n != 6 or f.signature != "riemannian" or len(f.grid_shape) != 3 or f.grid_channels != 1:
             raise ValueError("manipulator6d needs n=6, signature=riemannian, a 3-axis grid and 1 channel")
-        if f.readout != "arm":
-            raise ValueError("manipulator6d reads the workspace through the arm: readout must be 'arm'")
+        if f.readout not in ("arm", PULLBACK):
+            raise ValueError("manipulator6d reads the workspace through the arm: readout must be 'arm' or 'pullback'")
 
 
 def manipulator6d() -> Manipulator6DRun:
@@ -181,8 +185,13 @@ def scene_grid(scene: SphereScene, cfg: FieldConfig) -> torch.Tensor:
     return voxelize(scene, cfg.grid_shape[0], cfg.box)
 
 
-def make_field(cfg: Manipulator6DRun) -> MetricField:
-    return MetricField(cfg.field, scene=scene_grid(run_scene(cfg), cfg.field))
+def make_field(cfg: Manipulator6DRun) -> MetricField | PullbackField:
+    """The run's field: G from the readout's coefficients (``arm``, the paper) or the pull-back of a
+    workspace metric (``pullback``, ``robotics.manipulator6d.pullback``)."""
+    scene = scene_grid(run_scene(cfg), cfg.field)
+    if cfg.field.readout == PULLBACK:
+        return PullbackField(cfg.field, scene, arm_points)
+    return MetricField(cfg.field, scene=scene)
 
 
 def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> dict:

@@ -1,0 +1,124 @@
+"""The pull-back readout of the 6D regime (``field.readout=pullback``): the joint-space metric is the
+pull-back of a workspace metric through the arm's readout points,
+
+    G(q) = Σ_k J_k(q)ᵀ g(p_k(q)) J_k(q) + ε·I₆,      J_k = ∂p_k/∂q: (3, 6),   ε = 0.05,
+
+where p_k(q) are the P = 11 readout points of ``arm_points`` (forward kinematics) and g is a
+Riemannian metric field on the workspace built as the paper builds every metric, in 3D: the CNN's
+feature map f read at p (trilinear) ⊕ PE(p/0.75) → MLP → 6 coefficients of the Sym(3) basis →
+H(p) → uniform Cartan clamp → E = exp(H̃) → g = E E (η = I₃, eigenvalue floor 0.05).
+
+Why: the cost of a joint velocity q̇ is Σ_k ṗ_kᵀ g(p_k) ṗ_k, the workspace cost of how it moves the
+arm's points, so a configuration is expensive exactly where a point of the arm sits in an expensive
+part of the workspace; g depends only on the local scene around p, which is what transfers to
+scenes never seen.  G ⪰ ε·I (each term is positive semidefinite) keeps it a metric where the
+Jacobians lose rank.
+
+Shapes: q (..., 6) → G (..., 6, 6) float64; the network (CNN, MLP) runs in ``network_dtype``, the
+assembly in float64.  J comes from forward-mode products of the exact kinematics, so G is
+differentiable in q (∂G/∂q for the geodesic refinement) and in the weights.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import torch
+import torch.nn as nn
+
+from lorentz.field.encoders import FourierEncoding, GridCNN, mlp, multilinear_interpolate
+from lorentz.field.metric_field import DTYPES, FieldConfig
+from lorentz.geometry.basis import assemble, positive_trace, sym_dim
+from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
+from lorentz.geometry.signature import from_name
+from lorentz.geometry.symexp import cartan_exp
+
+WORKSPACE_DIM = 3
+
+
+class PullbackSample(NamedTuple):
+    G: torch.Tensor  # (..., 6, 6) the joint-space metric
+    g: torch.Tensor  # (..., P, 3, 3) the workspace metric at the readout points
+    J: torch.Tensor  # (..., P, 3, 6) the readout points' Jacobians
+    points: torch.Tensor  # (..., P, 3) the readout points
+
+
+class PullbackReadout(nn.Module):
+    """What a workspace point reads: f(p) ⊕ PE(p/scale): (..., P, 3) → (..., P, feature_dim + 3(1+2F))."""
+
+    def __init__(self, cfg: FieldConfig):
+        super().__init__()
+        if len(cfg.grid_shape) != WORKSPACE_DIM:
+            raise ValueError("the pull-back readout needs a 3-axis workspace grid")
+        self.lo, self.hi = cfg.box
+        self.scale = max(abs(self.lo), abs(self.hi))
+        self.pe = FourierEncoding(WORKSPACE_DIM, cfg.pe_frequencies)
+        self.out_dim = cfg.feature_dim + self.pe.out_dim
+
+    def forward(self, fmap: torch.Tensor, p: torch.Tensor) -> torch.Tensor:
+        p = p.to(fmap.dtype)
+        return torch.cat([multilinear_interpolate(fmap, p, self.lo, self.hi), self.pe(p / self.scale)], dim=-1)
+
+
+class PullbackField(nn.Module):
+    """G(q) = Σ_k J_kᵀ g(p_k) J_k + ε·I of a workspace metric field g (module docstring)."""
+
+    def __init__(self, cfg: FieldConfig, scene: torch.Tensor, points):
+        """points: q (..., 6) → readout points (..., P, 3), differentiable (the arm's kinematics)."""
+        super().__init__()
+        if cfg.signature != "riemannian":
+            raise ValueError("a pull-back metric is Riemannian")
+        self.cfg = cfg
+        self.sig = from_name(cfg.signature, cfg.n)
+        self.workspace_sig = from_name("riemannian", WORKSPACE_DIM)
+        self.points = points
+        ndt = DTYPES[cfg.network_dtype]
+        self.encoder = GridCNN(WORKSPACE_DIM, cfg.grid_channels, cfg.cnn_hidden, cfg.feature_dim, cfg.cnn_layers).to(ndt)
+        self.readout = PullbackReadout(cfg).to(ndt)
+        self.head = mlp(self.readout.out_dim, cfg.mlp_hidden, sym_dim(WORKSPACE_DIM), cfg.mlp_layers).to(ndt)
+        self.register_buffer("scene", scene.to(ndt))
+
+    @property
+    def network_dtype(self) -> torch.dtype:
+        return DTYPES[self.cfg.network_dtype]
+
+    def encode(self, scene: torch.Tensor | None = None) -> torch.Tensor:
+        """Feature map (feature_dim, N, N, N) of a voxel scene (default: the field's own)."""
+        return self.encoder(self.scene if scene is None else scene.to(self.network_dtype))
+
+    def workspace_metric(self, p: torch.Tensor, fmap: torch.Tensor) -> torch.Tensor:
+        """g: (..., 3, 3) float64 at workspace points p: (..., 3)."""
+        t = positive_trace(self.head(self.readout(fmap, p)).to(torch.float64))
+        H = assemble(t, WORKSPACE_DIM)
+        L = self.cfg.clamp.scale(p.to(torch.float64).norm(dim=-1))
+        E, mu, _ = cartan_exp(H, L)
+        return assemble_metric(E, mu, self.workspace_sig)
+
+    def jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(points (B, P, 3), J (B, P, 3, n)) of configurations q: (B, n), float64: one forward-mode
+        product per joint, all in one batched ``torch.func.jvp`` (faster here than ``vmap(jacfwd)``), so
+        J is exact and differentiable in q."""
+        B, n = q.shape
+        eye = torch.eye(n, dtype=q.dtype, device=q.device)
+        # the n tangent directions in one batched product: rows a·B … (a+1)·B − 1 carry e_a
+        p, tangents = torch.func.jvp(self.points, (q.repeat(n, 1),), (eye.repeat_interleave(B, dim=0),))
+        return p[:B], tangents.reshape(n, B, *tangents.shape[1:]).movedim(0, -1)
+
+    def evaluate(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> PullbackSample:
+        if x.shape[-1] != self.cfg.n:
+            raise ValueError(f"points must have {self.cfg.n} coordinates, got shape {tuple(x.shape)}")
+        if fmap is None:
+            fmap = self.encode()
+        batch = x.shape[:-1]
+        q = x.reshape(-1, self.cfg.n).to(torch.float64)
+        p, J = self.jacobians(q)
+        g = self.workspace_metric(p, fmap)
+        G = torch.einsum("bkia,bkij,bkjc->bac", J, g, J)
+        G = G + MIN_EIGENVALUE * torch.eye(self.cfg.n, dtype=G.dtype, device=G.device)
+        P = p.shape[-2]
+        return PullbackSample(G.reshape(*batch, self.cfg.n, self.cfg.n), g.reshape(*batch, P, 3, 3),
+                              J.reshape(*batch, P, 3, self.cfg.n), p.reshape(*batch, P, 3))
+
+    def forward(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> torch.Tensor:
+        """G(x): (..., 6, 6) float64."""
+        return self.evaluate(x, fmap).G

@@ -1,0 +1,94 @@
+"""The pull-back readout of the 6D regime, G(q) = Σ_k J_kᵀ g(p_k) J_k + ε·I (robotics.manipulator6d.pullback).
+
+Facts checked: the batched field equals the sum written out point by point with Jacobians by
+central differences of the kinematics (two implementations; 1e-7 relative, the differences'
+error); G − ε·I is positive semidefinite, so G ⪰ ε·I; G is differentiable in q and in the weights
+(torch.autograd.gradcheck, float64 network); a short training run on small pools lowers the loss
+and its checkpoint rebuilds the same field.
+"""
+
+import numpy as np
+import pytest
+import torch
+
+from lorentz.train.checkpoint import build_field, load_field, save_checkpoint
+from lorentz.train.config import apply_overrides
+from lorentz.train.loop import new_state, train
+
+from robotics.manipulator6d.pullback import PullbackField
+from robotics.manipulator6d.regime import arm_points, make_field, manipulator6d
+
+torch.set_num_threads(1)
+EPS = 0.05
+SMALL_NET = ["field.readout=pullback", "field.grid_shape=8,8,8", "cnn_hidden=4", "feature_dim=4", "mlp_hidden=8"]
+
+
+def _field(extra=()):
+    torch.manual_seed(0)
+    return make_field(apply_overrides(manipulator6d(), SMALL_NET + list(extra)))
+
+
+def _configs(count, seed):
+    return torch.from_numpy(np.random.default_rng(seed).uniform(-np.pi, np.pi, (count, 6)))
+
+
+def test_the_field_is_the_pullback_sum_written_out():
+    f = _field()
+    assert isinstance(f, PullbackField)
+    q = _configs(5, 1)
+    with torch.no_grad():
+        fmap = f.encode()
+        G = f(q, fmap)
+        h = 1e-6
+        eye = torch.eye(6, dtype=torch.float64)
+        J = torch.stack([(arm_points(q + h * eye[a]) - arm_points(q - h * eye[a])) / (2 * h) for a in range(6)], -1)
+        g = f.workspace_metric(arm_points(q), fmap)  # (5, P, 3, 3)
+        want = EPS * eye.expand(5, 6, 6).clone()
+        for k in range(J.shape[1]):
+            want += J[:, k].transpose(-1, -2) @ g[:, k] @ J[:, k]
+    torch.testing.assert_close(G, want, rtol=1e-7, atol=1e-9)
+
+
+def test_the_metric_is_at_least_the_floor():
+    f = _field()
+    with torch.no_grad():
+        G = f(_configs(300, 2))
+    lam = torch.linalg.eigvalsh(G - EPS * torch.eye(6, dtype=torch.float64))
+    assert float(lam.min()) > -1e-10  # Σ JᵀgJ is positive semidefinite
+    assert torch.allclose(G, G.transpose(-1, -2), rtol=0, atol=1e-12)
+
+
+def test_gradients_in_q_and_in_the_weights():
+    f = _field(["field.network_dtype=float64"])
+    fmap = f.encode().detach()
+    q = _configs(2, 3).requires_grad_(True)
+    assert torch.autograd.gradcheck(lambda x: f(x, fmap), (q,), eps=1e-6, atol=1e-5, rtol=1e-4)
+    f(_configs(4, 4), f.encode()).diagonal(dim1=-2, dim2=-1).sum().backward()
+    assert all(p.grad is not None and torch.isfinite(p.grad).all() for p in f.parameters())
+    assert float(f.head[0].weight.grad.abs().sum()) > 0 and float(f.encoder.net[0].weight.grad.abs().sum()) > 0
+
+
+def test_a_pullback_run_trains_and_its_checkpoint_rebuilds_it(tmp_path):
+    pytest.importorskip("ompl")
+    from robotics.manipulator6d.regime import Manipulator6DTask
+
+    cfg = apply_overrides(manipulator6d(), SMALL_NET + [
+        "batch_pos=8", "batch_neg=16", "n_pos=16", "n_neg=48", "eval_pos=8", "eval_neg=16", "epochs=15",
+        "eval_every=15", "checkpoint_every=15", "plan_checks=20000", "simplify_checks=2000",
+        f"pool_dir={tmp_path / 'pools'}"])
+    task = Manipulator6DTask(cfg)
+    state = new_state(cfg, build_field(cfg), torch.device("cpu"))
+    train(state, task)
+    h = state.history
+    assert np.mean([e["loss"] for e in h[-3:]]) < h[0]["loss"]
+    save_checkpoint(state, tmp_path / "ckpt.pt")
+    field, cfg2, _ = load_field(tmp_path / "ckpt.pt")
+    assert isinstance(field, PullbackField) and cfg2.field.readout == "pullback"
+    q = _configs(6, 5)
+    with torch.no_grad():
+        torch.testing.assert_close(field(q), state.field(q), rtol=0, atol=0)
+
+
+def test_the_readout_is_validated():
+    with pytest.raises(ValueError, match="readout"):
+        apply_overrides(manipulator6d(), ["field.readout=grid"])
