@@ -92,3 +92,18 @@ def test_a_pullback_run_trains_and_its_checkpoint_rebuilds_it(tmp_path):
 def test_the_readout_is_validated():
     with pytest.raises(ValueError, match="readout"):
         apply_overrides(manipulator6d(), ["field.readout=grid"])
+
+
+def test_closed_form_jacobians_equal_forward_mode_products():
+    """∂o_m/∂q_i = z_{i−1} × (o_m − o_{i−1}) of the revolute chain, combined as the readout points
+    combine the origins, against torch.func.jvp of the kinematics (float64 rounding)."""
+    from robotics.manipulator6d.regime import arm_point_jacobians
+
+    f = _field()
+    generic = PullbackField(f.cfg, f.scene, arm_points)  # no closed form: forward-mode products
+    q = _configs(40, 6)
+    p1, J1 = arm_point_jacobians(q)
+    p2, J2 = generic.jacobians(q)
+    torch.testing.assert_close(p1, p2, rtol=0, atol=1e-14)
+    torch.testing.assert_close(J1, J2, rtol=0, atol=1e-13)
+    assert J1.shape == (40, 11, 3, 6) and float(J1[:, :, :, 5].abs().max()) > 0  # the flange tip turns with q6

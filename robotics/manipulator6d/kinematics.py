@@ -70,6 +70,18 @@ class DHArm:
         """Frame origins o_0 … o_dof: (..., dof+1, 3); o_0 = 0 is the base."""
         return self.transforms(q)[..., :3, 3]
 
+    def origin_jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(origins (..., dof+1, 3), ∂o_m/∂q_i (..., dof+1, 3, dof)) for revolute joints: joint i
+        turns frames i … dof about the axis z_{i−1} through o_{i−1}, so ∂o_m/∂q_i = z_{i−1} × (o_m − o_{i−1})
+        for i ≤ m and 0 otherwise (i, m counted from 1 and 0)."""
+        T = self.transforms(q)
+        o, z = T[..., :3, 3], T[..., :3, 2]  # origins and z axes of frames 0 … dof
+        n = self.dof
+        lever = o.unsqueeze(-2) - o[..., :n, :].unsqueeze(-3)  # (..., m, i, 3): o_m − o_{i−1}
+        d = torch.linalg.cross(z[..., :n, :].unsqueeze(-3).expand_as(lever), lever)  # (..., m, i, 3)
+        moves = torch.arange(n + 1, device=q.device)[:, None] > torch.arange(n, device=q.device)[None, :]
+        return o, (d * moves[..., None].to(d.dtype)).transpose(-1, -2)
+
     def in_limits(self, q: torch.Tensor) -> torch.Tensor:
         """(...) bool: every joint inside [lo, hi]."""
         lo, hi = self.limits

@@ -15,7 +15,8 @@ scenes never seen.  G ⪰ ε·I (each term is positive semidefinite) keeps it a 
 Jacobians lose rank.
 
 Shapes: q (..., 6) → G (..., 6, 6) float64; the network (CNN, MLP) runs in ``network_dtype``, the
-assembly in float64.  J comes from forward-mode products of the exact kinematics, so G is
+assembly in float64.  J is the closed form of the revolute chain (z_{i−1} × (p − o_{i−1}), tested
+against forward-mode products of the kinematics), so G is
 differentiable in q (∂G/∂q for the geodesic refinement) and in the weights.
 """
 
@@ -63,15 +64,17 @@ class PullbackReadout(nn.Module):
 class PullbackField(nn.Module):
     """G(q) = Σ_k J_kᵀ g(p_k) J_k + ε·I of a workspace metric field g (module docstring)."""
 
-    def __init__(self, cfg: FieldConfig, scene: torch.Tensor, points):
-        """points: q (..., 6) → readout points (..., P, 3), differentiable (the arm's kinematics)."""
+    def __init__(self, cfg: FieldConfig, scene: torch.Tensor, points, point_jacobians=None):
+        """points: q (..., 6) → readout points (..., P, 3), differentiable (the arm's kinematics);
+        point_jacobians: q (B, 6) → (points (B, P, 3), ∂p/∂q (B, P, 3, 6)) in closed form, or None
+        for forward-mode products of ``points``."""
         super().__init__()
         if cfg.signature != "riemannian":
             raise ValueError("a pull-back metric is Riemannian")
         self.cfg = cfg
         self.sig = from_name(cfg.signature, cfg.n)
         self.workspace_sig = from_name("riemannian", WORKSPACE_DIM)
-        self.points = points
+        self.points, self.point_jacobians = points, point_jacobians
         ndt = DTYPES[cfg.network_dtype]
         self.encoder = GridCNN(WORKSPACE_DIM, cfg.grid_channels, cfg.cnn_hidden, cfg.feature_dim, cfg.cnn_layers).to(ndt)
         self.readout = PullbackReadout(cfg).to(ndt)
@@ -97,7 +100,9 @@ class PullbackField(nn.Module):
     def jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(points (B, P, 3), J (B, P, 3, n)) of configurations q: (B, n), float64: one forward-mode
         product per joint, all in one batched ``torch.func.jvp`` (faster here than ``vmap(jacfwd)``), so
-        J is exact and differentiable in q."""
+        J is exact and differentiable in q.  The closed form, where the field was given one."""
+        if self.point_jacobians is not None:
+            return self.point_jacobians(q)
         B, n = q.shape
         eye = torch.eye(n, dtype=q.dtype, device=q.device)
         # the n tangent directions in one batched product: rows a·B … (a+1)·B − 1 carry e_a

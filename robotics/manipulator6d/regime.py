@@ -65,6 +65,16 @@ def arm_points(q: torch.Tensor) -> torch.Tensor:
     return torch.cat([link_points(o, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
 
 
+def arm_point_jacobians(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(readout points (..., P, 3), their Jacobians ∂p/∂q (..., P, 3, 6)), analytically: a point
+    o_k + f (o_{k+1} − o_k) has the same combination of the origins' Jacobians."""
+    o, dO = PAPER_ARM.origin_jacobians(q)
+    dO = dO.movedim(-1, -3)  # (..., 6, dof+1, 3): one set of origin derivatives per joint
+    J = torch.cat([link_points(dO, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)  # (..., 6, P, 3)
+    p = torch.cat([link_points(o, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
+    return p, J.movedim(-3, -1)
+
+
 READOUT_POINTS = sum(len(fr) for _, fr in READOUT_LINKS)
 
 
@@ -190,7 +200,7 @@ def make_field(cfg: Manipulator6DRun) -> MetricField | PullbackField:
     workspace metric (``pullback``, ``robotics.manipulator6d.pullback``)."""
     scene = scene_grid(run_scene(cfg), cfg.field)
     if cfg.field.readout == PULLBACK:
-        return PullbackField(cfg.field, scene, arm_points)
+        return PullbackField(cfg.field, scene, arm_points, arm_point_jacobians)
     return MetricField(cfg.field, scene=scene)
 
 
