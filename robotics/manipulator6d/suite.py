@@ -75,10 +75,12 @@ STATS = TABLE1 + (
     Stat("RRTConnect ms (median)", "rrt_ms", "median", 1),
     Stat("RRTConnect length (median)", "rrt_length", "median", 2),
     Stat("Learned length (median)", "learned_length", "median", 2),
+    Stat("Learned / RRTConnect length (median)", "length_over_rrt", "median", 3),
+    Stat("Scene encoding ms (median, once per scene)", "encode_ms", "median", 0),
     Stat("Learned: field ms (median)", "field_ms", "median", 0),
     Stat("Learned: search ms (median)", "search_ms", "median", 0),
     Stat("Learned: refine ms (median)", "refine_ms", "median", 0),
-    Stat("Learned: total ms (median)", "plan_ms", "median", 0),
+    Stat("Learned: total ms (median, encoding apart)", "plan_ms", "median", 0),
     Stat("A* expansions (median)", "expanded", "median", 0),
 )
 
@@ -208,10 +210,11 @@ class Evaluator6D:
             row[f"{name}_only_cost"] = c
         row["graph_ms"] = 1e3 * plan.seconds.get("graph", 0.0)
         row["priced"], row["field_calls"] = plan.priced, plan.field_calls
-        row["field_ms"] = 1e3 * (plan.seconds["field"] + t_enc)
+        row["encode_ms"] = 1e3 * t_enc  # once per scene: voxels and one CNN pass
+        row["field_ms"] = 1e3 * plan.seconds["field"]
         row["search_ms"] = 1e3 * plan.seconds["search"]
         row["refine_ms"] = 1e3 * plan.seconds["refine"]
-        row["plan_ms"] = 1e3 * (plan.seconds["total"] + t_enc)
+        row["plan_ms"] = 1e3 * plan.seconds["total"]  # the query, the scene's encoding not counted
         row["straight_pass"] = bool(checker.dense_free(torch.from_numpy(np.stack([case.start, case.goal]))))
         row["straight_length"] = float(np.linalg.norm(case.goal - case.start))
         with torch.no_grad():
@@ -222,6 +225,7 @@ class Evaluator6D:
         row["rrt_ms"] = 1e3 * rrt.solve_seconds
         row["rrt_total_ms"] = 1e3 * rrt.seconds
         row["rrt_length"] = joint_path_length(torch.from_numpy(rrt.path)) if rrt.solved else math.nan
+        row["length_over_rrt"] = row["learned_length"] / row["rrt_length"] if ok and rrt.solved else math.nan
         if rrt.solved:
             with torch.no_grad():
                 row["rrt_cost"] = polyline_cost(metric, rrt.path)
