@@ -162,7 +162,10 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     # ∂_t G of every slice is kept for the median field only where it is costly to recompute (from the
     # field as a function) or read once; between sampled slices it is recomputed from G a block at a time
     slices, dGs, keep = [], [], metric is not None or identical or T == 1
-    for k in range(T):
+    from tqdm import tqdm
+
+    # a bar per slice on a terminal (disable=None: none in a pipe or a log), gone when done
+    for k in tqdm(range(T), desc="horizons: time slices", unit="slice", disable=None, leave=False):
         if identical and k > 0:  # G is the same on every slice: its reading is too (t aside)
             slices.append({**slices[0], "t": float(sf.times[k])})
             continue
