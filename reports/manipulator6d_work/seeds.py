@@ -1,7 +1,7 @@
 """The paper's 6D row over training seeds on the same reproducible pools and the 91 suite queries:
 mean, 95% bootstrap interval (10,000 resamples of the seeds, percentile) and range of each figure.
 
-    python reports/manipulator6d_work/seeds.py runs/m6d_work/arm/suite runs/m6d_work/arm_s1/suite … > seeds.md
+    python reports/manipulator6d_work/seeds.py [--planner TEXT] runs/m6d_work/arm/suite runs/m6d_work/arm_s1/suite … > seeds.md
 """
 
 from __future__ import annotations
@@ -19,11 +19,11 @@ FIGURES = (("pass (%)", "Pass rate (%)"), ("initial path pass (%)", "Initial pat
            ("length / RRTConnect (median)", "Learned / RRTConnect length (median)"))
 
 
-def main(dirs: list[str]) -> None:
+def main(dirs: list[str], planner: str = "its default planner (via + refinement)") -> None:
     tables = [json.loads((Path(d) / "suite.json").read_text())["table"]["All"] for d in dirs]
     seeds = [json.loads((Path(d).parent / "config.json").read_text())["train"]["seed"] for d in dirs]
     print(f"Training seeds {', '.join(map(str, seeds))} ({len(dirs)} runs), all on the pools of runs/m6d_work/arm/pools;"
-          " the suite's 91 certified queries with its default planner (via + refinement).\n")
+          f" the suite's 91 certified queries with {planner}.\n")
     print("| figure | mean | 95% bootstrap interval | min – max | per seed |")
     print("|---|---:|---:|---:|---|")
     for label, key in FIGURES:
@@ -35,4 +35,8 @@ def main(dirs: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    args = sys.argv[1:]
+    if args[:1] == ["--planner"]:
+        main(args[2:], args[1])
+    else:
+        main(args)
