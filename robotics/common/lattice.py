@@ -32,7 +32,7 @@ import scipy.sparse as sp
 import torch
 from scipy.sparse.csgraph import dijkstra
 
-from robotics.common.planning import Grid, Metric, reverse_slots
+from robotics.common.planning import Grid, Metric, predecessor_path, reverse_slots
 
 
 def half_offsets(offsets: np.ndarray) -> np.ndarray:
@@ -103,7 +103,4 @@ def lattice_shortest_path(grid: Grid, offsets: np.ndarray, metric: Metric, start
     secs = {"field": t1 - t0, "graph": t2 - t1, "search": t3 - t2}
     if not math.isfinite(dist[goal]):
         return LatticePath(None, math.inf, secs)
-    path = [goal]
-    while path[-1] != start:
-        path.append(int(pred[path[-1]]))
-    return LatticePath(path[::-1], float(dist[goal]), secs)
+    return LatticePath(predecessor_path(pred, goal), float(dist[goal]), secs)

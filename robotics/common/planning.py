@@ -144,37 +144,52 @@ def metric_cost(metric: Metric, chunk: int = 1 << 16) -> CostFn:
     return cost
 
 
-def lattice_metric_costs(grid: Grid, nbr: np.ndarray, offsets: np.ndarray, metric: Metric,
-                         chunk: int = 1 << 16) -> np.ndarray:
-    """costs: (size, M) midpoint-rule costs sqrt(δᵀ G(m) δ) of every move, inf off the grid.
+def lattice_metric_cost(metric: Metric, grid: Grid, chunk: int = 1 << 16) -> CostFn:
+    """``metric_cost`` for moves between nodes of ``grid``, with G evaluated once per distinct
+    midpoint: every midpoint is a node of the doubled grid (spacing h/2), which many moves share."""
+    lo, half = np.asarray(grid.lo), 0.5 * grid.spacing
+    dshape = tuple(2 * np.asarray(grid.shape) - 1)
 
-    The same numbers as ``edge_table(grid, nbr, metric_cost(metric), offsets=offsets)``, with G
-    evaluated once per distinct midpoint: a move by the integer offset o from node i has its
-    midpoint at node 2i + o of the doubled grid (spacing h/2), which many moves share (on the
-    16-connected 64² roadmap 16 K midpoints serve 32 K undirected moves).  offsets must be closed
-    under negation."""
-    rev = reverse_slots(offsets)
-    if rev is None:
+    def cost(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+        k = np.rint((0.5 * (p + q) - lo) / half).astype(np.int64)  # exact: midpoints sit on the doubled grid
+        mids, where = np.unique(np.ravel_multi_index(tuple(k.T), dshape), return_inverse=True)
+        x = lo + np.stack(np.unravel_index(mids, dshape), axis=-1) * half
+        G = np.empty((len(mids), grid.d, grid.d))
+        with torch.no_grad():
+            for s in range(0, len(mids), chunk):
+                G[s:s + chunk] = metric(torch.from_numpy(x[s:s + chunk])).to(torch.float64).cpu().numpy()
+        delta = q - p
+        return np.sqrt(np.maximum(np.einsum("ei,eij,ej->e", delta, G[where], delta), 0.0))
+
+    return cost
+
+
+def lattice_metric_costs(grid: Grid, nbr: np.ndarray, offsets: np.ndarray, metric: Metric) -> np.ndarray:
+    """costs: (size, M) midpoint-rule costs sqrt(δᵀ G(m) δ) of every move, inf off the grid: the
+    numbers of ``edge_table(grid, nbr, metric_cost(metric), offsets=offsets)``, each undirected
+    move priced once (offsets closed under negation) and G once per distinct midpoint (on the
+    16-connected 64² roadmap 16 K midpoints serve 32 K undirected moves)."""
+    if reverse_slots(offsets) is None:
         raise ValueError("lattice_metric_costs needs offsets closed under negation")
-    shape = np.asarray(grid.shape)
-    valid = (nbr >= 0) & (np.arange(nbr.shape[1]) < rev)[None, :]
-    src, slot = np.nonzero(valid)
-    idx = np.stack(np.unravel_index(src, grid.shape), axis=-1)  # (E, d)
-    doubled = 2 * idx + offsets[slot]  # midpoints on the doubled grid
-    dshape = tuple(2 * shape - 1)
-    flat = np.ravel_multi_index(tuple(doubled.T), dshape)
-    mids, where = np.unique(flat, return_inverse=True)
-    x = np.asarray(grid.lo) + np.stack(np.unravel_index(mids, dshape), axis=-1) * (0.5 * grid.spacing)
-    delta = torch.from_numpy(offsets * grid.spacing)  # (M, d)
-    G = np.empty((len(mids), grid.d, grid.d))
-    with torch.no_grad():
-        for s in range(0, len(mids), chunk):
-            G[s:s + chunk] = metric(torch.from_numpy(x[s:s + chunk])).to(torch.float64).cpu().numpy()
-    qf = np.einsum("ei,eij,ej->e", delta.numpy()[slot], G[where], delta.numpy()[slot])
-    out = np.full(nbr.shape, np.inf)
-    out[src, slot] = np.sqrt(np.maximum(qf, 0.0))
-    out[nbr[src, slot], rev[slot]] = out[src, slot]
-    return out
+    return edge_table(grid, nbr, lattice_metric_cost(metric, grid), offsets=offsets)
+
+
+def cost_graph(nbr: np.ndarray, costs: np.ndarray):
+    """The directed graph of tabulated moves as a scipy CSR matrix (size, size): entry (v, nbr[v, k])
+    = costs[v, k] wherever the cost is finite (inf: no move)."""
+    from scipy.sparse import csr_matrix
+
+    i, k = np.nonzero(np.isfinite(costs))
+    return csr_matrix((costs[i, k], (i, nbr[i, k])), shape=(len(nbr), len(nbr)))
+
+
+def predecessor_path(pred: np.ndarray, goal: int) -> list[int]:
+    """Nodes source … goal from one row of scipy's shortest-path predecessors (the source's
+    entry is negative)."""
+    path = [int(goal)]
+    while pred[path[-1]] >= 0:
+        path.append(int(pred[path[-1]]))
+    return path[::-1]
 
 
 def table_path(grid: Grid, nbr: np.ndarray, costs: np.ndarray, start: np.ndarray, goal: np.ndarray):
@@ -182,21 +197,15 @@ def table_path(grid: Grid, nbr: np.ndarray, costs: np.ndarray, start: np.ndarray
     (inf: no move), by scipy's compiled Dijkstra: the same cost as ``grid_path``'s A* (ties may
     pick another path of equal cost).  Returns (points (K+1, d) with the exact start and goal at
     the ends, or None; SearchResult with ``expanded`` = nodes reached)."""
-    from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
 
     t0 = time.perf_counter()
     s, g = int(grid.nearest(start)), int(grid.nearest(goal))
-    i, k = np.nonzero(np.isfinite(costs))
-    graph = csr_matrix((costs[i, k], (i, nbr[i, k])), shape=(grid.size, grid.size))
-    dist, pred = dijkstra(graph, directed=True, indices=s, return_predecessors=True)
+    dist, pred = dijkstra(cost_graph(nbr, costs), directed=True, indices=s, return_predecessors=True)
     reached = int(np.isfinite(dist).sum())
     if not np.isfinite(dist[g]):
         return None, SearchResult(None, math.inf, reached, time.perf_counter() - t0)
-    nodes = [g]
-    while nodes[-1] != s:
-        nodes.append(int(pred[nodes[-1]]))
-    nodes.reverse()
+    nodes = predecessor_path(pred, g)
     res = SearchResult(nodes, float(dist[g]), reached, time.perf_counter() - t0)
     return _with_ends(grid.coords(np.asarray(nodes)), start, goal), res
 

@@ -21,15 +21,15 @@ import time
 from dataclasses import dataclass, field as dc_field
 
 import numpy as np
-import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
 from lorentz.geometry.cost import straight_paths
 
 from robotics.planar2d.collision import path_collides, point_distance, segments_within
-from robotics.common.planning import (Grid, Metric, SearchResult, edge_table, euclidean_cost, lattice_metric_costs,
-                                      neighbour_table, polyline_cost, polyline_length, primitive_offsets,
-                                      refine_geodesic, resample_polyline, table_path)
+from robotics.common.planning import (Grid, Metric, SearchResult, cost_graph, edge_table, euclidean_cost,
+                                      lattice_metric_costs, neighbour_table, polyline_cost, polyline_length,
+                                      predecessor_path, primitive_offsets, refine_geodesic, resample_polyline,
+                                      table_path)
 from robotics.planar2d.scene import WORLD, Scene
 
 
@@ -74,11 +74,6 @@ def metric_costs(metric: Metric, rm: Roadmap) -> np.ndarray:
     return lattice_metric_costs(rm.grid, rm.nbr, rm.offsets, metric)
 
 
-def csgraph(rm: Roadmap, costs: np.ndarray) -> sp.csr_matrix:
-    i, k = np.nonzero(np.isfinite(costs))
-    return sp.csr_matrix((costs[i, k], (i, rm.nbr[i, k])), shape=(rm.grid.size, rm.grid.size))
-
-
 def sample_free_points(scene: Scene, n: int, rng: np.random.Generator, clearance: float = 0.0,
                        world: tuple[float, float] = WORLD) -> np.ndarray:
     """n uniform points of the world farther than ``clearance`` from every obstacle: (n, 2)."""
@@ -109,18 +104,11 @@ def penetrating_lines(scene: Scene, n: int, segments: int, rng: np.random.Genera
     raise ValueError("could not find enough obstacle-penetrating straight lines")
 
 
-def _reconstruct(pred: np.ndarray, goal: int) -> list[int]:
-    path = [goal]
-    while pred[path[-1]] >= 0:
-        path.append(int(pred[path[-1]]))
-    return path[::-1]
-
-
 def free_paths(scene: Scene, rm: Roadmap, n: int, segments: int, rng: np.random.Generator,
                clearance: float = 0.05, min_length: float = 0.5, costs: np.ndarray | None = None) -> np.ndarray:
     """n shortest collision-free roadmap paths between random free nodes: (n, K+1, 2)."""
     costs = occupancy_costs(scene, rm, clearance) if costs is None else costs
-    graph = csgraph(rm, costs)
+    graph = cost_graph(rm.nbr, costs)
     nodes = rm.grid.nodes()
     free = np.nonzero(point_distance(scene, nodes) > clearance)[0]
     if len(free) < 2:
@@ -150,7 +138,7 @@ def free_paths(scene: Scene, rm: Roadmap, n: int, segments: int, rng: np.random.
             reach = np.isfinite(dist[inv, cg])
             if not reach.any():
                 continue
-            paths = np.stack([resample_polyline(nodes[_reconstruct(pred[row], int(goal))], segments + 1)
+            paths = np.stack([resample_polyline(nodes[predecessor_path(pred[row], goal)], segments + 1)
                               for row, goal in zip(inv[reach], cg[reach])])
             got.extend(paths[~path_collides(scene, paths)][:need])
     if len(got) < n:
