@@ -715,10 +715,7 @@ def gathers_only() -> None:
     (points without gradient: the CSR product) are 1.06–1.09× faster than the ones timed here (3D/4D)."""
     import lorentz.field.encoders as enc
 
-    def unavailable(*args, **kwargs):
-        raise NotImplementedError("bench_floor times the corner gathers")
-
-    enc._sparse_interpolate = unavailable
+    enc.SPARSE_PRODUCT = False
 
 
 def main(argv=None) -> int:

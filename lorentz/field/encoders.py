@@ -84,6 +84,11 @@ class GridCNN(nn.Module):
         return self.net(grid.unsqueeze(0)).squeeze(0)
 
 
+# points without gradient go through one CSR product on the CPU (``_sparse_interpolate``); False: the
+# 2^d corner gathers always (a benchmark that must time what a dispatch mode counts sets it)
+SPARSE_PRODUCT = True
+
+
 def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> torch.Tensor:
     """n-linear interpolation (bi-, tri-, quadrilinear, …) of fmap: (C, N_0, …, N_{d−1}) at
     points x: (..., d) in [lo, hi]^d (clamped to the box) → features (..., C) in fmap's dtype.
@@ -102,7 +107,7 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
     strides = [1] * d
     for a in range(d - 2, -1, -1):
         strides[a] = strides[a + 1] * N[a + 1]
-    if not frac.requires_grad and fmap.device.type == "cpu":
+    if SPARSE_PRODUCT and not frac.requires_grad and fmap.device.type == "cpu":
         try:
             return _sparse_interpolate(fmap, i0, frac, N, strides).reshape(*batch, C)
         except (RuntimeError, NotImplementedError):  # a tensor subclass or dispatch mode without CSR

@@ -59,20 +59,23 @@ from robotics.manipulator6d.scene import VOXELS, WORKSPACE_BOX, SphereScene, res
 READOUT_LINKS = ((1, (0.25, 0.5, 0.75, 1.0)), (2, (0.25, 0.5, 0.75, 1.0)), (3, (0.5, 1.0)), (5, (1.0,)))
 
 
+def _on_links(origins: torch.Tensor) -> torch.Tensor:
+    """The readout points' combination of frame origins (..., dof+1, 3) → (..., P, 3); linear, so it
+    also takes the origins' derivatives to the points'."""
+    return torch.cat([link_points(origins, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
+
+
 def arm_points(q: torch.Tensor) -> torch.Tensor:
     """The readout points (..., P, 3) of configurations q (..., 6), in q's dtype."""
-    o = PAPER_ARM.origins(q)
-    return torch.cat([link_points(o, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
+    return _on_links(PAPER_ARM.origins(q))
 
 
 def arm_point_jacobians(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """(readout points (..., P, 3), their Jacobians ∂p/∂q (..., P, 3, 6)), analytically: a point
     o_k + f (o_{k+1} − o_k) has the same combination of the origins' Jacobians."""
     o, dO = PAPER_ARM.origin_jacobians(q)
-    dO = dO.movedim(-1, -3)  # (..., 6, dof+1, 3): one set of origin derivatives per joint
-    J = torch.cat([link_points(dO, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)  # (..., 6, P, 3)
-    p = torch.cat([link_points(o, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
-    return p, J.movedim(-3, -1)
+    J = _on_links(dO.movedim(-1, -3))  # (..., 6, P, 3): the origins' derivatives joint by joint
+    return _on_links(o), J.movedim(-3, -1)
 
 
 READOUT_POINTS = sum(len(fr) for _, fr in READOUT_LINKS)
