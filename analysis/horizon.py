@@ -81,6 +81,8 @@ from typing import Any
 
 import numpy as np
 
+from lorentz.train.files import to_jsonable
+
 from analysis.checks import (CEILING_TOL, SIGNATURE_MARGIN, TIME_SHARE, clamp_check, cross_terms, separation_check,
                      signature_check, symmetry_check)
 from analysis.curvature import field_invariants
@@ -99,23 +101,19 @@ DEFAULTS = dict(resolution=None, slices=5, times=None, chunk=32768, device="cpu"
                 save_field=None)
 
 
-def jsonable(x: Any) -> Any:
-    """numpy → Python; NaN/inf → None; drops keys starting with '_'."""
+def _public(x: Any) -> Any:
+    """x without the keys that start with '_' (internal surface data), at every depth."""
     if isinstance(x, dict):
-        return {str(k): jsonable(v) for k, v in x.items() if not str(k).startswith("_")}
+        return {k: _public(v) for k, v in x.items() if not str(k).startswith("_")}
     if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return jsonable(x.tolist())
-    if isinstance(x, (np.bool_, bool)):
-        return bool(x)
-    if isinstance(x, (np.integer, int)):
-        return int(x)
-    if isinstance(x, (np.floating, float)):
-        return float(x) if math.isfinite(x) else None
-    if isinstance(x, os.PathLike):
-        return os.fspath(x)
+        return [_public(v) for v in x]
     return x
+
+
+def jsonable(x: Any) -> Any:
+    """The result as plain JSON values (``lorentz.train.files.to_jsonable``: numpy → Python, NaN/inf →
+    None), keys starting with '_' dropped."""
+    return to_jsonable(_public(x))
 
 
 def _within_budget(axes: tuple, opts: dict) -> None:
