@@ -20,8 +20,8 @@ the README documents every key with its definition):
   grid                {shape [N_0..], dimension d, spacing h, times [..], r_max, points, resolution}
   verdict             the field's verdict (``analysis.verdicts``): black_hole | rotating_black_hole |
                       charged_black_hole | distorted_black_hole | dynamical_black_hole | white_hole |
-                      cosmological_horizon | black_hole_and_cosmological_horizon | shell_flip | g_tt_flip |
-                      no_horizon | inverted_horizon | inverted_shell | g_tt_positive_everywhere |
+                      cosmological_horizon | black_hole_and_cosmological_horizon | unresolved_horizon |
+                      shell_flip | ergoregion | g_tt_patch | g_tt_flip | no_horizon | inverted_horizon | inverted_shell | g_tt_positive_everywhere |
                       multiple_crossings | degenerate | time_dependent
   verdict_over_time   the verdict of the median-over-time field
   horizons            median radii (about the centre, ascending) of the counted horizon surfaces of
@@ -30,9 +30,11 @@ the README documents every key with its definition):
                        null_surface (joined by + when both find it), condition, r_median, r_min, r_max,
                        area (length in 2+1; null where the chart is singular on it), centre, residual_max,
                        converged, resolution, resolved, bifurcate, orientation, inside_sign, outside_sign,
-                       g_tt_min, g_tt_max}] (outermost first; marginal or unresolved ones do not count)
+                       g_tt_min, g_tt_max, null surfaces: g_tt_deficit, g_tt_consistent}] (outermost first;
+                       marginal, unresolved or unconverged ones, and null ones with G_tt < 0, do not count)
   static_limit, static_limit_surfaces   radii of the G_tt = 0 surfaces; [{r_median, r_min, r_max, inside_sign}]
   g_tt_signs          signs of G_tt from the centre outwards (the pattern behind shell_flip, g_tt_flip, …)
+  g_tt_negative_rays  share of the rays from the centre with G_tt < 0 all along (ergoregion, g_tt_patch)
   centre, centre_method   the structure's centre on the median-over-time field and how it was found
   black_hole_horizon  an outermost future-trapped (black-hole) horizon on every slice
   genuine_horizon, genuine_reason   the paper's claim (verdict black_hole on every slice, no signature
@@ -46,7 +48,7 @@ the README documents every key with its definition):
                        signs, sign_changes, tolerance, crossings [{r, inside_sign, bracket}]} (about the origin)
   per_slice           [{t, centre, centre_method, twist {twist, twist_median, twist_p95, axis}, verdict,
                        horizons, horizon_surfaces, black_hole_horizon, static_limit, static_limit_surfaces,
-                       g_tt_signs, g_tt_center, g_tt_far, g_tt_profile {signs, crossings, touches, …}}]
+                       g_tt_signs, g_tt_negative_rays, g_tt_center, g_tt_far, g_tt_profile {signs, crossings, touches, …}}]
   static              {is_stationary, is_static (stationary and twist-free), tolerance, max_local_change,
                        local_change_p99, horizon_spread, centre_drift, twist, twist_tolerance, twist_per_slice,
                        rotating, rotation_axis, time_derivative, geometry, separation {paths, fresh, frozen_t0,

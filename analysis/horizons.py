@@ -25,7 +25,10 @@ surface reports ``resolution`` = max h·|∂g|_F/|g|_F on it (of g^{ij} for null
 metric changes by more than half its size across one cell and the surface is not trusted (it does
 not count towards a verdict) — unless the geometry is read from the live field (a checkpoint),
 which is exact where evaluated.  ``g_tt_min``/``g_tt_max`` on the surface: a time-independent null
-surface has ∂_t tangent to it, so G_tt ≥ 0 there (∂_t cannot be timelike on a null surface).  The area (length in 2+1) is measured with the interpolated spatial
+surface has ∂_t tangent to it, so G_tt ≥ 0 there (∂_t cannot be timelike on a null surface).  A null
+surface's ``g_tt_deficit`` is the largest −G_tt/(h·|∇G_tt|) on it — how many grid spacings of radial
+displacement it would take to reach G_tt ≥ 0; above ``CONVERGED_MAX`` (``g_tt_consistent`` false) the
+surface contradicts its own definition and does not count.  The area (length in 2+1) is measured with the interpolated spatial
 metric; it is None where that disagrees with the inverse of the interpolated inverse metric by
 more than 5% (a chart singular on the surface, e.g. static coordinates).
 
@@ -226,7 +229,12 @@ def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> 
         fp = fine.points(found["a"])
         area = induced_area(fp.y, fp.n, lambda y: geom.at(y).g[:, 1:, 1:])
     g_tt = pg.g[:, 0, 0]
-    return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c, "area": area,
+    extra = {}
+    if method == "null_surface":  # ∂_t is tangent to a time-independent null surface: G_tt ≥ 0 on it
+        slope = np.linalg.norm(pg.dg[:, 1:, 0, 0], axis=-1)
+        deficit = np.maximum(-g_tt, 0.0) / np.maximum(geom.h * slope, np.finfo(float).tiny)
+        extra = {"g_tt_deficit": float(deficit.max()), "g_tt_consistent": bool(deficit.max() <= CONVERGED_MAX)}
+    return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c, "area": area, **extra,
             "residual_max": found["residual_max"], "residual_p90": found["residual_p90"],
             "converged": found["residual_p90"] <= CONVERGED and found["residual_max"] <= CONVERGED_MAX,
             "resolution": resolution, "resolved": bool(getattr(geom, "exact", False) or resolution <= RESOLVED),

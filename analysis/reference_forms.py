@@ -33,6 +33,12 @@ def _btz_f(s):
     return s["r"]**2 / s["l"] ** 2 - s["M"]
 
 
+def _btz_charged_f(s):  # Martínez–Teitelboim–Zanelli, the log's scale r₀ = ℓ
+    import sympy as sp
+
+    return s["r"]**2 / s["l"] ** 2 - s["M"] - s["Q"] ** 2 / 2 * sp.log(s["r"] / s["l"])
+
+
 def _sch_f(s):
     return 1 - 2 * s["M"] / s["r"]
 
@@ -63,6 +69,10 @@ SPHERICAL_FORMS: dict[str, Form] = {f.name: f for f in [
          lambda s: _static(_btz_f(s))),
     Form("btz-ef", 3, ("M", "l"), (("M", 0.25), ("l", 1.0)), "BTZ, ingoing Eddington–Finkelstein coordinates",
          lambda s: (-_btz_f(s), 1, 0)),
+    Form("btz-charged", 3, ("M", "Q", "l"), (("M", 0.41), ("Q", 0.68), ("l", 1.0)),
+         "charged BTZ, static coordinates", lambda s: _static(_btz_charged_f(s))),
+    Form("btz-charged-ef", 3, ("M", "Q", "l"), (("M", 0.41), ("Q", 0.68), ("l", 1.0)),
+         "charged BTZ, ingoing Eddington–Finkelstein coordinates", lambda s: (-_btz_charged_f(s), 1, 0)),
     Form("schwarzschild", 4, ("M",), (("M", 0.15),), "Schwarzschild, static coordinates",
          lambda s: _static(_sch_f(s))),
     Form("schwarzschild-pg", 4, ("M",), (("M", 0.15),), "Schwarzschild, Painlevé–Gullstrand coordinates",

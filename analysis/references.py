@@ -17,6 +17,8 @@ A = −1 + H, B = H, C = 1 + H, i.e. G = η + H l⊗l with l = (1, x̂)):
   name                        d  A               B              C                 parameters
   btz                         3  −(r²/ℓ² − M)    0              1/(r²/ℓ² − M)     M, l
   btz-ef                      3  −(r²/ℓ² − M)    1              0                 M, l  (ingoing Eddington–Finkelstein)
+  btz-charged                 3  −f, f = r²/ℓ² − M − (Q²/2) ln(r/ℓ)   0   1/f     M, Q, l
+  btz-charged-ef              3  −f              1              0                 M, Q, l  (ingoing EF)
   schwarzschild               4  −(1 − 2M/r)     0              1/(1 − 2M/r)      M
   schwarzschild-pg            4  −(1 − 2M/r)     √(2M/r)        1                 M     (Painlevé–Gullstrand)
   schwarzschild-ks            4  H = 2M/r (Kerr–Schild, ingoing)                  M
@@ -33,6 +35,9 @@ g^{rr} = A/(AC − B²)), the roots of G_tt, G_tt at the centre (the limit r →
 not finite), the Ricci scalar R and the Kretschmann scalar K = R_abcd R^abcd.  Known values:
 BTZ r_h = ℓ√M, g_tt(0) = M, R = −6/ℓ², K = 12/ℓ⁴; Schwarzschild r_s = 2M, R = 0, K = 48M²/r⁶
 in every form; Reissner–Nordström r± = M ± √(M² − Q²), K = 48M²/r⁶ − 96MQ²/r⁷ + 56Q⁴/r⁸;
+charged BTZ (ℓ = 1) r± = exp(−2M/Q² − W_k(−(4/Q²) e^{−4M/Q²})/2) (Lambert W, k = −1 outer, 0 inner;
+two horizons while f at its minimum r = Qℓ/2 is negative), R = −6/ℓ² + Q²/(2r²),
+K = f''² + 2f'²/r² = 12/ℓ⁴ − 2Q²/(ℓ²r²) + 3Q⁴/(4r⁴);
 de Sitter r = ℓ, R = 12/ℓ², K = 24/ℓ⁴ (d = 4; 6/ℓ², 12/ℓ⁴ for d = 3); Schwarzschild–de Sitter
 R = 12/ℓ², K = 48M²/r⁶ + 24/ℓ⁴.
 
@@ -88,10 +93,15 @@ class Derivation:
 
 
 def _positive_roots(expr: sp.Expr) -> tuple[sp.Expr, ...]:
+    """Candidate roots in r of the numerator (``Reference._positive`` keeps the real positive ones).
+    sympy's solve gives the principal branch of a Lambert W only (a log in f, charged BTZ): the
+    W_{−1} branch is added beside it."""
     num = sp.numer(sp.together(expr))
     if not num.has(r_sym):
         return ()
-    return tuple(sorted(sp.solve(num, r_sym), key=sp.default_sort_key))
+    roots = list(sp.solve(num, r_sym))
+    roots += [e.replace(sp.LambertW, lambda x, k=0: sp.LambertW(x, -1)) for e in roots if e.has(sp.LambertW)]
+    return tuple(sorted(roots, key=sp.default_sort_key))
 
 
 @lru_cache(maxsize=None)
@@ -191,10 +201,30 @@ class Reference(NamedForm):
         """The real positive values of the root expressions that are roots of ``what`` itself: a
         root of the numerator that a cancelled factor of r put there (r → 0 of r·f, e.g. SdS at
         M = 0) leaves |what| at the scale of its neighbours, not 1e-8 of it."""
-        vals = [v for v in (self._num(h) for h in exprs) if v is not None and v > 0]
+        nums = [self._num(h) for h in exprs]
+        vals = [v for v in nums if v is not None and v > 0]
         with np.errstate(divide="ignore", invalid="ignore"):
             f = lambda r: np.abs(self._radial(what, np.asarray([r, r / 2, 2 * r])))  # noqa: E731
+            if any(self._undefined(h) for h in exprs):  # a closed form singular at these values (Q = 0 in a
+                vals += self._scanned_roots(what)        # Lambert W): its limit, by bracketing the function
             return _distinct([v for v in vals if (a := f(v))[0] <= 1e-8 * max(1.0, a[1], a[2])])
+
+    def _undefined(self, e: sp.Expr) -> bool:
+        """Whether the expression has no finite value at these parameters (e.g. 1/Q² at Q = 0)."""
+        v = e.subs(self._subs())
+        return bool(v.has(sp.zoo, sp.nan, sp.oo, -sp.oo))
+
+    def _scanned_roots(self, what: str) -> list[float]:
+        """Sign changes of ``what`` on a geometric grid of r ∈ [1e-6, 1e3], refined by brentq."""
+        from scipy.optimize import brentq
+
+        r = np.geomspace(1e-6, 1e3, 6001)
+        v = self._radial(what, r)
+        out = []
+        for k in np.flatnonzero(np.isfinite(v[:-1]) & np.isfinite(v[1:]) & (np.sign(v[:-1]) * np.sign(v[1:]) < 0)):
+            out.append(float(brentq(lambda x: float(self._radial(what, np.asarray(x))), r[k], r[k + 1], xtol=1e-15,
+                                    rtol=4 * np.finfo(float).eps)))
+        return out
 
     def horizons(self) -> list[float]:
         """The distinct real positive roots of g^{rr} at these parameters, ascending."""

@@ -23,7 +23,8 @@ is ∂r = (r x, r y, (r² + a²) z / r) / Σ.
   (q(r₊) = −a²r₊²(1 − n_z²) ≤ 0 ≤ q(2M)); equal to r₊ at the poles, √(4M² + a²) (BL r = 2M)
   on the equator.  |a| = M: one degenerate horizon r = M; |a| > M: no horizon, and the
   ergoregion is a torus about the ring singularity, not a surface about the centre, so the
-  truth lists none.  Verdict rotating_black_hole (black_hole for a = 0, no_horizon for |a| > M).
+  truth lists none.  Verdict rotating_black_hole (black_hole for a = 0, ergoregion for |a| > M:
+  ∂_t spacelike in a region that encloses neither a horizon nor the centre).
   R = 0, K = 48M² Re (r + i a c)^{−6} = 48M²(r⁶ − 15a²r⁴c² + 15a⁴r²c⁴ − a⁶c⁶)/(r² + a²c²)⁶.
 
 btz-rotating (M, J, l), ingoing: ds² = (M − r²/ℓ²) dv² + 2 dv dr − J dv dφ + r² dφ² with t = v,
@@ -188,8 +189,10 @@ def ergosurface_radius(n: np.ndarray, M: float, a: float) -> np.ndarray:
 
 def kerr_truth(M: float, a: float) -> dict:
     a = abs(a)
-    if a > M or M == 0:
+    if M == 0:
         return {"horizons": [], "static_limit": [], "verdict": "no_horizon"}
+    if a > M:  # a naked ring singularity; G_tt > 0 on a torus about it (no surface about the centre)
+        return {"horizons": [], "static_limit": [], "verdict": "ergoregion"}
     root = np.sqrt(M * M - a * a)
     r_p, r_m = M + root, M - root
     horizons = [spheroid(r_p, a, kind="black_hole", **({"degenerate": True} if root == 0 else {}))]

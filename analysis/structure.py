@@ -63,7 +63,13 @@ def ball_radius(axes: tuple[np.ndarray, ...], centre: np.ndarray) -> float:
 
 def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre: np.ndarray,
                           count: int | None = None, tol: float | None = None, g_tt_at=None, order: int = 3) -> dict:
-    """{surfaces [{r_median, r_min, r_max, inside_sign}], signs (centre outwards), rays_agreeing}.
+    """{surfaces [{r_median, r_min, r_max, inside_sign}], signs (centre outwards), rays_agreeing,
+    rays_negative}.
+
+    signs: the commonest sign pattern of G_tt along rays from ``centre`` among the rays with the
+    commonest number of crossings (``rays_agreeing``: their share); ``rays_negative``: the share of rays
+    on which G_tt < 0 throughout — above zero where a G_tt > 0 region does not enclose the centre (the
+    ergoregion of super-extremal Kerr, a torus about its ring).
 
     g_tt_at: spatial points (P, D) → G_tt (P,) evaluated exactly (a live field: a learned G_tt
     steeper than the grid would make a spline ring into spurious sign changes); otherwise G_tt
@@ -76,7 +82,7 @@ def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre
     rmax = ball_radius(axes, centre) - 0.5 * h
     radii = np.arange(0.0, max(rmax, 0.0) + 1e-12, 0.25 * h)
     if len(radii) < 2:
-        return {"surfaces": [], "signs": [], "rays_agreeing": 0.0}
+        return {"surfaces": [], "signs": [], "rays_agreeing": 0.0, "rays_negative": 0.0}
     pts = (centre[None, None] + radii[None, :, None] * n[:, None]).reshape(-1, D)
     f = (g_tt_at(pts) if g_tt_at is not None else Interpolant(g_tt[None], axes, order)(pts)[:, 0]).reshape(
         len(n), len(radii))
@@ -102,4 +108,6 @@ def static_limit_surfaces(g_tt: np.ndarray, axes: tuple[np.ndarray, ...], centre
         rs = np.array([c[j] for c, s in agree])
         surfaces.append({"r_median": float(np.median(rs)), "r_min": float(rs.min()), "r_max": float(rs.max()),
                          "inside_sign": pattern[j] if j < len(pattern) else 0})
-    return {"surfaces": surfaces, "signs": list(pattern), "rays_agreeing": float(len(agree) / len(rays))}
+    negative = sum(1 for _, t in rays if 1 not in t)
+    return {"surfaces": surfaces, "signs": list(pattern), "rays_agreeing": float(len(agree) / len(rays)),
+            "rays_negative": float(negative / len(rays))}

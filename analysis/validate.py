@@ -74,13 +74,13 @@ def _median_dt(sf: SampledField, part, rows: int = 8) -> np.ndarray:
 def _public(s: dict) -> dict:
     keep = ("kind", "method", "condition", "r_median", "r_min", "r_max", "area", "centre", "residual_max", "residual_p90",
             "converged", "resolution", "resolved", "bifurcate", "orientation", "inside_sign", "outside_sign",
-            "g_tt_min", "g_tt_max")
+            "g_tt_min", "g_tt_max", "g_tt_deficit", "g_tt_consistent")
     return {k: s[k] for k in keep if k in s} | {"_y": s.get("_y"), "_n": s.get("_n")}
 
 
 def merge(surfaces: list[dict], h: float) -> list[dict]:
     """Trapped and null surfaces at the same place (median radius and centre within h) are one
-    (the reading with the smaller residual is kept); kinds re-read with all of them (a surface trapped outside with a black hole outside it is an
+    (the reading that counts is kept, else the one with the smaller residual); kinds re-read with all of them (a surface trapped outside with a black hole outside it is an
     inner horizon), outermost first."""
     out: list[dict] = []
     for s in sorted(surfaces, key=lambda s: -s["r_median"]):
@@ -89,9 +89,11 @@ def merge(surfaces: list[dict], h: float) -> list[dict]:
         if same:
             o = same[0]
             method = o["method"] if s["method"] in o["method"] else o["method"] + "+" + s["method"]
-            if s["kind"] != "marginal" and (o["kind"] == "marginal" or s["residual_max"] < o["residual_max"]):
+            counts, counted_o = bool(counted([s])), bool(counted([o]))
+            if counts > counted_o or (counts == counted_o and s["kind"] != "marginal"
+                                      and (o["kind"] == "marginal" or s["residual_max"] < o["residual_max"])):
                 o.clear()
-                o.update(s)  # the better converged of the two readings of one surface
+                o.update(s)  # the reading that counts, else the better converged of the two readings
             o["method"] = method
             continue
         out.append(dict(s))
@@ -215,12 +217,13 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     for s in slices:
         surfaces = merge(s["trapped"] + null_m, h)
         sl = s.pop("static_limit_reading")
-        verdict = slice_verdict(surfaces, sl["signs"], rotating, spherical)
+        verdict = slice_verdict(surfaces, sl["signs"], rotating, spherical, sl["rays_negative"], stationary)
         per_slice.append({**{k: v for k, v in s.items() if k != "trapped"}, "verdict": verdict,
                           "horizons": _radii(surfaces), "horizon_surfaces": surfaces,
                           "black_hole_horizon": has_black_hole(surfaces),
                           "static_limit": [x["r_median"] for x in sl["surfaces"]],
-                          "static_limit_surfaces": sl["surfaces"], "g_tt_signs": sl["signs"]})
+                          "static_limit_surfaces": sl["surfaces"], "g_tt_signs": sl["signs"],
+                          "g_tt_negative_rays": sl["rays_negative"]})
     median_surfaces = merge([_public(s) for s in trapped_m] + null_m, h)
     exact_m = getattr(geom_m, "exact", False)  # a stationary live field: its median is any slice, read exactly
     sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m, g_tt_at=geom_m.g_tt_at if exact_m else None,
@@ -235,10 +238,11 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
         arr = np.array(radii)
         spread = (arr.max(0) - arr.min(0)).tolist()
     return {
-        "verdict": verdict, "verdict_over_time": slice_verdict(median_surfaces, sl_m["signs"], rotating, spherical),
+        "verdict": verdict, "verdict_over_time": slice_verdict(median_surfaces, sl_m["signs"], rotating, spherical,
+                                                               sl_m["rays_negative"], stationary),
         "horizons": _radii(median_surfaces), "horizon_surfaces": median_surfaces,
         "static_limit": [x["r_median"] for x in sl_m["surfaces"]], "static_limit_surfaces": sl_m["surfaces"],
-        "g_tt_signs": sl_m["signs"], "centre": centre_m, "centre_method": how or cmethod,
+        "g_tt_signs": sl_m["signs"], "g_tt_negative_rays": sl_m["rays_negative"], "centre": centre_m, "centre_method": how or cmethod,
         "black_hole_horizon": bool(bhs and all(bhs)), "symmetry": sym, "spherical": spherical,
         "per_slice": per_slice,
         "stationarity": {"is_stationary": stationary, "tolerance": stationary_tol, **change,

@@ -1,7 +1,8 @@
 """Verdicts: what a slice and a field are, from their horizons, static limits and symmetries.
 
 Only horizon surfaces that count — kind ≠ marginal, resolved and converged (``analysis.horizons``:
-a residual below half a grid spacing of radial displacement) — decide.
+a residual below half a grid spacing of radial displacement), and for a null surface G_tt ≥ 0 on it
+within that accuracy (``g_tt_consistent``) — decide.
 
 Per slice, from the kinds of its horizon surfaces (trapped surfaces of the slice, and for a
 stationary field its null surfaces):
@@ -20,6 +21,11 @@ stationary field its null surfaces):
       (+, −)     g_tt_flip (G_tt > 0 inside, no horizon)
       (−, +)     inverted_horizon    (+, −, +)  inverted_shell    (+)  g_tt_positive_everywhere
       more       multiple_crossings  none       degenerate (G_tt zero within tolerance)
+  — but where more than 5% of the rays from the centre meet G_tt > 0 and more than 5% never do
+    (G_tt < 0 all along them), the G_tt > 0 region is no shell and no ball about the centre, whatever
+    the commonest pattern: ``ergoregion`` on a stationary
+    field (∂_t spacelike in a region with no horizon: super-extremal Kerr's torus about its ring),
+    ``g_tt_patch`` otherwise
 
 For the field: stationary fields take the verdict of their slices (which agree);
 ``dynamical_black_hole`` when the field is not stationary and every slice has a black-hole horizon
@@ -38,15 +44,19 @@ BLACK_HOLES = ("black_hole", "rotating_black_hole", "charged_black_hole", "disto
 PATTERNS = {(-1,): "no_horizon", (-1, 1, -1): "shell_flip", (1, -1): "g_tt_flip", (-1, 1): "inverted_horizon",
             (1, -1, 1): "inverted_shell", (1,): "g_tt_positive_everywhere", (): "degenerate"}
 VERDICTS = BLACK_HOLES + ("white_hole", "cosmological_horizon", "unresolved_horizon") + tuple(PATTERNS.values()) + (
-    "multiple_crossings", "time_dependent")
+    "ergoregion", "g_tt_patch", "multiple_crossings", "time_dependent")
+OPEN_SHARE = 0.05  # more rays than this with G_tt < 0 throughout: a G_tt > 0 region that is not a closed shell
 
 
 def counted(surfaces: list[dict]) -> list[dict]:
     return [s for s in surfaces if s.get("kind") not in (None, "marginal") and s.get("resolved", True)
-            and s.get("converged", True)]
+            and s.get("converged", True) and s.get("g_tt_consistent", True)]
 
 
-def slice_verdict(surfaces: list[dict], g_tt_signs: list[int], rotating: bool, spherical: bool | None) -> str:
+def slice_verdict(surfaces: list[dict], g_tt_signs: list[int], rotating: bool, spherical: bool | None,
+                  rays_negative: float = 0.0, stationary: bool | None = None) -> str:
+    """The slice's verdict (module docstring); rays_negative: the share of rays from the centre on which
+    G_tt < 0 throughout (``structure.static_limit_surfaces``)."""
     kinds = {s["kind"] for s in counted(surfaces)}
     if "black_hole" in kinds:
         if "cosmological" in kinds:
@@ -64,6 +74,8 @@ def slice_verdict(surfaces: list[dict], g_tt_signs: list[int], rotating: bool, s
         return "cosmological_horizon"
     if any(s.get("kind") not in (None, "marginal") for s in surfaces):
         return "unresolved_horizon"
+    if OPEN_SHARE < rays_negative < 1 - OPEN_SHARE:  # some rays meet G_tt > 0, others never: no shell, no ball
+        return "ergoregion" if stationary else "g_tt_patch"
     return PATTERNS.get(tuple(g_tt_signs), "multiple_crossings")
 
 
@@ -95,6 +107,8 @@ def genuine(verdict: str, slice_verdicts: list[str], violations: int, static_rea
                "white_hole": "a white hole (past-trapped), not a black hole",
                "time_dependent": "the slices are of different kinds (" + ", ".join(sorted(set(slice_verdicts))) + ")",
                "shell_flip": "a G_tt sign shell with no horizon", "g_tt_flip": "G_tt > 0 inside but no horizon",
+               "ergoregion": "∂_t is spacelike in a region that encloses no horizon and not the centre",
+               "g_tt_patch": "G_tt > 0 in a region that encloses no horizon and not the centre",
                "unresolved_horizon": "a horizon candidate the grid does not resolve or the search does not converge"}
         reasons.append(f"the verdict is {verdict}, not black_hole" + (f": {why[verdict]}" if verdict in why else ""))
     elif any(v != "black_hole" for v in slice_verdicts):

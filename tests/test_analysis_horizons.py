@@ -53,9 +53,12 @@ FAMILIES = [
     ("schwarzschild:M=0.15", 32, (0.0,), QUARTER, ()),  # static chart: the null surface
     ("reissner-nordstrom-ks:M=0.4,Q=0.38", 32, (0.0,), QUARTER, ()),  # r₋ = 0.275, r₊ = 0.525
     ("kerr-ks:M=0.25,a=0.1", 32, (0.0,), QUARTER, ("inner",)),  # r₋ = 0.021 lies at the ring singularity
+    ("kerr-ks:M=0.25,a=0.3", 32, (0.0,), QUARTER, ()),  # super-extremal: no horizon, a torus of G_tt > 0
     ("btz-ef:M=0.25,l=1", 64, (0.0,), QUARTER, ()),  # null slices
     ("btz:M=0.25,l=1", 64, (0.0,), QUARTER, ()),
     ("btz-rotating:M=0.5,J=0.4,l=1", 64, (0.0,), QUARTER, ()),
+    ("btz-charged:M=0.41,Q=0.68,l=1", 64, (0.0,), QUARTER, ()),  # r₋ = 0.203, r₊ = 0.500
+    ("btz-charged-ef:M=0.41,Q=0.68,l=1", 64, (0.0,), QUARTER, ()),
     ("de-sitter:l=0.8", 32, (0.0,), QUARTER, ()),
     ("de-sitter-pg:l=0.8", 32, (0.0,), QUARTER, ()),
     ("schwarzschild-de-sitter:M=0.1,l=0.9", 32, (0.0,), QUARTER, ()),
@@ -268,3 +271,57 @@ def test_surface_derivatives_against_finite_differences(D, degree):
     np.testing.assert_allclose(grad(sp.y), sp.dF, atol=1e-8)
     hess = np.stack([(grad(sp.y + e2 * eye[j]) - grad(sp.y - e2 * eye[j])) / (2 * e2) for j in range(D)], -1)
     np.testing.assert_allclose(hess, sp.ddF, atol=2e-4 * np.abs(sp.ddF).max())
+
+
+def rotating_shell(w, res: int = 64) -> SampledField:
+    """A stationary 2+1 field with no horizon and G_tt > 0 on a ring r ≈ 0.5 where w(φ) allows it:
+    G_tt = −1 + 2.5 s w, G_ti = 2 s φ̂_i, G_ij = δ_ij, s = exp(−((r − 0.5)/0.1)²).  det G = G_tt − 4s² < 0
+    everywhere; g^{rr} = 1, so no circle is null, and the slices are flat with a rotating shift
+    (K_rr = K = 0), so θ = 1/r > 0: nothing is trapped."""
+    axes = grid_axes(3, resolution=res, times=[0.0])
+    X, Y = np.meshgrid(axes[1], axes[2], indexing="ij")
+    r, phi = np.hypot(X, Y), np.arctan2(Y, X)
+    s = np.exp(-(((r - 0.5) / 0.1) ** 2))
+    G = np.zeros((1,) + r.shape + (3, 3))
+    G[0, ..., 0, 0] = -1.0 + 2.5 * s * w(phi)
+    G[0, ..., 0, 1], G[0, ..., 0, 2] = -2 * s * np.sin(phi), 2 * s * np.cos(phi)
+    G[0, ..., 1:, 0] = G[0, ..., 0, 1:]
+    G[0, ..., 1, 1] = G[0, ..., 2, 2] = 1.0
+    return SampledField(G, axes, (-1, 1, 1))
+
+
+def test_a_closed_g_tt_shell_is_a_shell_flip_and_an_open_one_an_ergoregion():
+    """A G_tt > 0 ring about the centre with no horizon is the paper's shell flip; the same ring broken
+    open (as super-extremal Kerr's torus misses the poles) encloses nothing: an ergoregion."""
+    closed = analyse_horizons(rotating_shell(lambda phi: np.ones_like(phi)), known_stationary=True)
+    assert closed["verdict"] == "shell_flip" and closed["g_tt_signs"] == [-1, 1, -1]
+    assert closed["g_tt_negative_rays"] == 0.0 and not counted(closed["horizon_surfaces"])
+    assert [x["r_median"] for x in closed["static_limit_surfaces"]] == pytest.approx([0.404, 0.596], abs=0.01)
+    broken = analyse_horizons(rotating_shell(lambda phi: np.clip(1.5 * (1 - np.sin(phi)), 0, 1)), known_stationary=True)
+    # G_tt > 0 only where 2.5 w > 1, i.e. sin φ < 0.733: a C open about φ = π/2 (24% of the angles), whose
+    # centroid (0, −0.18) lies in its hole; the rays from there through the gap never meet G_tt > 0
+    assert broken["verdict"] == "ergoregion" and 0.1 < broken["g_tt_negative_rays"] < 0.3
+    assert broken["centre"] == pytest.approx([0.0, -0.18], abs=0.02)
+    assert not counted(broken["horizon_surfaces"]) and not broken["black_hole_horizon"]
+
+
+def test_a_null_surface_has_g_tt_at_least_zero_on_it(analysed):
+    """∂_t is tangent to a time-independent null surface, so G_tt ≥ 0 on it: 0 on a static horizon
+    (Schwarzschild's static chart), > 0 on Kerr's (inside the ergosurface).  A null surface with G_tt
+    more than 1.5 grid spacings of its slope below 0 contradicts its definition and does not count."""
+    for name, res in (("schwarzschild:M=0.15", 32), ("kerr-ks:M=0.25,a=0.1", 32), ("btz-charged:M=0.41,Q=0.68,l=1", 64)):
+        _, sf, hz = analysed(name, res, (0.0,))
+        nulls = [s for s in counted(hz["horizon_surfaces"]) if "null_surface" in s["method"]]
+        assert nulls, name
+        for s in nulls:
+            assert s["g_tt_consistent"] and s["g_tt_deficit"] <= QUARTER, (name, s["kind"], s["g_tt_deficit"])
+        if name.startswith("kerr"):
+            assert min(s["g_tt_min"] for s in nulls if s["kind"] == "black_hole") > 0
+    from analysis.verdicts import slice_verdict
+    _, _, hz = analysed("btz-charged:M=0.41,Q=0.68,l=1", 64, (0.0,))
+    surfaces = [dict(s) for s in hz["horizon_surfaces"]]
+    assert slice_verdict(surfaces, [1, -1], False, True) == "charged_black_hole"
+    for s in surfaces:
+        if s["kind"] == "inner":
+            s["g_tt_consistent"] = False
+    assert slice_verdict(surfaces, [1, -1], False, True) == "black_hole"

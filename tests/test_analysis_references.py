@@ -54,6 +54,28 @@ def test_reissner_nordstrom_two_horizons():
     assert parse_reference("rn:M=0.2,Q=0.3").horizons() == []  # Q > M: no horizon
 
 
+def test_charged_btz_closed_forms_and_its_q_zero_limit_is_btz():
+    """f = r²/ℓ² − M − (Q²/2) ln(r/ℓ): R = −f'' − 2f'/r = −6/ℓ² + Q²/(2r²), K = f''² + 2f'²/r²; both
+    horizons are roots of f (the Lambert W branches 0 and −1), and Q = 0 is BTZ."""
+    der = derive("btz-charged", 3)
+    assert zero(der.ricci - (-6 / L**2 + Q**2 / (2 * r_sym**2)))
+    assert zero(der.kretschmann - (12 / L**4 - 2 * Q**2 / (L**2 * r_sym**2) + 3 * Q**4 / (4 * r_sym**4)))
+    assert any(h.has(sp.LambertW) for h in der.horizons)
+    ref = parse_reference("btz-charged:M=0.41,Q=0.68,l=1")
+    f = lambda r: r**2 - 0.41 - 0.68**2 / 2 * math.log(r)  # noqa: E731
+    inner, outer = ref.horizons()
+    assert abs(f(inner)) < 1e-14 and abs(f(outer)) < 1e-14 and inner < 0.68 / 2 < outer
+    assert [h["kind"] for h in ref.truth()["horizons"]] == ["inner", "black_hole"]
+    assert ref.truth()["verdict"] == "charged_black_hole"
+    x = np.random.default_rng(3).uniform(-0.9, 0.9, (6, 3))
+    for form in ("btz-charged", "btz-charged-ef"):
+        base = "btz" if form == "btz-charged" else "btz-ef"
+        np.testing.assert_allclose(parse_reference(f"{form}:M=0.3,Q=0,l=0.8").metric(x),
+                                   parse_reference(f"{base}:M=0.3,l=0.8").metric(x), rtol=1e-14, atol=1e-15)
+    assert parse_reference("btz-charged:M=0.3,Q=0,l=0.8").horizons() == pytest.approx([0.8 * math.sqrt(0.3)], rel=1e-14)
+    assert parse_reference("btz-charged:M=0.1,Q=0.9").horizons() == []  # f > 0 at its minimum r = Q/2: no horizon
+
+
 @pytest.mark.parametrize("n", [3, 4])
 def test_minkowski_is_flat(n):
     der = derive("minkowski", n)
@@ -75,6 +97,7 @@ def _embedding(d: int):
 
 
 @pytest.mark.parametrize("form,d,params", [("btz", 3, {M: 0.25, L: 1.0}), ("btz-ef", 3, {M: 0.5, L: 0.8}),
+                                           ("btz-charged", 3, {M: 0.41, Q: 0.68, L: 1.0}),
                                            ("schwarzschild-pg", 4, {M: 0.15}), ("schwarzschild-ks", 4, {M: 0.15}),
                                            ("reissner-nordstrom", 4, {M: 0.3, Q: 0.28}),
                                            ("reissner-nordstrom-ks", 4, {M: 0.3, Q: 0.28}), ("de-sitter-pg", 3, {L: 0.8}),
@@ -126,7 +149,7 @@ def test_numbers_from_parameters():
 
 
 def test_names_aliases_and_defaults():
-    assert set(FORMS) == {"btz", "btz-ef", "btz-rotating", "de-sitter", "de-sitter-pg", "kerr", "kerr-ks", "minkowski",
+    assert set(FORMS) == {"btz", "btz-charged", "btz-charged-ef", "btz-ef", "btz-rotating", "de-sitter", "de-sitter-pg", "kerr", "kerr-ks", "minkowski",
                           "reissner-nordstrom", "reissner-nordstrom-ks", "schwarzschild", "schwarzschild-boosted",
                           "schwarzschild-de-sitter", "schwarzschild-de-sitter-ks", "schwarzschild-isotropic",
                           "schwarzschild-ks", "schwarzschild-pg", "vaidya", "vaidya-ks"}

@@ -193,7 +193,7 @@ def test_kerr_truth_at_the_edges_of_the_family():
     assert [(h["kind"], h.get("degenerate")) for h in ext["horizons"]] == [("black_hole", True)]
     np.testing.assert_allclose(ext["horizons"][0]["radius"](np.array([[0, 0, 1.0]])), 0.2, rtol=1e-15)
     naked = parse_reference("kerr-ks:M=0.1,a=0.2").truth()
-    assert naked == {"horizons": [], "static_limit": [], "verdict": "no_horizon"}
+    assert naked == {"horizons": [], "static_limit": [], "verdict": "ergoregion"}
 
 
 # ---------------------------------------------------------------- BTZ
