@@ -22,6 +22,7 @@ from lorentz.field.encoders import FourierEncoding, GridCNN, mlp, multilinear_in
 from lorentz.geometry.metric import assemble_metric
 from lorentz.geometry.signature import Signature, from_name
 from lorentz.geometry.symexp import cartan_exp
+from lorentz.geometry.symmetry import SYMMETRIES, radial_direction, radial_point, spherical_part
 
 DTYPES = {"float32": torch.float32, "float64": torch.float64}
 
@@ -48,6 +49,9 @@ class FieldConfig:
     mlp_hidden: int = _key(64, "hidden width of the MLP from features ⊕ encoding to H's n(n+1)/2 coefficients")
     mlp_layers: int = _key(3, "linear layers of that MLP")
     frozen_axes: tuple[int, ...] = _key((), "coordinates the field ignores (0: independent of t, a static field)")
+    symmetry: str = _key("none", "none, or spherical about the spatial origin by construction: coefficients read on "
+                         "the ray (t, r, 0, …), H of the form α e_t e_tᵀ + c(e_t x̂ᵀ + x̂ e_tᵀ) + a x̂x̂ᵀ + b(I − x̂x̂ᵀ)",
+                         SYMMETRIES)
     readout: str = _key("grid", "how a point reads the grid (a regime may register its own)",
                         lambda: tuple(sorted(READOUTS)))
     network_dtype: str = _key("float32", "dtype of the CNN and MLP; assembly of G is always float64",
@@ -61,6 +65,11 @@ class FieldConfig:
             raise ValueError(f"network_dtype must be one of {sorted(DTYPES)}")
         if any(not 0 <= a < self.n for a in self.frozen_axes):
             raise ValueError(f"frozen_axes {self.frozen_axes} out of range for n={self.n}")
+        if self.symmetry not in SYMMETRIES:
+            raise ValueError(f"symmetry must be one of {SYMMETRIES}, got {self.symmetry!r}")
+        if self.symmetry == "spherical" and (sum(1 for s in from_name(self.signature, self.n).diagonal if s < 0) > 1
+                                             or self.n < 2):
+            raise ValueError("spherical symmetry needs n >= 2 and at most one time axis")
         if self.readout not in READOUTS:
             raise ValueError(f"unknown readout {self.readout!r}; known: {sorted(READOUTS)}")
         if any(s < 2 for s in self.grid_shape):
@@ -136,8 +145,8 @@ class MetricField(nn.Module):
             g = torch.Generator().manual_seed(cfg.latent_seed)
             scene = torch.randn(cfg.grid_channels, *cfg.grid_shape, generator=g)
         self.register_buffer("scene", scene.to(ndt))
-        time_axes = [i for i, s in enumerate(self.sig.diagonal) if s < 0]
-        self.spatial_axes = [i for i in range(cfg.n) if i not in time_axes]
+        self.time_axes = [i for i, s in enumerate(self.sig.diagonal) if s < 0]
+        self.spatial_axes = [i for i in range(cfg.n) if i not in self.time_axes]
 
     @property
     def network_dtype(self) -> torch.dtype:
@@ -163,7 +172,11 @@ class MetricField(nn.Module):
         if x.shape[-1] != self.cfg.n:
             raise ValueError(f"points must have {self.cfg.n} coordinates, got shape {tuple(x.shape)}")
         x = x.to(torch.float64)
-        H = assemble(self.coefficients(x, fmap), self.cfg.n)
+        if self.cfg.symmetry == "spherical":  # lorentz.geometry.symmetry: H from the ray, turned to x̂
+            H_ray = assemble(self.coefficients(radial_point(x, self.spatial_axes), fmap), self.cfg.n)
+            H = spherical_part(H_ray, radial_direction(x, self.spatial_axes)[1], self.time_axes, self.spatial_axes)
+        else:
+            H = assemble(self.coefficients(x, fmap), self.cfg.n)
         L = self.cfg.clamp.scale(self.spatial_radius(x))
         E, mu, s = cartan_exp(H, L)
         return MetricSample(assemble_metric(E, mu, self.sig), H, mu, L, s)
