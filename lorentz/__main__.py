@@ -1,4 +1,5 @@
-"""python -m lorentz train REGIME --out DIR [--set key=value …] | scan decay|lc --out DIR | config REGIME"""
+"""python -m lorentz train REGIME --out DIR [--set key=value …] | sweep REGIME --out DIR --grid key=v1,v2 --seeds 0-4 |
+scan decay|lc --out DIR | config REGIME"""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ import sys
 import time
 
 from lorentz.cli import (Parser, add_config_arguments, add_json_argument, add_train_arguments, config_file_sets,
-                         config_text, guarded, prepare_config, run_training, summary_lines, train_options, write_summary)
+                         config_text, guarded, run_training, summary_lines, train_options, write_summary)
+from lorentz.sweep.command import add_arguments as add_sweep_arguments
 from lorentz.train.files import require_writable
 from lorentz.train.regime import get_regime, regime_names
 
@@ -20,27 +22,19 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("regime", help="one of: " + ", ".join(regime_names()))
     add_train_arguments(t)
     add_json_argument(t)
+    w = sub.add_parser("sweep", help="train and evaluate a grid of configuration keys × seeds, on local workers or Ray")
+    add_sweep_arguments(w)
     s = sub.add_parser("scan", help="the paper's scans: decay (Table 2, 3D) or lc (Table 3, 4D)")
     s.add_argument("kind", choices=["decay", "lc"], help="decay: Table 2 (btz3d, w × r_tr); lc: Table 3 "
                    "(schwarzschild4d, L_c)")
     s.add_argument("--out", required=True, help="scan directory: one run directory per point and seed, and scan.json")
-    s.add_argument("--seeds", default="0", help="comma-separated seeds, e.g. 0,1,2")
+    s.add_argument("--seeds", default="0", help="training seeds: a list 0,1,2 or a range 0-4")
     s.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     add_config_arguments(s)
     c = sub.add_parser("config", help="print a regime's configuration keys: type, default, choices and meaning")
     c.add_argument("regime", help="one of: " + ", ".join(regime_names()))
     c.add_argument("--json", action="store_true", help="print one JSON object {key: {type, default, choices, help}}")
     return p
-
-
-def _seeds(text: str) -> list[int]:
-    try:
-        seeds = [int(s) for s in text.split(",") if s.strip()]
-    except ValueError:
-        raise ValueError(f"--seeds takes comma-separated integers, got {text!r}") from None
-    if not seeds or min(seeds) < 0:
-        raise ValueError(f"--seeds takes comma-separated integers >= 0, got {text!r}")
-    return seeds
 
 
 def _train(args) -> int:
@@ -79,14 +73,19 @@ def main(argv=None) -> int:
         return 0
     if args.command == "train":
         return _train(args)
-    from lorentz.scan import run_scan, table_lines
+    if args.command == "sweep":
+        from lorentz.sweep.command import run
+
+        return run(args)
+    from lorentz.scan import REGIMES, run_scan, table_lines
+    from lorentz.sweep.grid import build_sweep, parse_seeds
 
     if args.workers < 1:
         raise ValueError("--workers must be at least 1")
-    regime = "btz3d" if args.kind == "decay" else "schwarzschild4d"
-    extra = config_file_sets(args.config, regime) + list(args.sets)
-    prepare_config(regime, extra, None)  # a bad key or value is refused before any worker starts
-    rows = run_scan(args.kind, args.out, _seeds(args.seeds), args.workers, extra)
+    seeds = parse_seeds(args.seeds)
+    extra = config_file_sets(args.config, REGIMES[args.kind]) + list(args.sets)
+    build_sweep(REGIMES[args.kind], [args.kind], seeds, extra)  # a bad key or value is refused before any worker starts
+    rows = run_scan(args.kind, args.out, list(seeds), args.workers, extra)
     print("\n".join(table_lines(args.kind, rows)))
     return 0
 

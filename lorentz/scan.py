@@ -1,31 +1,29 @@
-"""Parameter scans of the paper's tables on local worker processes.
+"""The paper's scans as named grids of the sweep (``lorentz.sweep``), on local worker processes.
 
 * ``decay`` (Table 2, btz3d): w ∈ {0.08, 0.04, 0.02, 0.01} × r_tr ∈ {0.35, 0.20, 0.10}.
 * ``lc`` (Table 3, schwarzschild4d): L_c ∈ {3, 4, 5, 6, 7, 8}.
 
-Each (point, seed) trains in its own process (one torch thread) into OUT/<tag>/ckpt.pt and
-is skipped when that checkpoint is already complete, so an interrupted scan resumes.  After
-training, each checkpoint is judged by the validator (``python -m analysis.horizon --json``,
-run as a separate program) when it is installed; the table sets our numbers beside the
-paper's.
+Each (point, seed) is a sweep task: it trains in its own worker process (one torch thread) into
+OUT/<tag>/ckpt.pt, resuming a half-trained checkpoint, is judged by the validator
+(``python -m analysis.horizon --json``, run as a separate program, when it is installed) and writes
+OUT/<tag>/result.json; a task with a result is skipped, so an interrupted scan resumes.  Besides the
+sweep's OUT/results.jsonl and OUT/report.html, OUT/scan.json keeps the rows of the table, which sets
+our numbers beside the paper's.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import multiprocessing as mp
 import os
-import subprocess
-import sys
-from dataclasses import dataclass
-from importlib.util import find_spec
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from tqdm import tqdm
-
-from lorentz.spacetime.paper import PAPER_DECAY, PAPER_LC
+from lorentz.spacetime.paper import paper_row
+from lorentz.sweep.engine import run_sweep
+from lorentz.sweep.grid import build_sweep
 from lorentz.train.files import write_json
+
+REGIMES = {"decay": "btz3d", "lc": "schwarzschild4d"}
 
 
 @dataclass(frozen=True)
@@ -36,46 +34,20 @@ class Job:
     paper: tuple
 
 
+def _jobs(kind: str, seeds: list[int]) -> list[Job]:
+    sweep, tasks, configs = build_sweep(REGIMES[kind], [kind], tuple(seeds))
+    return [Job(sweep.regime, t.tag, tuple(f"{k}={v}" for k, v in t.point) + (f"seed={t.seed}",),
+                tuple(paper_row(sweep.regime, asdict(c.field.clamp))[1] or ())) for t, c in zip(tasks, configs)]
+
+
 def decay_jobs(seeds: list[int]) -> list[Job]:
-    return [Job("btz3d", f"w{w}_rtr{r}_s{s}", (f"w={w}", f"r_tr={r}", f"seed={s}"), PAPER_DECAY[(w, r)])
-            for (w, r) in PAPER_DECAY for s in seeds]
+    """The tasks of Table 2 (the named grid ``decay``), point by point, seeds innermost."""
+    return _jobs("decay", seeds)
 
 
 def lc_jobs(seeds: list[int]) -> list[Job]:
-    return [Job("schwarzschild4d", f"Lc{lc}_s{s}", (f"L_c={lc}", f"seed={s}"), PAPER_LC[lc])
-            for lc in PAPER_LC for s in seeds]
-
-
-def _work(args) -> tuple[str, dict]:
-    job, out, extra = args
-    import torch
-
-    torch.set_num_threads(1)
-    from lorentz.train.checkpoint import read_checkpoint
-    from lorentz.cli import run_training
-
-    ckpt = Path(out) / job.tag / "ckpt.pt"
-    if ckpt.exists():
-        data = read_checkpoint(ckpt)
-        if data.get("complete"):
-            return job.tag, data["history"][-1]
-    state, _ = run_training(job.regime, ckpt.parent, list(job.sets) + list(extra), resume=ckpt.exists(), quiet=True,
-                            options={"rerun": False, "report": False})
-    return job.tag, state.history[-1]
-
-
-def validate(ckpt: Path) -> dict | None:
-    """Verdict of the validator, run as its own program; None when it is not installed."""
-    if find_spec("analysis") is None or find_spec("analysis.horizon") is None:
-        return None
-    res = subprocess.run([sys.executable, "-m", "analysis.horizon", str(ckpt), "--json", "-"],
-                         capture_output=True, text=True)
-    if res.returncode not in (0, 1):
-        return {"verdict": "error: " + (res.stderr.strip().splitlines() or ["?"])[-1]}
-    try:
-        return json.loads(res.stdout)
-    except json.JSONDecodeError:
-        return {"verdict": "error: unreadable validator output"}
+    """The tasks of Table 3 (the named grid ``lc``), point by point, seeds innermost."""
+    return _jobs("lc", seeds)
 
 
 def _num(v, fmt="{:.4g}") -> str:
@@ -84,22 +56,24 @@ def _num(v, fmt="{:.4g}") -> str:
     return fmt.format(v)
 
 
-def run_scan(kind: str, out: str | os.PathLike, seeds: list[int], workers: int, extra: list[str]) -> list[dict]:
+def run_scan(kind: str, out: str | os.PathLike, seeds: list[int], workers: int, extra: list) -> list[dict]:
+    """Run the scan's jobs (``decay_jobs`` / ``lc_jobs``) as a sweep on ``workers`` local processes,
+    with ``extra`` assignments (--config entries, --set texts) on every job; write OUT/scan.json and
+    return its rows {tag, sets, paper, final (the training summary), validator}."""
     jobs = decay_jobs(seeds) if kind == "decay" else lc_jobs(seeds)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    ctx = mp.get_context("spawn")
-    results: dict[str, dict] = {}
-    with ctx.Pool(max(1, workers)) as pool:
-        it = pool.imap_unordered(_work, [(j, str(out), tuple(extra)) for j in jobs])
-        for tag, last in tqdm(it, total=len(jobs), desc=f"scan {kind}"):
-            results[tag] = last
+    sweep, tasks, configs = build_sweep(REGIMES[kind], [kind], tuple(seeds), list(extra), None, out)
+    wanted = {j.tag for j in jobs}
+    chosen = [(t, c) for t, c in zip(tasks, configs) if t.tag in wanted]
+    res = run_sweep(sweep, [t for t, _ in chosen], [c for _, c in chosen], out, "local", workers)
+    lines = {ln["tag"]: ln for ln in res["lines"]}
     rows = []
-    for j in tqdm(jobs, desc="validate"):
-        last = results[j.tag]
-        v = validate(out / j.tag / "ckpt.pt")
-        rows.append({"tag": j.tag, "sets": list(j.sets), "paper": list(j.paper), "final": last, "validator": v})
-    write_json(out / "scan.json", {"kind": kind, "rows": rows})
+    for j in jobs:
+        ln = lines[j.tag]
+        if ln["status"] != "done":
+            raise ValueError(f"scan {kind}: {j.tag} did not finish ({ln['error']}); run the scan again to resume it")
+        rows.append({"tag": j.tag, "sets": list(j.sets), "paper": list(j.paper), "final": ln["metrics"],
+                     "validator": (ln["evaluation"] or {}).get("validator")})
+    write_json(Path(out) / "scan.json", {"kind": kind, "rows": rows})
     return rows
 
 

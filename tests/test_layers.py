@@ -5,7 +5,8 @@
     drawing    lorentz.viz                                          imports the engine
     analysis   analysis.*                                           imports the engine, regimes, drawing
     commands   modules run as programs (a ``__main__`` block or ``__main__.py``), the command-line
-               plumbing ``lorentz.cli`` and the scan command ``lorentz.scan``: only commands import them.
+               plumbing ``lorentz.cli``, the scan command ``lorentz.scan`` and the sweep command
+               ``lorentz.sweep.*``: only commands import them.
 
 No cycles; a regime imports no other regime (robotics.common is shared by both robot regimes).
 """
@@ -65,7 +66,7 @@ GRAPH = _graph()
 
 
 def _is_command(name: str) -> bool:
-    if name.endswith("__main__") or name in ("lorentz.cli", "lorentz.scan"):
+    if name.endswith("__main__") or name in ("lorentz.cli", "lorentz.scan") or _within(name, ("lorentz.sweep",)):
         return True
     tree = ast.parse(MODULES[name].read_text())
     return any(isinstance(n, ast.If) and isinstance(n.test, ast.Compare) and isinstance(n.test.left, ast.Name)

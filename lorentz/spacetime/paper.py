@@ -21,13 +21,24 @@ PAPER_LC = {3.0: (-282, None, 21), 4.0: (-124, None, 50), 5.0: (-2337, None, 96)
 @dataclass(frozen=True)
 class PaperTable:
     """One of the paper's scan tables: the regime it ran, the clamp values all its rows share, the
-    clamp keys that index its rows, and the rows."""
+    clamp keys that index its rows, the rows, and the names of a row's values (``columns``)."""
 
     name: str
     regime: str
     fixed: dict
     keys: tuple[str, ...]
     rows: dict
+    columns: tuple[str, ...] = ()
+
+    def values(self, key: str) -> list:
+        """The values clamp key ``key`` takes over the rows, in the rows' order, each once."""
+        i = self.keys.index(key)
+        out: list = []
+        for row in self.rows:
+            v = row[i] if len(self.keys) > 1 else row
+            if v not in out:
+                out.append(v)
+        return out
 
     def row(self, regime: str, clamp: dict):
         """The paper's values for a run of ``regime`` with ``clamp`` (a dict), or None."""
@@ -37,8 +48,10 @@ class PaperTable:
         return self.rows.get(key if len(key) > 1 else key[0])
 
 
-TABLES = (PaperTable("decay", "btz3d", {"L_c": 6.0, "L_f": 0.5}, ("w", "r_tr"), PAPER_DECAY),
-          PaperTable("lc", "schwarzschild4d", {"w": 0.01, "r_tr": 0.2, "L_f": 0.5}, ("L_c",), PAPER_LC))
+TABLES = (PaperTable("decay", "btz3d", {"L_c": 6.0, "L_f": 0.5}, ("w", "r_tr"), PAPER_DECAY,
+                     ("G_tt(0)", "separation", "r_h", "black hole")),
+          PaperTable("lc", "schwarzschild4d", {"w": 0.01, "r_tr": 0.2, "L_f": 0.5}, ("L_c",), PAPER_LC,
+                     ("G_tt(0)", "r_h", "separation")))
 
 
 def paper_row(regime: str, clamp: dict) -> tuple[str | None, tuple | None]:

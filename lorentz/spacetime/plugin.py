@@ -8,7 +8,9 @@ from lorentz.train.regime import Regime
 
 _CODE = "lorentz.spacetime.regime:"
 _PARTS = dict(config_cls=_CODE + "SpacetimeRun", make_task=_CODE + "SpacetimeTask", make_field=_CODE + "spacetime_field",
-              recorders=("lorentz.spacetime.recorder:recorder_factory",), report="lorentz.viz.report:write_report")
+              recorders=("lorentz.spacetime.recorder:recorder_factory",), report="lorentz.viz.report:write_report",
+              evaluate="lorentz.spacetime.evaluate:evaluate",
+              evaluate_options="lorentz.spacetime.evaluate:evaluation_options")
 
 BTZ3D = Regime("btz3d", default=_CODE + "btz3d", summary="3D Lorentzian, BTZ-like horizon", **_PARTS)
 SCHWARZSCHILD4D = Regime("schwarzschild4d", default=_CODE + "schwarzschild4d",

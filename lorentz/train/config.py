@@ -183,6 +183,20 @@ def _resolve(cfg: Any, key: str) -> tuple[str, ...]:
     raise ConfigError(f"ambiguous key {key!r}: use one of " + ", ".join(".".join(m) for m in matches))
 
 
+def resolve_key(cfg: Any, key: str) -> str:
+    """The dotted path (``field.clamp.w``) that ``key`` (a dotted path or a unique leaf name) names in
+    ``cfg``; ConfigError, quoting close names, for an unknown or ambiguous key."""
+    return ".".join(_resolve(cfg, key))
+
+
+def leaf_value(cfg: Any, dotted: str) -> Any:
+    """The value of the leaf at the dotted path ``dotted`` of ``cfg``."""
+    obj = cfg
+    for name in dotted.split("."):
+        obj = getattr(obj, name)
+    return obj
+
+
 def _replace_path(cfg: Any, path: tuple[str, ...], value: Any) -> Any:
     if len(path) == 1:
         return dataclasses.replace(cfg, **{path[0]: value})

@@ -78,6 +78,14 @@ class Regime:
     program: the command that trains it (``python -m <program> train <name>``).
     recorders: ``"module:factory"``; factory(out_dir, cfg, options) → Observer | None (Rerun).
     report: ``"module:function"``; function(out_dir, ckpt, options) → Path | None, after training.
+    evaluate: ``"module:function"``; function(out_dir, ckpt, options) → dict, the JSON-able judgement of
+    a trained run that a sweep records (``lorentz.sweep``): the validator for the spacetime regimes,
+    the zero-shot suite for the robot ones.  Keys the sweep reads: ``metrics`` {name: number} (summed
+    up per cell with an interval), ``verdicts`` {name: str | bool} (counted per cell), ``seconds``
+    {name: float} (timings, kept apart from the results); anything else is kept as it is.
+    evaluate_options: ``"module:function"``; function({key: text}) → dict, the evaluation's options
+    (``sweep --eval key=value``) checked and normalised before any task starts (ValueError, one line,
+    for a bad one); the result is what ``evaluate`` gets as ``options``.
     scene_option: ``"module:function"`` translating ``--scene VALUE`` into the config's ``scene``.
     run_sets: ``--set`` values that depend on the run directory, formatted with ``out``
     (e.g. ``"paths.pool_dir={out}/pools"``).
@@ -93,6 +101,8 @@ class Regime:
     program: str = "lorentz"
     recorders: tuple[str, ...] = ()
     report: str | None = None
+    evaluate: str | None = None
+    evaluate_options: str | None = None
     scene_option: str | None = None
     run_sets: tuple[str, ...] = ()
     commands: tuple[Command, ...] = ()
@@ -100,7 +110,8 @@ class Regime:
     def __post_init__(self) -> None:
         if not self.name or not self.name.isidentifier():
             raise ValueError(f"a regime name must be an identifier, got {self.name!r}")
-        for ref in self.recorders + tuple(r for r in (self.report, self.scene_option) if r):
+        for ref in self.recorders + tuple(r for r in (self.report, self.evaluate, self.evaluate_options,
+                                                        self.scene_option) if r):
             if not _is_ref(ref):
                 raise ValueError(f"regime {self.name}: {ref!r} is not of the form 'module:attribute'")
         for key in LAZY_FIELDS:

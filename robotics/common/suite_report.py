@@ -222,3 +222,72 @@ def _reproduce(spec: SuiteSpec, host, args) -> int:
                           train_seconds=train_s, command=args.command_line)
     spec.print_result(result, out, train_s)
     return 0
+
+
+# --- the suite as a sweep's evaluation (``Regime.evaluate`` / ``Regime.evaluate_options``) -------
+
+class _OptionParser:
+    """argparse for ``sweep --eval key=value`` options: a bad one is a ValueError, not an exit."""
+
+    @staticmethod
+    def build(spec: SuiteSpec):
+        import argparse
+
+        class P(argparse.ArgumentParser):
+            def error(self, message):  # type: ignore[override]
+                raise ValueError(f"--eval: {message}")
+
+        p = P(prog="--eval", add_help=False)
+        add_suite_arguments(p, spec, out=False)
+        return p
+
+
+def _argv(spec: SuiteSpec, options: dict[str, str]) -> list[str]:
+    """``{key: text}`` as the suite command's arguments: key → --key (underscores as dashes); a flag
+    (an option without a value, e.g. no_figures) takes true/false."""
+    p = _OptionParser.build(spec)
+    flags = {a.dest for a in p._actions if a.nargs == 0}
+    argv: list[str] = []
+    for key, text in options.items():
+        dest = key.replace("-", "_")
+        if dest in flags:
+            if text.strip().lower() not in ("1", "true", "yes", "on", "0", "false", "no", "off"):
+                raise ValueError(f"--eval {key}={text}: a switch, give true or false")
+            argv += [f"--{dest.replace('_', '-')}"] if text.strip().lower() in ("1", "true", "yes", "on") else []
+        else:
+            argv += [f"--{dest.replace('_', '-')}", text]
+    return argv
+
+
+def sweep_options(spec: SuiteSpec, options: dict[str, str]) -> dict:
+    """``sweep --eval`` options for ``spec``'s suite (the suite command's options by name, e.g.
+    levels=L1,L2 counts=3,3 suite_seed=1 no_figures=false), checked by the suite's own parser and
+    option builder; returns them as given ({key: text}), since they are plain text for the task."""
+    argv = _argv(spec, options)
+    args = _OptionParser.build(spec).parse_args(argv)
+    suite_options(spec, args)  # validates levels, counts and the regime's own options
+    return dict(options)
+
+
+def sweep_evaluate(spec: SuiteSpec, out_dir, ckpt, options: dict) -> dict:
+    """Run ``spec``'s suite on ``ckpt`` into OUT_DIR/suite (suite.json and its tables; figures only
+    with no_figures=false), options as ``sweep_options`` returns them (default: the suite command's
+    defaults, no figures).  Returns {"suite": {table (per level and All, timing statistics left out),
+    rows [{level, index, pass, separation}]}, "metrics": {suite.pass_rate, suite.median_separation,
+    suite.strong_separation} (over all scenes), "seconds": the suite's timings}."""
+    from robotics.common.suites import TABLE1, aggregate
+
+    options = {"no_figures": "true", **options}
+    args = _OptionParser.build(spec).parse_args(_argv(spec, options))
+    opts = suite_options(spec, args)
+    result = suite_report(spec, ckpt, Path(out_dir) / "suite", opts, figures=not args.no_figures, quiet=True)
+    stats = [s for s in spec.stats(result["options"]) if not s.key.endswith(("_ms", "_seconds"))]
+    levels = [lv for lv in opts.levels_used()]
+    table = aggregate(result["rows"], levels, stats)
+    every = table["All"]
+    names = dict(zip(("suite.pass_rate", "suite.median_separation", "suite.strong_separation"),
+                     (s.label for s in TABLE1)))
+    rows = [{"level": r["level"], "index": r["index"], "pass": bool(r["pass"]), "separation": r.get("separation")}
+            for r in result["rows"]]
+    return {"suite": {"format": result["format"], "options": result["options"], "table": table, "rows": rows},
+            "metrics": {k: every[label] for k, label in names.items()}, "seconds": result["seconds"]}

@@ -11,7 +11,8 @@ _CODE = "robotics.manipulator6d.regime:"
 MANIPULATOR6D = Regime(
     "manipulator6d", _CODE + "Manipulator6DRun", _CODE + "manipulator6d", _CODE + "Manipulator6DTask",
     _CODE + "make_field", "6D Riemannian joint space of a 6-DOF arm, zero-shot sphere avoidance from one scene",
-    program="robotics",
+    program="robotics", evaluate="robotics.manipulator6d.reproduce:evaluate",
+    evaluate_options="robotics.manipulator6d.reproduce:evaluation_options",
     recorders=("robotics.common.recorder:recorder_factory", "robotics.manipulator6d.recorder:recorder_factory"),
     report="robotics.manipulator6d.recorder:write_report", scene_option=_CODE + "scene_spec",
     run_sets=("paths.pool_dir={out}/pools",),

@@ -101,3 +101,13 @@ def add_suite_command(p, host=None) -> None:
 def add_reproduce_command(p, host) -> None:
     """The reproduce6d command's arguments (``Command`` reproduce6d of ``robotics.manipulator6d.plugin``)."""
     wiring.add_reproduce_command(p, SUITE, host)
+
+
+def evaluate(out_dir, ckpt, options: dict) -> dict:
+    """The 6D suite as a sweep's evaluation (``Regime.evaluate`` of manipulator6d; ``wiring.sweep_evaluate``)."""
+    return wiring.sweep_evaluate(SUITE, out_dir, ckpt, options)
+
+
+def evaluation_options(options: dict) -> dict:
+    """``sweep --eval`` options of the 6D suite, checked (``wiring.sweep_options``)."""
+    return wiring.sweep_options(SUITE, options)

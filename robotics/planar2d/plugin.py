@@ -11,7 +11,9 @@ _CODE = "robotics.planar2d.regime:"
 PLANAR2D = Regime(
     "planar2d", _CODE + "Planar2DRun", _CODE + "planar2d", _CODE + "Planar2DTask", _CODE + "make_field",
     "2D Riemannian, zero-shot obstacle avoidance from one scene",
-    program="robotics", recorders=("robotics.common.recorder:recorder_factory",),
+    program="robotics", evaluate="robotics.planar2d.reproduce:evaluate",
+    evaluate_options="robotics.planar2d.reproduce:evaluation_options",
+    recorders=("robotics.common.recorder:recorder_factory",),
     report="lorentz.viz.report:write_report", scene_option="robotics.planar2d.scene:scene_spec",
     commands=(Command("plan2d", "plan a path on a trained planar field (no obstacle knowledge)",
                       "robotics.planar2d.plan:add_arguments"),

@@ -102,3 +102,13 @@ def add_suite_command(p, host=None) -> None:
 def add_reproduce_command(p, host) -> None:
     """The reproduce2d command's arguments (``Command`` reproduce2d of ``robotics.planar2d.plugin``)."""
     wiring.add_reproduce_command(p, SUITE, host)
+
+
+def evaluate(out_dir, ckpt, options: dict) -> dict:
+    """The planar suite as a sweep's evaluation (``Regime.evaluate`` of planar2d; ``wiring.sweep_evaluate``)."""
+    return wiring.sweep_evaluate(SUITE, out_dir, ckpt, options)
+
+
+def evaluation_options(options: dict) -> dict:
+    """``sweep --eval`` options of the planar suite, checked (``wiring.sweep_options``)."""
+    return wiring.sweep_options(SUITE, options)
