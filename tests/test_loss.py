@@ -45,3 +45,38 @@ def test_loss_formula():
     pos = torch.tensor([1.0, 3.0], dtype=torch.float64)
     neg = torch.tensor([10.0, 20.0, 30.0], dtype=torch.float64)
     assert math.isclose(float(causal_contrastive_loss(pos, neg)), 2.0 / (20.0 + 0.1) + 0.001 * 2.0, rel_tol=1e-15)
+
+
+def test_log_ratio_and_hinge_formulas():
+    from lorentz.train.loss import LOSSES, hinge_loss, log_ratio_loss
+
+    pos = torch.tensor([1.0, 3.0], dtype=torch.float64)
+    neg = torch.tensor([10.0, 20.0, 30.0], dtype=torch.float64)
+    assert math.isclose(float(log_ratio_loss(pos, neg)), math.log(2.1) - math.log(20.1) + 0.002, rel_tol=1e-15)
+    # hinge: max(0, log 2 + log(p + .1) − log(n + .1)) over the 6 pairs; only (3, 5) is inside the margin
+    near = torch.tensor([5.0, 20.0, 30.0], dtype=torch.float64)
+    want = (math.log(2) + math.log(3.1) - math.log(5.1)) / 6
+    assert math.isclose(float(hinge_loss(pos, near)), want + 0.002, rel_tol=1e-14)
+    far = torch.tensor([100.0, 200.0], dtype=torch.float64)  # separated by more than the margin: only the anchor
+    assert math.isclose(float(hinge_loss(pos, far)), 0.002, rel_tol=1e-15)
+    assert set(LOSSES) == {"ratio", "log_ratio", "hinge"}
+
+
+def test_every_loss_pushes_the_sets_apart():
+    """The gradient of each loss raises the negatives' costs and lowers the positives' (equal costs)."""
+    from lorentz.train.loss import LOSSES
+
+    for name, loss in LOSSES.items():
+        pos = torch.full((4,), 2.0, dtype=torch.float64, requires_grad=True)
+        neg = torch.full((5,), 2.0, dtype=torch.float64, requires_grad=True)
+        loss(pos, neg).backward()
+        assert (pos.grad > 0).all() and (neg.grad < 0).all(), name
+
+
+def test_an_unknown_loss_is_refused():
+    import pytest
+
+    from lorentz.train.loop import TrainConfig
+
+    with pytest.raises(ValueError, match="loss must be one of"):
+        TrainConfig(loss="triplet")

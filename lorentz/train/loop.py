@@ -24,7 +24,7 @@ import torch
 
 from lorentz.field.metric_field import MetricField
 from lorentz.train.config import setting
-from lorentz.train.loss import causal_contrastive_loss
+from lorentz.train.loss import LOSSES
 from lorentz.geometry.cost import midpoints_and_steps, path_costs, segment_costs, separation
 
 
@@ -40,6 +40,8 @@ class TrainConfig:
     checkpoint_every: int = setting(25, "write OUT/ckpt.pt every this many epochs (and at the end)")
     eval_every: int = setting(10, "held-out evaluation and probes every this many epochs (and at the last)")
     device: str = setting("auto", "auto (CUDA when present), cpu, cuda or cuda:K; --device sets it too")
+    loss: str = setting("ratio", "the contrastive loss on path costs: the paper's ratio, its log, or a pairwise hinge "
+                        "(lorentz.train.loss)", tuple(LOSSES))
 
     def __post_init__(self) -> None:
         if not 1 <= self.epochs <= MAX_EPOCHS:
@@ -52,6 +54,8 @@ class TrainConfig:
             raise ValueError("seed must be >= 0")
         if self.checkpoint_every < 1 or self.eval_every < 1:
             raise ValueError("checkpoint_every and eval_every must be >= 1")
+        if self.loss not in LOSSES:
+            raise ValueError(f"loss must be one of {sorted(LOSSES)}, got {self.loss!r}")
         if self.device not in ("auto", "cpu", "cuda") and not self.device.startswith("cuda:"):
             raise ValueError("device must be auto, cpu or cuda[:k]")
 
@@ -174,7 +178,7 @@ def train(state: TrainState, task: Task, observers: list[Observer] = ()) -> Trai
         pos, neg = pos.to(state.device), neg.to(state.device)
         fmap = field.encode(scene)
         cp, cn = batch_costs(field, fmap, pos, neg)
-        loss = causal_contrastive_loss(cp, cn)
+        loss = LOSSES[tc.loss](cp, cn)
         if not torch.isfinite(loss):
             raise FloatingPointError(f"loss is not finite at epoch {epoch}")
         opt.zero_grad(set_to_none=True)
