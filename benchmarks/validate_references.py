@@ -28,7 +28,8 @@ from analysis.verdicts import counted  # noqa: E402
 
 FAMILIES = ["schwarzschild:M=0.15", "schwarzschild-pg:M=0.15", "schwarzschild-ks:M=0.15", "schwarzschild-isotropic:M=0.6",
             "reissner-nordstrom:M=0.4,Q=0.38", "reissner-nordstrom-ks:M=0.4,Q=0.38", "kerr-ks:M=0.25,a=0.1",
-            "kerr:M=0.25,a=0.1", "btz:M=0.25,l=1", "btz-ef:M=0.25,l=1", "btz-rotating:M=0.5,J=0.4,l=1",
+            "kerr-ks:M=0.25,a=0.3", "kerr:M=0.25,a=0.1", "btz:M=0.25,l=1", "btz-ef:M=0.25,l=1",
+            "btz-rotating:M=0.5,J=0.4,l=1", "btz-charged:M=0.41,Q=0.68,l=1", "btz-charged-ef:M=0.41,Q=0.68,l=1",
             "de-sitter:l=0.8", "de-sitter-pg:l=0.8", "schwarzschild-de-sitter:M=0.1,l=0.9",
             "schwarzschild-de-sitter-ks:M=0.1,l=0.9", "vaidya:M0=0.15,M1=0.2", "vaidya-ks:M0=0.15,M1=0.2",
             "schwarzschild-boosted:M=0.15,v=0.3", "minkowski:n=4"]

@@ -11,7 +11,8 @@ prints markdown to stdout.  Standalone: Python standard library only (json for t
 Conventions (analysis/verdicts.py, analysis/horizons.py, analysis/validate.py of the version that
 wrote the JSONs):
 * a surface *counts* when kind != "marginal", resolved and converged (analysis.verdicts.counted from
-  commit f2adbc4 on; before it converged was not required);
+  commit f2adbc4 on; before it converged was not required), and a null surface when G_tt ≥ 0 on it
+  within its accuracy (``g_tt_consistent``, from commit 58f0bac on);
 * field-level ``horizon_surfaces`` belong to the median-over-time field (null surfaces are searched
   only when the field is stationary and are merged into every slice); per-slice ones to each slice;
 * static limit: the per-slice reading uses the live G_tt of the checkpoint; the field-level one is
@@ -41,7 +42,7 @@ COINCIDE = 1.0  # a static-limit surface and a horizon coincide within this many
 
 def counted(surfaces):
     return [s for s in surfaces or [] if s.get("kind") not in (None, "marginal") and s.get("resolved", True)
-            and s.get("converged", True)]
+            and s.get("converged", True) and s.get("g_tt_consistent", True)]
 
 
 def f(x, nd=3):
@@ -77,6 +78,8 @@ def surf(s, extra=False):
         out += f", res {f(s.get('residual_max'), 2)}"
         if "null_surface" in s["method"] and s.get("g_tt_min") is not None:
             out += f", G_tt {f(s['g_tt_min'], 2)}…{f(s['g_tt_max'], 2)}"
+            if s.get("g_tt_consistent") is False:
+                out += f", G_tt < 0 by {f(s.get('g_tt_deficit'), 2)} h"
         if s.get("resolution") is not None and s["resolution"] > 0.5:
             out += f", resolution {f(s['resolution'], 2)}"
         if not s.get("converged", True):
