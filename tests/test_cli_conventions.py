@@ -52,7 +52,8 @@ def _imported_by(*argv: str) -> set[str]:
 
 @pytest.mark.parametrize("argv", [("robotics", "--help"), ("robotics", "suite", "--help"),
                                   ("robotics", "plan6d", "--help"), ("lorentz", "--help"),
-                                  ("lorentz", "train", "--help"), ("analysis.horizon", "--help"),
+                                  ("lorentz", "train", "--help"), ("lorentz", "sweep", "--help"),
+                                  ("analysis.horizon", "--help"),
                                   ("analysis.report", "--help")], ids=" ".join)
 def test_help_imports_no_heavy_library(argv):
     assert {m.split(".")[0] for m in _imported_by(*argv)} & set(HEAVY) == set()
