@@ -34,7 +34,8 @@ def validate(ckpt: str | os.PathLike, args: tuple[str, ...] = (), cwd: str | os.
     """The validator's JSON verdict on checkpoint ``ckpt`` (``python -m analysis.horizon CKPT --json -
     ARGS``, run as its own program, in ``cwd`` when given, so a relative ``ckpt`` keeps the JSON free of
     the run's absolute place); None when the validator is not installed; ``{"verdict": "error: …"}``
-    when it refuses the checkpoint or prints something unreadable."""
+    when it refuses the checkpoint or prints something unreadable; RuntimeError when a signal stopped it
+    (so a sweep task fails, and runs again, instead of keeping a verdict that was never made)."""
     where = _validator_path()
     if where is None:
         return None
@@ -43,6 +44,8 @@ def validate(ckpt: str | os.PathLike, args: tuple[str, ...] = (), cwd: str | os.
     env["PYTHONPATH"] = os.pathsep.join([where] + ([env["PYTHONPATH"]] if env.get("PYTHONPATH") else []))
     res = subprocess.run([sys.executable, "-m", "analysis.horizon", str(ckpt), "--json", "-", *args],
                          capture_output=True, text=True, cwd=cwd, env=env)
+    if res.returncode < 0:  # killed (Ctrl-C in the terminal, SIGKILL): no verdict, and not a refusal either
+        raise RuntimeError(f"the validator was stopped by signal {-res.returncode}")
     if res.returncode not in (0, 1):
         return {"verdict": "error: " + (res.stderr.strip().splitlines() or ["?"])[-1]}
     try:

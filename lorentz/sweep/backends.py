@@ -65,7 +65,8 @@ class LocalBackend:
 
     def _start(self) -> tuple:
         here, there = self.ctx.Pipe(duplex=True)
-        p = self.ctx.Process(target=_worker, args=(there,), daemon=True)
+        # not daemonic: a task may start processes of its own (the 6D regime makes its path pools in a pool)
+        p = self.ctx.Process(target=_worker, args=(there,), daemon=False)
         p.start()
         there.close()
         return p, here
