@@ -125,3 +125,84 @@ def paired_segment_costs(metric, paths_in, paths_out) -> tuple[np.ndarray, np.nd
         scale = torch.einsum("...i,...ij,...j->...", d_in.abs(), G_in.abs(), d_in.abs())
         tol = 2.0**10 * torch.finfo(torch.float64).eps * scale / c_in  # c_in = sqrt(|q| + ε)
     return c_in.numpy(), c_out.numpy(), tol.numpy()
+
+
+def pairing_check(field, fmap, n: int, path_cfg, paths: int = 256, seed: int = 0) -> dict:
+    """Statement 2 on a learned field: the separation mean(out)/mean(in) of paired fresh worldlines
+    (one seed for both sets: outgoing p = ingoing p with its spatial track reversed) under the field
+    frozen at t = 0, G(0, x) (its static part; the field itself when it is static), and under that
+    field with its cross terms b = G_ti edited: all removed (the theorem: exactly 1), only the radial
+    part b·r̂ kept, only the tangential part b − (b·r̂)r̂ kept.  field: a MetricField, fmap its feature
+    map, path_cfg the run's PathConfig.  Returns {paths, frozen, no_cross, radial_only, tangential_only,
+    no_cross_pair_gap (max relative |c_out − c_in| per pair without cross terms)}."""
+    import torch
+
+    from lorentz.geometry.cost import path_costs
+    from lorentz.spacetime.paths import ingoing_paths, outgoing_paths
+
+    pin = ingoing_paths(paths, n, path_cfg, torch.Generator().manual_seed(seed))
+    pout = outgoing_paths(paths, n, path_cfg, torch.Generator().manual_seed(seed))
+
+    def metric(keep: str):
+        def G_of(x):
+            x = x.clone()
+            x[..., 0] = 0.0
+            G = field(x, fmap).clone()
+            if keep == "all":
+                return G
+            b = G[..., 0, 1:]
+            rhat = x[..., 1:] / x[..., 1:].norm(dim=-1, keepdim=True).clamp_min(1e-300)
+            radial = (b * rhat).sum(-1, keepdim=True) * rhat
+            b = {"none": torch.zeros_like(b), "radial": radial, "tangential": b - radial}[keep]
+            G[..., 0, 1:] = b
+            G[..., 1:, 0] = b
+            return G
+        return G_of
+
+    out = {"paths": paths}
+    with torch.no_grad():
+        for key, keep in (("frozen", "all"), ("no_cross", "none"), ("radial_only", "radial"),
+                          ("tangential_only", "tangential")):
+            c_in, c_out = path_costs(metric(keep), pin), path_costs(metric(keep), pout)
+            out[key] = float(c_out.mean() / c_in.mean())
+            if keep == "none":
+                out["no_cross_pair_gap"] = float(((c_out - c_in).abs() / c_in).max())
+    return out
+
+
+def least_cross_term(n: int, L: float, trace_floor: float | None = 0.0, starts: int = 40, seed: int = 0) -> dict:
+    """Numerically, the least |b| at a G_tt = 0 point over all H̃ with eigenvalues in [−L, L] (and tr H̃ ≥
+    trace_floor: the project's t_0 > 0 makes tr H̃ > 0, so |det G| > 1; None: no trace condition).
+    SLSQP from ``starts`` random frames and spectra; H̃ = Q diag(μ) Qᵀ, Q = expm(skew).  Returns
+    {n, L, b_min, mu (at the minimum), det_G, G (n × n), kappa_bound (3+2√2)e^{−2L}}."""
+    from scipy.linalg import expm
+    from scipy.optimize import minimize
+
+    eta = np.diag([-1.0] + [1.0] * (n - 1))
+    iu = np.triu_indices(n, 1)
+
+    def parts(p):
+        A = np.zeros((n, n))
+        A[iu] = p[n:]
+        Q = expm(A - A.T)
+        mu = L * np.tanh(p[:n])
+        E = (Q * np.exp(mu)) @ Q.T
+        return E @ eta @ E, mu
+
+    rng = np.random.default_rng(seed)
+    best = None
+    cons = [{"type": "eq", "fun": lambda p: parts(p)[0][0, 0]}]
+    if trace_floor is not None:
+        cons.append({"type": "ineq", "fun": lambda p: parts(p)[1].sum() - trace_floor})
+    for _ in range(starts):
+        p0 = rng.normal(size=n + len(iu[0])) * 1.5
+        r = minimize(lambda p: np.log(np.sum(parts(p)[0][0, 1:] ** 2)), p0, constraints=cons, method="SLSQP",
+                     options={"maxiter": 500, "ftol": 1e-13})
+        G, mu = parts(r.x)
+        ok = abs(G[0, 0]) < 1e-9 * np.abs(G).max() and (trace_floor is None or mu.sum() >= trace_floor - 1e-9)
+        if ok and (best is None or r.fun < best[0]):
+            best = (r.fun, mu, G)
+    if best is None:
+        return {"n": n, "L": L, "b_min": None}
+    return {"n": n, "L": float(L), "b_min": float(np.exp(best[0] / 2)), "mu": best[1].tolist(),
+            "det_G": float(np.exp(2 * best[1].sum())), "G": best[2].tolist(), "kappa_bound": KAPPA * math.exp(-2 * L)}

@@ -338,3 +338,14 @@ def test_clamp_radius_is_where_the_clamp_reaches_asinh_1():
     r = clamp_radius(c)
     assert abs(float(c.scale(torch.tensor(r, dtype=torch.float64))) - MIN_CLAMP) < 1e-12
     assert clamp_radius(ClampConfig(L_c=0.8, L_f=0.5)) is None and clamp_radius(ClampConfig(kind="uniform")) is None
+
+
+def test_pairing_check_on_a_field_with_cross_terms():
+    """pairing_check: with G_ti removed the paired separation is exactly 1; with them (the same static
+    field) it is not."""
+    from analysis.theorems import pairing_check
+
+    field, fmap = learned_like_field(3, seed=3, block=False)
+    out = pairing_check(field, fmap, 3, PathConfig(), paths=200)
+    assert abs(out["no_cross"] - 1.0) < 1e-12 and out["no_cross_pair_gap"] < 1e-9
+    assert abs(out["frozen"] - 1.0) > 1e-3
