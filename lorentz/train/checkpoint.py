@@ -11,8 +11,11 @@ Format (a dict, loadable with ``torch.load(weights_only=True)``):
   history  list of per-epoch metric dicts
   complete True once epoch == config.train.epochs
   software {"lorentz": …, "torch": …}
-  digest   SHA-256 of the model and optimizer tensors (dtype, shape and bytes, in key order):
-           loading recomputes it, so a damaged weight is refused (version 1 files have none)
+  task     only when the task keeps a state (``TrainState.task_state``, ``lorentz.train.loop``): a
+           dict of tensors and plain values, restored on resume
+  digest   SHA-256 of the model and optimizer tensors (dtype, shape and bytes, in key order), and of
+           the task state when there is one: loading recomputes it, so a damaged weight is refused
+           (version 1 files have none)
 The file is written to a temporary name beside the target and renamed into place, so a
 killed run never leaves a half-written checkpoint.
 """
@@ -64,6 +67,14 @@ def tensor_digest(obj: Any) -> str:
     return h.hexdigest()
 
 
+def _digested(data: dict) -> dict:
+    """The parts of a checkpoint dict its digest covers: model, optimizer and (when present) task."""
+    out = {"model": data["model"], "optimizer": data.get("optimizer")}
+    if "task" in data:  # files without a task state keep the digest they always had
+        out["task"] = data["task"]
+    return out
+
+
 def save_checkpoint(state: TrainState, path: str | os.PathLike) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -79,7 +90,9 @@ def save_checkpoint(state: TrainState, path: str | os.PathLike) -> Path:
         "complete": state.epoch >= state.cfg.train.epochs,
         "software": {"lorentz": __version__, "torch": str(torch.__version__)},
     }
-    payload["digest"] = tensor_digest({"model": payload["model"], "optimizer": payload["optimizer"]})
+    if state.task_state is not None:
+        payload["task"] = state.task_state
+    payload["digest"] = tensor_digest(_digested(payload))
     return atomic_write(path, lambda fh: torch.save(payload, fh))
 
 
@@ -106,7 +119,7 @@ def read_checkpoint(path: str | os.PathLike) -> dict:
     if wrong or not isinstance(data["epoch"], int) or isinstance(data["epoch"], bool) or data["epoch"] < 0:
         raise CheckpointError(f"{path} is damaged: {', '.join(wrong) or 'epoch'} has the wrong type")
     if data["version"] >= 2:
-        got = tensor_digest({"model": data["model"], "optimizer": data.get("optimizer")})
+        got = tensor_digest(_digested(data))
         if got != data["digest"]:
             raise CheckpointError(f"{path} is damaged: its tensors do not match the digest written with them")
     return data
@@ -161,6 +174,10 @@ def resume_state(path: str | os.PathLike, device: torch.device, cfg: Any | None 
         state.optimizer.load_state_dict(data["optimizer"])
     state.epoch = int(data["epoch"])
     state.history = list(data["history"])
+    if data.get("task") is not None:
+        if not isinstance(data["task"], dict):
+            raise CheckpointError(f"{path} is damaged: its task state is not a dict")
+        state.task_state = data["task"]
     return state
 
 

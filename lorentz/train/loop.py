@@ -10,6 +10,15 @@ Rerun, checkpoint writer, …), which the command line attaches.
 Determinism: the weights are initialised from ``train.seed`` and epoch e draws its batch
 from a generator seeded by (seed, e), so a resumed run continues exactly as an
 uninterrupted one would (on CPU).
+
+Tasks that change while training.  A task may define ``on_epoch(epoch, field)``: the loop calls
+it after every epoch's step (and evaluation), with the field in eval mode and no gradient, and
+merges the dict of numbers it returns (or nothing, for None) into that epoch's metrics.  Such a
+task keeps what it changed in ``state_dict()`` (a dict of tensors and plain values, or None for
+nothing to keep), which the loop puts in ``TrainState.task_state`` after every epoch, so the
+checkpoint carries it; ``train`` hands a restored ``task_state`` back to ``load_state_dict``
+before the first epoch, so a resumed run continues as the uninterrupted one.  The engine knows
+nothing of what the task keeps.
 """
 
 from __future__ import annotations
@@ -69,7 +78,9 @@ def resolve_device(name: str) -> torch.device:
 
 
 class Task(Protocol):
-    """Where the paths come from.  Paths are (P, K+1, n) float64 tensors."""
+    """Where the paths come from.  Paths are (P, K+1, n) float64 tensors.  Optional, for tasks
+    that change while training (module docstring): ``on_epoch(epoch, field) -> dict | None``,
+    ``state_dict() -> dict | None`` and ``load_state_dict(dict)``."""
 
     def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]: ...
 
@@ -143,6 +154,7 @@ class TrainState:
     epoch: int = 0  # epochs completed
     history: list[dict] = dc_field(default_factory=list)
     device: torch.device = torch.device("cpu")
+    task_state: dict | None = None  # the task's ``state_dict()`` after the last epoch (None: it keeps nothing)
 
 
 class Observer:
@@ -168,6 +180,11 @@ def train(state: TrainState, task: Task, observers: list[Observer] = ()) -> Trai
     scene = task.scene()
     if scene is not None:
         scene = scene.to(state.device)
+    if state.task_state is not None:  # a resumed run: the task continues from what it kept
+        if not hasattr(task, "load_state_dict"):
+            raise ValueError("the checkpoint holds a task state but this task cannot load one")
+        task.load_state_dict(state.task_state)
+    on_epoch = getattr(task, "on_epoch", None)
     for ob in observers:
         ob.on_start(state)
     while state.epoch < tc.epochs:
@@ -198,6 +215,12 @@ def train(state: TrainState, task: Task, observers: list[Observer] = ()) -> Trai
             field.eval()
             with torch.no_grad():
                 metrics.update(task.evaluate(field, field.encode(scene)))
+        if on_epoch is not None:
+            field.eval()
+            with torch.no_grad():
+                metrics.update(on_epoch(epoch, field) or {})
+        if hasattr(task, "state_dict"):
+            state.task_state = task.state_dict()
         state.epoch = epoch
         state.history.append(metrics)
         for ob in observers:
