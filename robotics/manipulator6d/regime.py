@@ -27,8 +27,10 @@ cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect
 planned for moving links inflated by c, so they keep a distance ≥ c from the spheres (negatives and
 labels unchanged; c = 0, the default, is the paper); with ``paths.perturbed_negatives`` = f > 0 a
 share f of the training negatives are positives bent until they collide (``robotics.manipulator6d.paths``; the
-held-out pools stay as in the paper, so ``separation`` compares across runs); 80 and 160 drawn
-per epoch without replacement;
+held-out pools stay as in the paper, so ``separation`` compares across runs); with
+``paths.mine_every`` = k > 0 the planner's own colliding plans on training-scene queries are added
+to the negatives every k epochs (``robotics.manipulator6d.mining``; 0, the default, is the paper);
+80 and 160 drawn per epoch without replacement;
 ``evaluate`` reports held-out costs and ``separation`` (mean negative / mean positive cost).
 """
 
@@ -46,10 +48,12 @@ from lorentz.geometry.clamp import ClampConfig
 from lorentz.field.encoders import FourierEncoding, multilinear_interpolate
 from lorentz.field.metric_field import FieldConfig, MetricField, register_readout
 from lorentz.train.config import setting
-from lorentz.train.loop import PooledTask, TrainConfig
+from lorentz.train.loop import PooledTask, TrainConfig, draw_from_pools
 
 from robotics.common.pools import PoolConfig
 from robotics.manipulator6d.collision import ArmCollision
+from robotics.manipulator6d.mining import mine_failures, mining_queries
+from robotics.manipulator6d.plan import PlanConfig
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
 from robotics.manipulator6d.pullback import PullbackField, PullbackReadout
@@ -138,6 +142,16 @@ class ArmPathConfig(PoolConfig):
                                               "collide (0: the paper)")
     perturb_sigma: float = setting(0.3, "displacement scale of those bent negatives, rad")
     pool_dir: str = setting("", "cache directory for the pools (\"\": no cache); training with --scene sets OUT/pools")
+    # the planner's own failures as negatives (robotics.manipulator6d.mining); 0 = off, the paper
+    mine_every: int = setting(0, "every this many epochs, plan training-scene queries with the current metric and "
+                                 "add the colliding plans to the negatives (0: off, the paper)")
+    mine_queries: int = setting(32, "training-scene queries planned in each mining round (ends of training positives "
+                                      "whose straight segment collides)")
+    mine_max: int = setting(2000, "mined negatives kept at most (the newest)")
+    mine_share: float = setting(0.25, "share of each negative batch drawn from the mined negatives (all of them "
+                                      "while they are fewer; 0: they join the pool and are drawn as any other)")
+    mine_refine: bool = setting(True, "mine with the suite's planner, refinement included (false: the via "
+                                      "candidates alone, a few times faster)")
 
     def __post_init__(self):
         super().__post_init__()
@@ -153,6 +167,12 @@ class ArmPathConfig(PoolConfig):
             raise ValueError("clearance must be in [0, 1)")
         if not 0.0 <= self.perturbed_negatives <= 1.0 or self.perturb_sigma <= 0:
             raise ValueError("perturbed_negatives must be in [0, 1] and perturb_sigma > 0")
+        if self.mine_every < 0:
+            raise ValueError("mine_every must be >= 0 (0: no mining)")
+        if self.mine_queries < 1 or self.mine_max < 1:
+            raise ValueError("mine_queries and mine_max must be >= 1")
+        if not 0.0 <= self.mine_share <= 1.0:
+            raise ValueError("mine_share must be in [0, 1]")
 
 
 @dataclass(frozen=True)
@@ -263,3 +283,63 @@ class Manipulator6DTask(PooledTask):
         self.eval_pos, self.eval_neg, self.eval_info = build_pools(cfg, "eval", pc.eval_pos, pc.eval_neg)
         self.grid = scene_grid(self.scene_obj, cfg.field)
         self.batch_sizes = (pc.batch_pos, pc.batch_neg)
+        # the planner's failures (paths.mine_every > 0): (M, K+1, 6), the newest mine_max, oldest first
+        self.mined = torch.zeros((0, pc.points, 6), dtype=torch.float64)
+
+    @property
+    def mining(self) -> bool:
+        return self.cfg.paths.mine_every > 0
+
+    def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+        """Positives (batch_pos, K+1, 6) and negatives (batch_neg, K+1, 6), without replacement.
+        Without mined negatives, the paper's draw (``PooledTask.batch``), generator use included.
+        With them: mine_share = s > 0 takes m = min(round(s·batch_neg), M) negatives from the M
+        mined and batch_neg − m from the pool; s = 0 draws from the pool and the mined together."""
+        if not len(self.mined):
+            return super().batch(gen)
+        n_pos, n_neg = self.batch_sizes
+        share = self.cfg.paths.mine_share
+        if share == 0:
+            return draw_from_pools(self.pool_pos, torch.cat([self.pool_neg, self.mined]), n_pos, n_neg, gen)
+        m = min(round(share * n_neg), len(self.mined))
+        pos, neg = draw_from_pools(self.pool_pos, self.pool_neg, n_pos, n_neg - m, gen)
+        mined = self.mined[torch.randperm(len(self.mined), generator=gen)[:m]]
+        return pos, torch.cat([neg, mined])
+
+    def on_epoch(self, epoch: int, field) -> dict[str, float] | None:
+        """Every mine_every epochs (the loop calls this after each epoch's step): plan mine_queries
+        training-scene queries with ``field`` (``robotics.manipulator6d.mining``), add the colliding
+        plans to ``mined`` (keeping the newest mine_max) and return the round's metrics; else None."""
+        pc = self.cfg.paths
+        if not self.mining or epoch % pc.mine_every:
+            return None
+        checker = ArmCollision(self.scene_obj)
+        dev = next(field.parameters()).device
+        fmap = field.encode(self.grid.to(dev))
+
+        def metric(x: torch.Tensor) -> torch.Tensor:
+            return field(x.to(dev), fmap).to("cpu", torch.float64)
+
+        queries = mining_queries(checker, self.pool_pos, self.cfg.train.seed, epoch, pc.mine_queries)
+        params = [p for p in field.parameters() if p.requires_grad]
+        for p in params:  # refinement differentiates the path only: no graph through the weights
+            p.requires_grad_(False)
+        try:
+            found = mine_failures(metric, checker, queries, pc.points, PlanConfig(refine=pc.mine_refine))
+        finally:
+            for p in params:
+                p.requires_grad_(True)
+        self.mined = torch.cat([self.mined, found.paths])[-pc.mine_max:]
+        return {**found.metrics(), "mined_total": float(len(self.mined))}
+
+    def state_dict(self) -> dict | None:
+        """What mining changed, for the checkpoint: {"mined": (M, K+1, 6) float64}; None without mining."""
+        return {"mined": self.mined.clone()} if self.mining else None
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore ``state_dict()``'s mined negatives (a resumed run)."""
+        mined = state.get("mined")
+        shape = tuple(self.mined.shape[1:])
+        if not isinstance(mined, torch.Tensor) or mined.dim() != 3 or tuple(mined.shape[1:]) != shape:
+            raise ValueError(f"the task state's mined negatives must be a (M, {shape[0]}, {shape[1]}) tensor")
+        self.mined = mined.to(torch.float64).clone()
