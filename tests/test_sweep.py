@@ -200,3 +200,17 @@ def test_the_report_has_every_cell_its_verdict_counts_and_the_papers_values(base
     assert "Table decay: G_tt(0) 0.291, separation 460" in html and "Table decay: G_tt(0) -2.275" in html
     lo, hi = bootstrap_interval([10.0, 11.0, 12.0])
     assert f"11 [{lo:.4g}, {hi:.4g}] (n=3)" in html and html.count("<img") == 4  # separation × 2 keys, G_tt, map
+
+
+def test_a_key_added_to_the_code_at_its_default_is_the_same_run():
+    """A sweep that spans code versions: a stored configuration without a key the code has since
+    gained is the same run when that key is at its default, and another run otherwise."""
+    from lorentz.sweep.grid import config_difference
+
+    defaults = {"train": {"lr": 0.003, "loss": "ratio"}, "w": 0.01}
+    old = {"train": {"lr": 0.003}, "w": 0.02}
+    assert config_difference(old, {"train": {"lr": 0.003, "loss": "ratio"}, "w": 0.02}, defaults) is None
+    assert config_difference(old, {"train": {"lr": 0.003, "loss": "hinge"}, "w": 0.02}, defaults) == \
+        "train.loss: (absent) → 'hinge'"
+    assert config_difference(old, {"train": {"lr": 0.01, "loss": "ratio"}, "w": 0.02}, defaults) == "train.lr: 0.003 → 0.01"
+    assert config_difference(old, {"train": {"lr": 0.003}}, defaults) == "w: 0.02 → (absent)"

@@ -15,7 +15,8 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from lorentz.sweep.grid import Sweep, Task, config_json
+from lorentz.sweep.grid import Sweep, Task, config_difference, config_json
+from lorentz.train.regime import get_regime
 from lorentz.sweep.task import RESULT, is_done, read_result
 from lorentz.train.files import read_json, strict_json, write_json, write_text_atomic
 
@@ -25,17 +26,10 @@ RESULTS = "results.jsonl"
 
 def task_specs(sweep: Sweep, tasks: list[Task], configs: list[Any], out: Path) -> list[dict]:
     """The task dicts ``run_task`` takes, one per task (same order)."""
+    defaults = config_json(get_regime(sweep.regime).default())
     return [{"regime": sweep.regime, "dir": str(out / t.tag), "tag": t.tag, "sets": list(t.sets),
-             "config": config_json(c), "point": {k: v for k, v in t.point}, "seed": t.seed,
+             "config": config_json(c), "defaults": defaults, "point": {k: v for k, v in t.point}, "seed": t.seed,
              "eval_options": dict(sweep.eval_options or {})} for t, c in zip(tasks, configs)]
-
-
-def _first_difference(a: Any, b: Any, prefix: str = "") -> str:
-    if isinstance(a, dict) and isinstance(b, dict):
-        for k in list(a) + [k for k in b if k not in a]:
-            if a.get(k) != b.get(k):
-                return _first_difference(a.get(k), b.get(k), f"{prefix}{k}.")
-    return f"{prefix.rstrip('.')}: {a!r} → {b!r}"
 
 
 def check_existing(specs: list[dict]) -> None:
@@ -49,8 +43,9 @@ def check_existing(specs: list[dict]) -> None:
                 continue
             data = read_json(path, "task file")
             old = data.get("config") if name == RESULT else data
-            if isinstance(old, dict) and old != spec["config"]:
-                raise ValueError(f"{path} was made with another configuration ({_first_difference(old, spec['config'])}); "
+            diff = config_difference(old, spec["config"], spec["defaults"]) if isinstance(old, dict) else None
+            if diff:
+                raise ValueError(f"{path} was made with another configuration ({diff}); "
                                  "use another --out, or the same --set / --config as before")
 
 
@@ -58,7 +53,7 @@ def result_line(spec: dict, driver_errors: dict[str, str]) -> dict:
     """The results.jsonl line of one task: its result.json, or, where it has none, status "failed"
     (the driver saw its worker die) or "pending" (never run to the end)."""
     result = read_result(spec["dir"])
-    if result is None or result.get("config") != spec["config"]:
+    if result is None or config_difference(result.get("config"), spec["config"], spec["defaults"]) is not None:
         error = driver_errors.get(spec["tag"])
         result = {"tag": spec["tag"], "regime": spec["regime"], "point": spec["point"], "seed": spec["seed"],
                   "status": "failed" if error else "pending", "error": error, "metrics": {}, "evaluation": None,
@@ -125,7 +120,7 @@ def run_sweep(sweep: Sweep, tasks: list[Task], configs: list[Any], out: str | Pa
     out = Path(out)
     specs = task_specs(sweep, tasks, configs, out)
     check_existing(specs)
-    todo = [s for s in specs if not is_done(read_result(s["dir"]), s["config"])]
+    todo = [s for s in specs if not is_done(read_result(s["dir"]), s["config"], s["defaults"])]
     runner = make_backend(backend, workers, address) if todo else None
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "sweep.json", sweep.describe())

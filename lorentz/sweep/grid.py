@@ -211,3 +211,25 @@ def build_sweep(regime: str, grid: list[str], seeds: tuple[int, ...], sets: list
 def config_json(cfg: Any) -> dict:
     """A resolved configuration as plain JSON (what DIR/<tag>/config.json holds, read back)."""
     return to_jsonable(to_dict(cfg))
+
+
+def config_difference(old: Any, new: Any, defaults: Any, prefix: str = "") -> str | None:
+    """The first key where a stored configuration ``old`` and this sweep's ``new`` differ, as
+    "key: old → new", or None when they are the same run.  A key that only ``new`` has was added to the
+    code after ``old`` was written; it is the same run when the new value is the key's default
+    (``defaults``: the regime's default configuration as JSON), which keeps the behaviour of before."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        defaults = defaults if isinstance(defaults, dict) else {}
+        for k in new:
+            if k not in old:
+                if new[k] != defaults.get(k):
+                    return f"{prefix}{k}: (absent) → {new[k]!r}"
+                continue
+            diff = config_difference(old[k], new[k], defaults.get(k), f"{prefix}{k}.")
+            if diff:
+                return diff
+        for k in old:
+            if k not in new:
+                return f"{prefix}{k}: {old[k]!r} → (absent)"
+        return None
+    return None if old == new else f"{prefix.rstrip('.')}: {old!r} → {new!r}"

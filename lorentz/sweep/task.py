@@ -63,9 +63,13 @@ def read_result(directory: str | os.PathLike) -> dict | None:
     return data if isinstance(data, dict) and data.get("format") == RESULT_FORMAT else None
 
 
-def is_done(result: dict | None, config: dict) -> bool:
-    """Whether ``result`` is a finished task of exactly this configuration."""
-    return result is not None and result.get("status") == "done" and result.get("config") == config
+def is_done(result: dict | None, config: dict, defaults: dict | None = None) -> bool:
+    """Whether ``result`` is a finished task of this configuration (``grid.config_difference``: keys
+    added to the code since, at their defaults, are the same run)."""
+    from lorentz.sweep.grid import config_difference
+
+    return (result is not None and result.get("status") == "done"
+            and config_difference(result.get("config"), config, defaults) is None)
 
 
 def history_summary(history: list[dict]) -> dict:
@@ -117,7 +121,7 @@ def run_task(spec: dict) -> dict:
     torch.set_num_threads(1)
     directory = Path(spec["dir"])
     with task_lock(directory):
-        if is_done(read_result(directory), spec["config"]):
+        if is_done(read_result(directory), spec["config"], spec.get("defaults")):
             return {"tag": spec["tag"], "status": "done", "error": None, "skipped": True}
         t0 = time.perf_counter()
         result: dict[str, Any] = {"format": RESULT_FORMAT, "version": 1, "tag": spec["tag"], "regime": spec["regime"],
