@@ -1,5 +1,5 @@
 """python -m lorentz train REGIME --out DIR [--set key=value …] | sweep REGIME --out DIR --grid key=v1,v2 --seeds 0-4 |
-scan decay|lc --out DIR | config REGIME"""
+reproduce --out DIR [--seeds 0-4] | scan decay|lc --out DIR | config REGIME"""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import time
 from lorentz.cli import (Parser, add_config_arguments, add_json_argument, add_train_arguments, config_file_sets,
                          config_text, guarded, run_training, summary_lines, train_options, write_summary)
 from lorentz.sweep.command import add_arguments as add_sweep_arguments
+from lorentz.sweep.reproduce.command import add_arguments as add_reproduce_arguments
 from lorentz.train.files import require_writable
 from lorentz.train.regime import get_regime, regime_names
 
@@ -24,6 +25,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_json_argument(t)
     w = sub.add_parser("sweep", help="train and evaluate a grid of configuration keys × seeds, on local workers or Ray")
     add_sweep_arguments(w)
+    r = sub.add_parser("reproduce", help="all of the paper's tables over seeds, through the sweep engine, and one page")
+    add_reproduce_arguments(r)
     s = sub.add_parser("scan", help="the paper's scans: decay (Table 2, 3D) or lc (Table 3, 4D)")
     s.add_argument("kind", choices=["decay", "lc"], help="decay: Table 2 (btz3d, w × r_tr); lc: Table 3 "
                    "(schwarzschild4d, L_c)")
@@ -77,6 +80,10 @@ def main(argv=None) -> int:
         from lorentz.sweep.command import run
 
         return run(args)
+    if args.command == "reproduce":
+        from lorentz.sweep.reproduce.command import run as reproduce
+
+        return reproduce(args)
     from lorentz.scan import REGIMES, run_scan, table_lines
     from lorentz.sweep.grid import build_sweep, parse_seeds
 

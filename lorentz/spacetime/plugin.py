@@ -12,6 +12,8 @@ _PARTS = dict(config_cls=_CODE + "SpacetimeRun", make_task=_CODE + "SpacetimeTas
               evaluate="lorentz.spacetime.evaluate:evaluate",
               evaluate_options="lorentz.spacetime.evaluate:evaluation_options")
 
-BTZ3D = Regime("btz3d", default=_CODE + "btz3d", summary="3D Lorentzian, BTZ-like horizon", **_PARTS)
+BTZ3D = Regime("btz3d", default=_CODE + "btz3d", summary="3D Lorentzian, BTZ-like horizon",
+               paper="lorentz.spacetime.reproduction:BTZ3D_PAPER", **_PARTS)
 SCHWARZSCHILD4D = Regime("schwarzschild4d", default=_CODE + "schwarzschild4d",
-                         summary="4D Lorentzian, Schwarzschild-like horizon", **_PARTS)
+                         summary="4D Lorentzian, Schwarzschild-like horizon",
+                         paper="lorentz.spacetime.reproduction:SCH4D_PAPER", **_PARTS)

@@ -90,7 +90,9 @@ class Regime:
     run_sets: ``--set`` values that depend on the run directory, formatted with ``out``
     (e.g. ``"paths.pool_dir={out}/pools"``).
     commands: the regime's own subcommands (plan, suite, reproduce) on its program's command line,
-    each a ``Command`` (name, help, the function that adds its arguments)."""
+    each a ``Command`` (name, help, the function that adds its arguments).
+    paper: ``"module:attribute"`` naming the regime's ``lorentz.train.reproduction.PaperPart``: its
+    sweeps in ``python -m lorentz reproduce`` and the function that makes its tables of the paper."""
 
     name: str
     config_cls: type | str
@@ -106,12 +108,13 @@ class Regime:
     scene_option: str | None = None
     run_sets: tuple[str, ...] = ()
     commands: tuple[Command, ...] = ()
+    paper: str | None = None
 
     def __post_init__(self) -> None:
         if not self.name or not self.name.isidentifier():
             raise ValueError(f"a regime name must be an identifier, got {self.name!r}")
         for ref in self.recorders + tuple(r for r in (self.report, self.evaluate, self.evaluate_options,
-                                                        self.scene_option) if r):
+                                                        self.scene_option, self.paper) if r):
             if not _is_ref(ref):
                 raise ValueError(f"regime {self.name}: {ref!r} is not of the form 'module:attribute'")
         for key in LAZY_FIELDS:

@@ -13,6 +13,7 @@ MANIPULATOR6D = Regime(
     _CODE + "make_field", "6D Riemannian joint space of a 6-DOF arm, zero-shot sphere avoidance from one scene",
     program="robotics", evaluate="robotics.manipulator6d.reproduce:evaluate",
     evaluate_options="robotics.manipulator6d.reproduce:evaluation_options",
+    paper="robotics.manipulator6d.paper:MANIPULATOR6D_PAPER",
     recorders=("robotics.common.recorder:recorder_factory", "robotics.manipulator6d.recorder:recorder_factory"),
     report="robotics.manipulator6d.recorder:write_report", scene_option=_CODE + "scene_spec",
     run_sets=("paths.pool_dir={out}/pools",),

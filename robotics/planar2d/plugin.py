@@ -13,6 +13,7 @@ PLANAR2D = Regime(
     "2D Riemannian, zero-shot obstacle avoidance from one scene",
     program="robotics", evaluate="robotics.planar2d.reproduce:evaluate",
     evaluate_options="robotics.planar2d.reproduce:evaluation_options",
+    paper="robotics.planar2d.paper:PLANAR2D_PAPER",
     recorders=("robotics.common.recorder:recorder_factory",),
     report="lorentz.viz.report:write_report", scene_option="robotics.planar2d.scene:scene_spec",
     commands=(Command("plan2d", "plan a path on a trained planar field (no obstacle knowledge)",
