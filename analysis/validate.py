@@ -26,6 +26,7 @@ from analysis.sampled import SampledField, grid_points
 from analysis.slicing import LiveGeometry, SliceGeometry
 from analysis.stationarity import STATIONARY_TOL, TWIST_TOL, local_change, twist
 from analysis.structure import static_limit_surfaces, structure_centre
+from analysis.surfaces import directions
 from analysis.verdicts import counted, field_verdict, genuine, has_black_hole, slice_verdict
 
 SPHERICAL_TOL = 0.05  # median anisotropy of a spherically symmetric field
@@ -101,6 +102,34 @@ def merge(surfaces: list[dict], h: float) -> list[dict]:
         if s["kind"] == "cosmological" and s.get("inside_sign", 0) > 0 > s.get("outside_sign", 0):
             if any(o["kind"] == "black_hole" for o in counted(out[:k])):
                 s["kind"] = "inner"
+    return out
+
+
+def static_limit_horizons(surfaces: list[dict], static_limit: list[dict], centre: np.ndarray, h: float) -> list[dict]:
+    """Inner Killing horizons of a static field that the finders do not resolve, from its static limit.
+
+    For a static field (stationary, ξ = ∂_t hypersurface-orthogonal) the surface where ξ turns null,
+    G_tt = 0, is a Killing horizon.  A G_tt = 0 surface inside the outermost counted black-hole horizon,
+    with G_tt < 0 inside it (Reissner–Nordström's r₋ pattern), that no counted surface matches within h
+    (typically below the finders' smallest radius, 1.5 h) is returned as an ``inner`` surface with
+    method ``static_limit``: its radii are the static limit's, its points that radius along the
+    directions of ``surfaces.directions`` (D from the centre)."""
+    c = counted(surfaces)
+    bh = [s["r_median"] for s in c if s["kind"] == "black_hole"]
+    if not bh:
+        return []
+    D = len(centre)
+    n = directions(D, 64 if D == 2 else 200)
+    out = []
+    for x in static_limit:
+        if x.get("inside_sign") != -1 or x["r_median"] >= max(bh) - h:
+            continue
+        if any(abs(s["r_median"] - x["r_median"]) <= h for s in c):
+            continue
+        out.append({"kind": "inner", "method": "static_limit", "condition": "G_tt = 0 of a static field",
+                    "r_median": x["r_median"], "r_min": x["r_min"], "r_max": x["r_max"], "centre": np.asarray(centre),
+                    "area": None, "residual_max": 0.0, "residual_p90": 0.0, "converged": True, "resolution": None,
+                    "resolved": True, "bifurcate": False, "_n": n, "_y": np.asarray(centre)[None] + x["r_median"] * n})
     return out
 
 
@@ -217,6 +246,9 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     for s in slices:
         surfaces = merge(s["trapped"] + null_m, h)
         sl = s.pop("static_limit_reading")
+        if static:
+            surfaces = sorted(surfaces + static_limit_horizons(surfaces, sl["surfaces"], s["centre"], h),
+                              key=lambda x: -x["r_median"])
         verdict = slice_verdict(surfaces, sl["signs"], rotating, spherical, sl["rays_negative"], stationary)
         per_slice.append({**{k: v for k, v in s.items() if k != "trapped"}, "verdict": verdict,
                           "horizons": _radii(surfaces), "horizon_surfaces": surfaces,
@@ -228,6 +260,9 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     exact_m = getattr(geom_m, "exact", False)  # a stationary live field: its median is any slice, read exactly
     sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m, g_tt_at=geom_m.g_tt_at if exact_m else None,
                                  order=1 if live else 3)
+    if static:
+        median_surfaces = sorted(median_surfaces + static_limit_horizons(median_surfaces, sl_m["surfaces"], centre_m, h),
+                                 key=lambda x: -x["r_median"])
     verdicts = [p["verdict"] for p in per_slice]
     bhs = [p["black_hole_horizon"] for p in per_slice]
     verdict = field_verdict(verdicts, bhs, stationary, static)

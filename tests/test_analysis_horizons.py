@@ -59,6 +59,7 @@ FAMILIES = [
     ("btz-rotating:M=0.5,J=0.4,l=1", 64, (0.0,), QUARTER, ()),
     ("btz-charged:M=0.41,Q=0.68,l=1", 64, (0.0,), QUARTER, ()),  # r₋ = 0.203, r₊ = 0.500
     ("btz-charged-ef:M=0.41,Q=0.68,l=1", 64, (0.0,), QUARTER, ()),
+    ("btz-charged:M=0.357,Q=0.427,l=1", 64, (0.0,), QUARTER, ()),  # r₋ = 0.020 < 1.5 h: found from the static limit
     ("de-sitter:l=0.8", 32, (0.0,), QUARTER, ()),
     ("de-sitter-pg:l=0.8", 32, (0.0,), QUARTER, ()),
     ("schwarzschild-de-sitter:M=0.1,l=0.9", 32, (0.0,), QUARTER, ()),
@@ -325,3 +326,26 @@ def test_a_null_surface_has_g_tt_at_least_zero_on_it(analysed):
         if s["kind"] == "inner":
             s["g_tt_consistent"] = False
     assert slice_verdict(surfaces, [1, -1], False, True) == "black_hole"
+
+
+def test_an_inner_horizon_below_the_finders_reach_is_the_static_limit_of_a_static_field():
+    """Charged BTZ with r₋ = 0.020 < 1.5 h (the finders' smallest radius): the static field's G_tt = 0
+    surface there is its Killing horizon, counted as ``inner`` (method static_limit), so the verdict is
+    charged_black_hole, not black_hole.  The rule adds nothing where a finder already has the surface,
+    where no black hole is counted outside it, or where G_tt > 0 inside it."""
+    from analysis.validate import static_limit_horizons
+
+    ref, sf = reference_field("btz-charged:M=0.357,Q=0.427,l=1", 64)
+    hz = analyse_horizons(sf, ref.metric, known_stationary=True)
+    h = sf.spatial_spacing
+    inner = [s for s in counted(hz["horizon_surfaces"]) if s["kind"] == "inner"]
+    assert hz["verdict"] == "charged_black_hole" and [s["method"] for s in inner] == ["static_limit"]
+    assert inner[0]["r_median"] == pytest.approx(ref.horizons()[0], abs=QUARTER * h) and inner[0]["r_median"] < 1.5 * h
+    bh = {"kind": "black_hole", "r_median": 0.55, "converged": True, "resolved": True}
+    sl = {"r_median": 0.02, "r_min": 0.02, "r_max": 0.02, "inside_sign": -1}
+    c = np.zeros(2)
+    assert len(static_limit_horizons([bh], [sl], c, h)) == 1
+    assert static_limit_horizons([], [sl], c, h) == []  # no black hole outside
+    assert static_limit_horizons([bh], [{**sl, "inside_sign": 1}], c, h) == []  # G_tt > 0 inside
+    found = {"kind": "inner", "r_median": 0.03, "converged": True, "resolved": True}
+    assert static_limit_horizons([bh, found], [sl], c, h) == []  # a finder has it (within h)
