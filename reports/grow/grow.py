@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""Issue 16 §4, "what it takes to grow a static horizon": every variant's checkpoints read by the validator.
+
+    python reports/grow/grow.py [RUNS ...]      (default: runs/grow/*, each a sweep directory)
+
+For every task directory of every sweep (DIR/<tag>/ckpt.pt of a complete training) the validator runs as
+its own program (``python -m analysis.horizon CKPT --json OUT --threads 1``), into
+reports/grow/json/<sweep>/<tag>.json; a JSON newer than analysis/validate.py is reused (resume).  Then
+reports/grow/grow.md gets one row per variant (the sweep's fixed --set values and the point's grid values):
+seeds, field verdicts with their counts, genuine_horizon and black_hole_horizon counts, the outer
+black-hole horizon radius, twist, anisotropy and fresh separation (mean over seeds with a 95% percentile
+bootstrap interval, lorentz.sweep.report's), and each seed's verdict.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(ROOT))
+
+
+def validate(ckpt: Path, out: Path) -> dict | None:
+    """The validator's JSON for one checkpoint (cached in ``out``); None when it failed."""
+    stamp = (ROOT / "analysis" / "validate.py").stat().st_mtime
+    if not (out.exists() and out.stat().st_mtime > stamp):
+        out.parent.mkdir(parents=True, exist_ok=True)
+        res = subprocess.run([sys.executable, "-m", "analysis.horizon", str(ckpt), "--json", str(out), "--threads", "1"],
+                             cwd=ROOT, capture_output=True, text=True)
+        if res.returncode not in (0, 1):
+            print(f"{ckpt}: {(res.stderr.strip().splitlines() or ['?'])[-1]}", file=sys.stderr)
+            return None
+    return json.loads(out.read_text())
+
+
+def variant_name(sweep: dict, point: dict) -> str:
+    sets = [s for s in sweep.get("sets", []) if not s.startswith(("train.seed=", "seed="))]
+    return ", ".join(sets + [f"{k}={v}" for k, v in point.items()]) or "paper"
+
+
+def rows(sweep_dirs: list[Path]) -> dict[str, list[dict]]:
+    from lorentz.train.checkpoint import read_checkpoint
+
+    out: dict[str, list[dict]] = collections.defaultdict(list)
+    for d in sweep_dirs:
+        spec = json.loads((d / "sweep.json").read_text())
+        for result in sorted(d.glob("*/result.json")):
+            r = json.loads(result.read_text())
+            ckpt = result.parent / "ckpt.pt"
+            if r.get("status") != "done" or not ckpt.exists() or not read_checkpoint(ckpt).get("complete"):
+                continue
+            v = validate(ckpt, HERE / "json" / d.name / f"{result.parent.name}.json")
+            if v is None:
+                continue
+            out[f"{d.name}: {variant_name(spec, r['point'])}"].append({"seed": r["seed"], "validator": v,
+                                                                       "separation": r["metrics"].get("separation")})
+    return out
+
+
+def interval(xs: list[float]) -> str:
+    from lorentz.sweep.report import bootstrap_interval
+
+    xs = [x for x in xs if x is not None]
+    if not xs:
+        return "—"
+    ci = bootstrap_interval(xs)
+    m = sum(xs) / len(xs)
+    return f"{m:.3g} [{ci[0]:.3g}, {ci[1]:.3g}]" if ci else f"{m:.3g}"
+
+
+def outer_bh(v: dict) -> float | None:
+    r = [s["r_median"] for s in v["horizon_surfaces"] if s["kind"] == "black_hole" and s.get("converged", True)
+         and s.get("resolved", True) and s.get("g_tt_consistent", True)]
+    return max(r) if r else None
+
+
+def table(groups: dict[str, list[dict]]) -> list[str]:
+    lines = ["| variant | seeds | verdicts | genuine | BH every slice | outer BH r | twist | anisotropy | "
+             "separation (fresh) | per seed |", "|" + "---|" * 10]
+    for name, runs in groups.items():
+        runs = sorted(runs, key=lambda x: x["seed"])
+        vs = [x["validator"] for x in runs]
+        counts = collections.Counter(v["verdict"] for v in vs)
+        lines.append("| " + " | ".join([
+            name, str(len(runs)), ", ".join(f"{k} {n}" for k, n in counts.most_common()),
+            f"{sum(bool(v['genuine_horizon']) for v in vs)} of {len(vs)}",
+            f"{sum(bool(v['black_hole_horizon']) for v in vs)} of {len(vs)}",
+            interval([outer_bh(v) for v in vs]), interval([v["static"]["twist"] for v in vs]),
+            interval([(v.get("symmetry") or {}).get("anisotropy") for v in vs]),
+            interval([x["separation"] for x in runs]),
+            "; ".join(f"s{x['seed']}: {x['validator']['verdict']}" for x in runs)]) + " |")
+    return lines
+
+
+def main(argv: list[str]) -> int:
+    dirs = [Path(a) for a in argv] or sorted(p.parent for p in (ROOT / "runs" / "grow").glob("*/sweep.json"))
+    groups = rows(dirs)
+    text = ["# Growing a static horizon: the variants over seeds (issue 16 §4)", "",
+            "Generated by `python reports/grow/grow.py` from the sweeps in " + ", ".join(f"`{d.relative_to(ROOT)}`"
+                                                                                     if d.is_absolute() else f"`{d}`"
+                                                                                     for d in dirs) + "; every "
+            "checkpoint read by `python -m analysis.horizon CKPT --json` (JSONs in `reports/grow/json/`). Intervals: "
+            "mean over seeds [95% percentile bootstrap]. Twist tolerance 0.02, anisotropy tolerance 0.05.", ""]
+    text += table(groups)
+    (HERE / "grow.md").write_text("\n".join(text) + "\n")
+    print("\n".join(text))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))
