@@ -28,7 +28,7 @@ def test_version_everywhere(capsys, name):
 
 # ---------------------------------------------------------------- --help loads no heavy library (issue 14)
 
-HEAVY = ("torch", "scipy", "sympy", "matplotlib", "rerun", "ompl")
+HEAVY = ("torch", "scipy", "sympy", "matplotlib", "rerun", "ompl", "ray")
 PROBE = """import runpy, sys
 sys.argv = [sys.argv[1]] + sys.argv[2:]
 try:
@@ -53,6 +53,7 @@ def _imported_by(*argv: str) -> set[str]:
 @pytest.mark.parametrize("argv", [("robotics", "--help"), ("robotics", "suite", "--help"),
                                   ("robotics", "plan6d", "--help"), ("lorentz", "--help"),
                                   ("lorentz", "train", "--help"), ("lorentz", "sweep", "--help"),
+                                  ("lorentz", "reproduce", "--help"),
                                   ("analysis.horizon", "--help"),
                                   ("analysis.report", "--help")], ids=" ".join)
 def test_help_imports_no_heavy_library(argv):

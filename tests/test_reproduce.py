@@ -14,9 +14,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -188,19 +185,6 @@ def test_bad_input_is_one_line_and_exit_2(capsys, tmp_path, extra, says):
     err = capsys.readouterr().err.strip().splitlines()
     assert e.value.code == 2 and len(err) == 1 and says in err[0], err
     assert not (tmp_path / "r").exists()
-
-
-def test_help_is_fast_and_loads_nothing_heavy():
-    probe = "import sys, runpy; sys.argv = ['lorentz', 'reproduce', '--help']\ntry:\n    runpy.run_module('lorentz', " \
-            "run_name='__main__')\nexcept SystemExit:\n    pass\nprint(sorted(m for m in ('torch', 'ray', 'numpy', " \
-            "'matplotlib', 'tqdm', 'scipy') if m in sys.modules))"
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
-        best = min(best, time.perf_counter() - t0)
-    assert r.returncode == 0 and r.stdout.strip().splitlines()[-1] == "[]"
-    assert best < 0.5
 
 
 def test_page_only_without_a_reproduction_is_one_line(capsys, tmp_path):

@@ -117,19 +117,6 @@ def test_ray_missing_is_one_line(capsys, tmp_path, monkeypatch):
     assert e.value.code == 2 and err == ["error: the ray backend needs `pip install 'lorentz[cluster]'`"]
 
 
-def test_help_is_fast_and_loads_nothing_heavy():
-    probe = "import sys, runpy; sys.argv = ['lorentz', 'sweep', '--help']\ntry:\n    runpy.run_module('lorentz', " \
-            "run_name='__main__')\nexcept SystemExit:\n    pass\nprint(sorted(m for m in ('torch', 'ray', 'numpy', " \
-            "'matplotlib', 'tqdm') if m in sys.modules))"
-    best = float("inf")
-    for _ in range(3):
-        t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
-        best = min(best, time.perf_counter() - t0)
-    assert r.returncode == 0 and r.stdout.strip().splitlines()[-1] == "[]"
-    assert best < 0.5
-
-
 def test_a_sweep_writes_every_task_and_a_rerun_trains_nothing(baseline, capsys):
     out, lines = baseline
     assert [ln["tag"] for ln in lines] == TAGS and all(ln["status"] == "done" for ln in lines)

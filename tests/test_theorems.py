@@ -148,29 +148,17 @@ def test_static_block_diagonal_field_pairs_have_equal_costs(n, pc, kind):
         assert float(metric(pin.reshape(-1, n))[:, 0, 1:].abs().max()) == 0.0  # G_ti ≡ 0 exactly
 
 
+@pytest.mark.parametrize("breaker", ["cross_term", "time_dependence"])
 @pytest.mark.parametrize("kind", ["callable", "metric_field"])
-def test_a_cross_term_breaks_the_pairing(kind):
-    """The counter-case: with G_ti ≠ 0 (static still) the term 2 δt G_ti δx^i flips sign between the
-    partners, and the costs differ far beyond the rounding allowance."""
+def test_a_cross_term_or_time_dependence_breaks_the_pairing(kind, breaker):
+    """The counter-cases: with G_ti ≠ 0 (static still) the term 2 δt G_ti δx^i flips sign between the
+    partners; with G_ti = 0 but G depending on t, partner segments sit at times t_i and t_{K−1−i}.
+    Either way the costs differ far beyond the rounding allowance."""
     if kind == "callable":
-        metric = smooth_field(3, seed=10, cross=0.3)
+        metric = smooth_field(3, seed=10, **({"cross": 0.3} if breaker == "cross_term" else {"time_rate": 2.0}))
     else:
-        field, fmap = learned_like_field(3, seed=3, block=False)
-        metric = lambda x: field(x, fmap)
-    pin, pout = ingoing_paths(400, 3, PathConfig(), gen(11)), outgoing_paths(400, 3, PathConfig(), gen(11))
-    c_in, c_out, tol = paired_segment_costs(metric, pin, pout)
-    assert (np.abs(c_in - c_out) > 1e3 * tol).mean() > 0.5
-    assert abs(c_out.sum() / c_in.sum() - 1.0) > 1e-3
-
-
-@pytest.mark.parametrize("kind", ["callable", "metric_field"])
-def test_time_dependence_breaks_the_pairing(kind):
-    """The counter-case: G_ti = 0 but G depends on t; partner segments sit at times t_i and t_{K−1−i}."""
-    if kind == "callable":
-        metric = smooth_field(3, seed=10, time_rate=2.0)
-    else:
-        field, fmap = learned_like_field(3, seed=3, static=False)
-        metric = lambda x: field(x, fmap)
+        field, fmap = learned_like_field(3, seed=3, **({"block": False} if breaker == "cross_term" else {"static": False}))
+        metric = lambda x: field(x, fmap)  # noqa: E731
     pin, pout = ingoing_paths(400, 3, PathConfig(), gen(11)), outgoing_paths(400, 3, PathConfig(), gen(11))
     c_in, c_out, tol = paired_segment_costs(metric, pin, pout)
     assert (np.abs(c_in - c_out) > 1e3 * tol).mean() > 0.5
