@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from analysis.expansions import null_condition
 from analysis.horizons import FinderOptions, null_surfaces, trapped_surfaces
 from analysis.sampled import SampledField, grid_points
 from analysis.slicing import LiveGeometry, SliceGeometry
@@ -105,31 +106,47 @@ def merge(surfaces: list[dict], h: float) -> list[dict]:
     return out
 
 
+def static_limit_orientation(geom, static_limit: list[dict], centre: np.ndarray) -> None:
+    """Add to each static-limit surface (in place) ``orientation``: future / past / time_symmetric, the
+    median sign of −g^{ti}∂_iF for F = |x − c| − r_median (as ``horizons.null_surfaces`` orients a null
+    surface), read from the slice geometry ``geom``."""
+    D = len(centre)
+    n = directions(D, 64 if D == 2 else 200)
+    for x in static_limit:
+        _, orient, valid = null_condition(geom.inverse_at(np.asarray(centre)[None] + x["r_median"] * n), n)
+        o = float(np.median(orient[valid])) if valid.any() else 0.0
+        x["orientation"] = "future" if o < -1e-6 else "past" if o > 1e-6 else "time_symmetric"
+
+
 def static_limit_horizons(surfaces: list[dict], static_limit: list[dict], centre: np.ndarray, h: float) -> list[dict]:
-    """Inner Killing horizons of a static field that the finders do not resolve, from its static limit.
+    """Killing horizons of a static field that the finders do not resolve, from its static limit.
 
     For a static field (stationary, ξ = ∂_t hypersurface-orthogonal) the surface where ξ turns null,
-    G_tt = 0, is a Killing horizon.  A G_tt = 0 surface inside the outermost counted black-hole horizon,
-    with G_tt < 0 inside it (Reissner–Nordström's r₋ pattern), that no counted surface matches within h
-    (typically below the finders' smallest radius, 1.5 h) is returned as an ``inner`` surface with
-    method ``static_limit``: its radii are the static limit's, its points that radius along the
-    directions of ``surfaces.directions`` (D from the centre)."""
+    G_tt = 0, is a Killing horizon.  A G_tt = 0 surface that no counted surface matches within h (below
+    the finders' smallest radius, 1.5 h, or where G changes by orders of magnitude within a cell) is
+    returned with method ``static_limit``: ``inner`` when G_tt < 0 inside it and a counted black-hole
+    horizon lies outside it (Reissner–Nordström's r₋ pattern); ``black_hole`` (``white_hole``) when
+    G_tt > 0 inside it and its orientation (``static_limit_orientation``) is future or time-symmetric
+    (past).  Its radii are the static limit's, its points that radius along ``surfaces.directions``."""
     c = counted(surfaces)
-    bh = [s["r_median"] for s in c if s["kind"] == "black_hole"]
-    if not bh:
-        return []
     D = len(centre)
     n = directions(D, 64 if D == 2 else 200)
     out = []
-    for x in static_limit:
-        if x.get("inside_sign") != -1 or x["r_median"] >= max(bh) - h:
+    for x in sorted(static_limit, key=lambda x: -x["r_median"]):
+        if any(abs(s["r_median"] - x["r_median"]) <= h for s in c + out):
             continue
-        if any(abs(s["r_median"] - x["r_median"]) <= h for s in c):
+        bh = [s["r_median"] for s in c + out if s["kind"] == "black_hole"]
+        if x.get("inside_sign") == -1 and bh and x["r_median"] < max(bh) - h:
+            kind = "inner"
+        elif x.get("inside_sign") == 1 and x.get("orientation") in ("future", "time_symmetric", "past"):
+            kind = "white_hole" if x["orientation"] == "past" else "black_hole"
+        else:
             continue
-        out.append({"kind": "inner", "method": "static_limit", "condition": "G_tt = 0 of a static field",
+        out.append({"kind": kind, "method": "static_limit", "condition": "G_tt = 0 of a static field",
                     "r_median": x["r_median"], "r_min": x["r_min"], "r_max": x["r_max"], "centre": np.asarray(centre),
                     "area": None, "residual_max": 0.0, "residual_p90": 0.0, "converged": True, "resolution": None,
-                    "resolved": True, "bifurcate": False, "_n": n, "_y": np.asarray(centre)[None] + x["r_median"] * n})
+                    "resolved": True, "bifurcate": False, "orientation": x.get("orientation"),
+                    "_n": n, "_y": np.asarray(centre)[None] + x["r_median"] * n})
     return out
 
 
@@ -208,6 +225,7 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
         trapped, centre, how = _surfaces_about(geom, c0, trapped_surfaces, opts, _starts(sf, sf.G[k, ..., 0, 0]))
         exact = getattr(geom, "exact", False)
         sl = static_limit_surfaces(sf.G[k, ..., 0, 0], sf.axes[1:], centre, g_tt_at=geom.g_tt_at if exact else None)
+        static_limit_orientation(geom, sl["surfaces"], centre)
         dG_nodes = None
         if exact:  # the metric's derivatives at the nodes from the live field
             nodes = grid_points(tuple(sf.axes[1:])).reshape(-1, sf.d - 1)
@@ -260,6 +278,7 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     exact_m = getattr(geom_m, "exact", False)  # a stationary live field: its median is any slice, read exactly
     sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m, g_tt_at=geom_m.g_tt_at if exact_m else None,
                                  order=1 if live else 3)
+    static_limit_orientation(geom_m, sl_m["surfaces"], centre_m)
     if static:
         median_surfaces = sorted(median_surfaces + static_limit_horizons(median_surfaces, sl_m["surfaces"], centre_m, h),
                                  key=lambda x: -x["r_median"])

@@ -349,3 +349,22 @@ def test_an_inner_horizon_below_the_finders_reach_is_the_static_limit_of_a_stati
     assert static_limit_horizons([bh], [{**sl, "inside_sign": 1}], c, h) == []  # G_tt > 0 inside
     found = {"kind": "inner", "r_median": 0.03, "converged": True, "resolved": True}
     assert static_limit_horizons([bh, found], [sl], c, h) == []  # a finder has it (within h)
+
+
+def test_an_outer_killing_horizon_from_the_static_limit_and_its_orientation():
+    """G_tt > 0 inside a G_tt = 0 surface of a static field that no finder matches: a black hole when the
+    light cones there tip inward (future), a white hole when outward (past).  The orientation is read as
+    null_surfaces reads it: ingoing Eddington–Finkelstein BTZ is future, its time reverse past."""
+    from analysis.validate import static_limit_horizons, static_limit_orientation
+
+    for name, flip, want in (("btz-ef:M=0.25,l=1", 1.0, "future"), ("btz-ef:M=0.25,l=1", -1.0, "past")):
+        ref = parse_reference(name)
+        metric = lambda x, ref=ref, flip=flip: ref.metric(x) * np.where(  # noqa: E731
+            (np.arange(3)[:, None] == 0) ^ (np.arange(3)[None, :] == 0), flip, 1.0)
+        geom = LiveGeometry(metric, grid_axes(3, resolution=16, slices=1)[1:], 0.0)
+        sl = [{"r_median": 0.5, "r_min": 0.5, "r_max": 0.5, "inside_sign": 1}]
+        static_limit_orientation(geom, sl, np.zeros(2))
+        assert sl[0]["orientation"] == want, (flip, sl)
+        found = static_limit_horizons([], sl, np.zeros(2), 0.03)
+        assert [s["kind"] for s in found] == ["black_hole" if want == "future" else "white_hole"]
+        assert static_limit_horizons([{"kind": "black_hole", "r_median": 0.51}], sl, np.zeros(2), 0.03) == []
