@@ -32,7 +32,8 @@ the README documents every key with its definition):
                        converged, resolution, resolved, bifurcate, orientation, inside_sign, outside_sign,
                        g_tt_min, g_tt_max, null surfaces: g_tt_deficit, g_tt_consistent}] (outermost first;
                        marginal, unresolved or unconverged ones, and null ones with G_tt < 0, do not count)
-  static_limit, static_limit_surfaces   radii of the G_tt = 0 surfaces; [{r_median, r_min, r_max, inside_sign}]
+  static_limit, static_limit_surfaces   radii of the G_tt = 0 surfaces; [{r_median, r_min, r_max, inside_sign,
+                      orientation (stationary fields: future | past | time_symmetric)}]
   g_tt_signs          signs of G_tt from the centre outwards (the pattern behind shell_flip, g_tt_flip, …)
   g_tt_negative_rays  share of the rays from the centre with G_tt < 0 all along (ergoregion, g_tt_patch)
   centre, centre_method   the structure's centre on the median-over-time field and how it was found

@@ -106,12 +106,16 @@ def merge(surfaces: list[dict], h: float) -> list[dict]:
     return out
 
 
+def _limit_directions(D: int) -> np.ndarray:
+    """The directions the static limit is read along (``structure.static_limit_surfaces``' default count)."""
+    return directions(D, 64 if D == 2 else 200)
+
+
 def static_limit_orientation(geom, static_limit: list[dict], centre: np.ndarray) -> None:
     """Add to each static-limit surface (in place) ``orientation``: future / past / time_symmetric, the
     median sign of −g^{ti}∂_iF for F = |x − c| − r_median (as ``horizons.null_surfaces`` orients a null
     surface), read from the slice geometry ``geom``."""
-    D = len(centre)
-    n = directions(D, 64 if D == 2 else 200)
+    n = _limit_directions(len(centre))
     for x in static_limit:
         _, orient, valid = null_condition(geom.inverse_at(np.asarray(centre)[None] + x["r_median"] * n), n)
         o = float(np.median(orient[valid])) if valid.any() else 0.0
@@ -129,8 +133,7 @@ def static_limit_horizons(surfaces: list[dict], static_limit: list[dict], centre
     G_tt > 0 inside it and its orientation (``static_limit_orientation``) is future or time-symmetric
     (past).  Its radii are the static limit's, its points that radius along ``surfaces.directions``."""
     c = counted(surfaces)
-    D = len(centre)
-    n = directions(D, 64 if D == 2 else 200)
+    n = _limit_directions(len(centre))
     out = []
     for x in sorted(static_limit, key=lambda x: -x["r_median"]):
         if any(abs(s["r_median"] - x["r_median"]) <= h for s in c + out):
@@ -225,7 +228,8 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
         trapped, centre, how = _surfaces_about(geom, c0, trapped_surfaces, opts, _starts(sf, sf.G[k, ..., 0, 0]))
         exact = getattr(geom, "exact", False)
         sl = static_limit_surfaces(sf.G[k, ..., 0, 0], sf.axes[1:], centre, g_tt_at=geom.g_tt_at if exact else None)
-        static_limit_orientation(geom, sl["surfaces"], centre)
+        if stationary:  # orientation matters only for a static field's Killing horizons (static_limit_horizons)
+            static_limit_orientation(geom, sl["surfaces"], centre)
         dG_nodes = None
         if exact:  # the metric's derivatives at the nodes from the live field
             nodes = grid_points(tuple(sf.axes[1:])).reshape(-1, sf.d - 1)
@@ -278,8 +282,8 @@ def analyse_horizons(sf: SampledField, metric=None, live: bool = False, stationa
     exact_m = getattr(geom_m, "exact", False)  # a stationary live field: its median is any slice, read exactly
     sl_m = static_limit_surfaces(Gm[..., 0, 0], sf.axes[1:], centre_m, g_tt_at=geom_m.g_tt_at if exact_m else None,
                                  order=1 if live else 3)
-    static_limit_orientation(geom_m, sl_m["surfaces"], centre_m)
     if static:
+        static_limit_orientation(geom_m, sl_m["surfaces"], centre_m)
         median_surfaces = sorted(median_surfaces + static_limit_horizons(median_surfaces, sl_m["surfaces"], centre_m, h),
                                  key=lambda x: -x["r_median"])
     verdicts = [p["verdict"] for p in per_slice]

@@ -252,17 +252,15 @@ def segmented_step(field, opt, scene, pos, neg, clip: float, probe):
     from lorentz.geometry.symexp import cartan_exp
     from lorentz.train.loss import causal_contrastive_loss
 
-    if pos.shape[1] != neg.shape[1]:
-        raise NotImplementedError("positive and negative paths of different lengths (batch_costs' second branch)")
     with probe("optimizer", "step"):
         opt.zero_grad(set_to_none=True)
     with probe("encoder", "fwd"):
         fmap = field.encode(scene)
-    with probe("cost", "fwd"):  # batch_costs: midpoints and steps of all paths, one batch
-        mp, sp = midpoints_and_steps(pos)
+    with probe("cost", "fwd"):  # batch_costs: midpoints and steps of all paths, one field evaluation
+        mp, sp = midpoints_and_steps(pos)  # (P, K, n), the negatives' K may differ
         mn, sn = midpoints_and_steps(neg)
-        x = torch.cat([mp, mn]).to(torch.float64)
-        steps = torch.cat([sp, sn])
+        n = mp.shape[-1]
+        x = torch.cat([mp.reshape(-1, n), mn.reshape(-1, n)]).to(torch.float64)
     fmap_d = fmap.detach().requires_grad_()
     with probe("readout", "fwd"):
         feat = field.readout(fmap_d, x)
@@ -277,8 +275,10 @@ def segmented_step(field, opt, scene, pos, neg, clip: float, probe):
     E_d, mu_d = E.detach().requires_grad_(), mu.detach().requires_grad_()
     with probe("cost", "fwd"):
         G = assemble_metric(E_d, mu_d, field.sig)
-        c = segment_costs(G, steps).sum(-1)
-        loss = causal_contrastive_loss(c[: len(pos)], c[len(pos):])
+        split = mp.shape[0] * mp.shape[1]
+        cp = segment_costs(G[:split].reshape(mp.shape + (n,)), sp).sum(-1)
+        cn = segment_costs(G[split:].reshape(mn.shape + (n,)), sn).sum(-1)
+        loss = causal_contrastive_loss(cp, cn)
     with probe("cost", "bwd"):
         loss.backward()
     with probe("assembly", "bwd"):

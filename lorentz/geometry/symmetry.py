@@ -55,8 +55,8 @@ def spherical_part(H: torch.Tensor, xhat: torch.Tensor, time_axes: list[int], sp
     S = len(spatial_axes)
     s0 = spatial_axes[0]
     a = H[..., s0, s0]
-    rest = [i for i in spatial_axes[1:]]
-    b = (torch.stack([H[..., i, i] for i in rest], -1).mean(-1) if rest else torch.zeros_like(a))
+    rest = spatial_axes[1:]
+    b = torch.stack([H[..., i, i] for i in rest], -1).mean(-1) if rest else torch.zeros_like(a)
     out = torch.zeros_like(H)
     nn_ = xhat[..., :, None] * xhat[..., None, :]
     eye = torch.eye(S, dtype=H.dtype, device=H.device)
