@@ -308,7 +308,8 @@ def check_segmentation(field, lr, scene, pos, neg, clip) -> dict:
     la = real_step(fa, torch.optim.Adam(fa.parameters(), lr=lr), scene, pos, neg, clip)
     lb = segmented_step(fb, torch.optim.Adam(fb.parameters(), lr=lr), scene, pos, neg, clip, _no_probe)
 
-    def rel(a, b):
+    def rel(a, b):  # in float64: 1e-300 underflows to 0 in float32, and a zero gradient gave 0/0
+        a, b = a.double(), b.double()
         return float((a - b).abs().max() / b.abs().max().clamp_min(1e-300))
 
     grad = max(rel(pa.grad, pb.grad) for pa, pb in zip(fa.parameters(), fb.parameters()))
