@@ -1,6 +1,7 @@
 """``python -m lorentz reproduce``: the paper's plan (every table, the seeds per cell), a tiny reproduction
 through the sweep engine (the page and JSON hold every planned cell, a rerun trains nothing, a cell with
-missing seeds says so, the page's intervals are the sweep report's), and one-line refusals.
+missing seeds says so, the page's intervals are the sweep report's, summary.md holds the page's
+tables), the Ray split's schedule, a killed sitting's record, and one-line refusals.
 
 The tiny reproduction runs two parts of the real kinds with the real table functions, on tiny
 configurations: a 3D part (btz3d, grid w = 0.01, 0.02, 6³ grid, 10 epochs, validator at resolution 9
@@ -19,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from lorentz import __main__ as lorentz_main
-from lorentz.sweep.reproduce.page import fmt
+from lorentz.sweep.reproduce.page import cluster_estimate, entry_text, fmt
 from lorentz.sweep.reproduce.plan import paper_parts, planned_tasks
 from lorentz.sweep.reproduce.run import run_reproduction
 from lorentz.sweep.report import bootstrap_interval
@@ -139,6 +140,55 @@ def test_the_pages_intervals_are_the_sweep_reports(tiny):
             assert f"{fmt(e['mean'])} [{fmt(lo)}, {fmt(hi)}]" in html
             checked += 1
     assert checked >= 5
+
+
+def test_the_markdown_summary_holds_the_pages_tables(tiny):
+    out, _, paper = tiny
+    md = (out / "summary.md").read_text()
+    for p in paper["parts"]:
+        assert f"## {p['title']}" in md
+        for t in p["tables"]:
+            for r in t["rows"]:
+                line = next(ln for ln in md.splitlines() if ln.startswith(f"| {r['label']} |"))
+                assert line.count(" | ") == len(r["cells"]) + 1  # label, seeds, one per column
+                for e in r["cells"]:
+                    assert entry_text(e) in line
+    assert "## Wall time" in md and "| 3d | btz3d_decay | 3 / 3 |" in md
+
+
+def test_the_ray_split_schedules_the_measured_tasks_longest_first():
+    # LPT on 2 CPUs: 5 | 4, then 3 → 4+3, 3 → 5+3, 3 → 7+3: makespan 10 (the best schedule is 9)
+    sweep = {"task_durations": [3.0, 5.0, 3.0, 4.0, 3.0], "tasks": 5}
+    assert cluster_estimate([sweep], 2) == 10.0
+    assert cluster_estimate([sweep], 8) == 5.0  # a CPU a task: the longest
+    assert cluster_estimate([sweep], 1) == 18.0  # one CPU: the sum
+    # a planned task not yet done counts as the mean (3.6): 5 | 4, 3.6 → 7.6, 3 → 8, 3 → 10.6, 3 → 11
+    assert cluster_estimate([{**sweep, "tasks": 6}], 2) == pytest.approx(11.0)
+    assert cluster_estimate([{"task_durations": [], "tasks": 3}], 2) is None
+
+
+def test_a_sitting_is_recorded_before_its_sweep_runs(tmp_path, monkeypatch):
+    """A sitting killed outright (no ``finally``) must still show in reproduce.json, as interrupted with no
+    wall time; the page then reads its sweep's wall time as a lower bound."""
+    import lorentz.sweep.engine as engine
+    from lorentz.sweep.reproduce.page import write_paper
+
+    seen = []
+
+    def killed(*args, **kwargs):
+        seen.append(json.loads((tmp_path / "reproduce.json").read_text())["runs"]["planar2d"])
+        raise SystemExit(9)
+
+    monkeypatch.setattr(engine, "run_sweep", killed)
+    with pytest.raises(SystemExit):
+        run_reproduction(TINY_PARTS[:1], tmp_path, (0,), quiet=True)
+    assert seen and seen[0][-1]["status"] == "interrupted" and seen[0][-1]["seconds"] is None
+    state = json.loads((tmp_path / "reproduce.json").read_text())
+    state["runs"]["planar2d"][-1]["seconds"] = None  # as a SIGKILL leaves it
+    (tmp_path / "reproduce.json").write_text(json.dumps(state))
+    sweep = write_paper(tmp_path)["paper"]["parts"][0]["sweeps"][0]
+    assert sweep["sittings"] == 1 and sweep["untimed_sittings"] == 1
+    assert "| 2d | planar2d | 0 / 1 | 0 s | — | ≥ 0 s (1, 1 untimed) |" in (tmp_path / "summary.md").read_text()
 
 
 def test_a_rerun_trains_nothing(tiny, capsys):

@@ -8,11 +8,13 @@ The plan comes from DIR/reproduce.json; each sweep's lines are rebuilt from its 
 (``lorentz.sweep.report.bootstrap_interval``, the sweep report's), and a row with fewer finished
 seeds than planned says so ("2 of 5 seeds done").  Wall times: per sweep the sum of its tasks'
 seconds, its longest task, and its own wall time summed over the sittings (reproduce.json), with the
-split across a Ray cluster (the tasks are independent: wall ≈ longest task × ⌈tasks / CPUs⌉).
+split across a Ray cluster (the tasks are independent: their measured seconds scheduled longest first
+onto the least-loaded CPU).
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 import shutil
 from datetime import datetime, timezone
@@ -60,7 +62,9 @@ def collect(part: PaperPart, out: Path, seeds: tuple[int, ...], runs: dict) -> t
                        "failed": sum(ln["status"] == "failed" for ln in lines),
                        "pending": sum(ln["status"] == "pending" for ln in lines),
                        "task_seconds": sum(seconds), "longest_task_seconds": max(seconds, default=None),
-                       "wall_seconds": sum(float(r.get("seconds") or 0.0) for r in sittings), "sittings": len(sittings)})
+                       "task_durations": seconds,
+                       "wall_seconds": sum(float(r.get("seconds") or 0.0) for r in sittings), "sittings": len(sittings),
+                       "untimed_sittings": sum(r.get("seconds") is None for r in sittings)})
     return cells, sweeps
 
 
@@ -166,37 +170,88 @@ def _duration(seconds: float | None) -> str:
 
 
 def cluster_estimate(sweeps: list[dict], cpus: int) -> float | None:
-    """Wall seconds of ``sweeps`` on a Ray cluster of ``cpus`` CPUs, one task per CPU: the longest task
-    seen × ⌈planned tasks / cpus⌉ (None before any task has finished)."""
-    longest = max((s["longest_task_seconds"] for s in sweeps if s["longest_task_seconds"] is not None), default=None)
-    tasks = sum(s["tasks"] for s in sweeps)
-    return None if longest is None else longest * math.ceil(tasks / cpus)
+    """Wall seconds of ``sweeps`` on a Ray cluster of ``cpus`` CPUs, one task per CPU: the measured task
+    seconds (a planned task not yet done counts as its sweep's mean) scheduled longest first onto the
+    least-loaded CPU (LPT, within 4/3 of the best schedule); None before any task has finished.  Tasks
+    are taken as independent: a 6D sweep's pools, built by whichever task comes first, are in its
+    longest task."""
+    durations = []
+    for s in sweeps:
+        measured = [float(x) for x in s.get("task_durations") or []]
+        if measured:
+            durations += measured + [sum(measured) / len(measured)] * max(0, s["tasks"] - len(measured))
+    if not durations:
+        return None
+    loads = [0.0] * cpus
+    for d in sorted(durations, reverse=True):
+        heapq.heapreplace(loads, loads[0] + d)
+    return max(loads)
 
 
-def timings_html(parts: list[dict]) -> str:
-    """The wall-time table of every sweep and part, and the Ray split."""
-    head = ("<tr><th>part</th><th>sweep</th><th>tasks done / planned</th><th>sum of task seconds</th>"
-            "<th>longest task</th><th>sweep wall time (sittings)</th>"
-            + "".join(f"<th>Ray, {c} CPUs</th>" for c in CLUSTER_CPUS) + "</tr>")
+TIMING_COLUMNS = ("part", "sweep", "tasks done / planned", "sum of task seconds", "longest task",
+                  "sweep wall time (sittings)") + tuple(f"Ray, {c} CPUs" for c in CLUSTER_CPUS)
+
+
+def timing_rows(parts: list[dict]) -> list[list[str]]:
+    """One row of ``TIMING_COLUMNS`` per sweep and one per part ("all").  A sitting killed outright has no
+    wall time: its sweep's wall time reads "≥ …" and counts it as "1 untimed"."""
     rows = []
     for p in parts:
         for s in p["sweeps"] + [None]:
             group = p["sweeps"] if s is None else [s]
-            label = "all" if s is None else s["name"]
-            done, tasks = sum(x["done"] for x in group), sum(x["tasks"] for x in group)
-            ray = "".join(f"<td class=num>{_duration(cluster_estimate(group, c))}</td>" for c in CLUSTER_CPUS)
-            wall = sum(x["wall_seconds"] for x in group)
-            rows.append(f"<tr><td>{E(p['key'])}</td><td>{E(label)}</td><td class=num>{done} / {tasks}</td>"
-                        f"<td class=num>{_duration(sum(x['task_seconds'] for x in group))}</td>"
-                        f"<td class=num>{_duration(max((x['longest_task_seconds'] or 0 for x in group), default=0) or None)}"
-                        f"</td><td class=num>{_duration(wall)} ({sum(x['sittings'] for x in group)})</td>{ray}</tr>")
+            wall = _duration(sum(x["wall_seconds"] for x in group))
+            untimed = sum(x.get("untimed_sittings", 0) for x in group)
+            sittings = f"{sum(x['sittings'] for x in group)}" + (f", {untimed} untimed" if untimed else "")
+            rows.append([p["key"], "all" if s is None else s["name"],
+                         f"{sum(x['done'] for x in group)} / {sum(x['tasks'] for x in group)}",
+                         _duration(sum(x["task_seconds"] for x in group)),
+                         _duration(max((x["longest_task_seconds"] or 0 for x in group), default=0) or None),
+                         ("≥ " if untimed else "") + f"{wall} ({sittings})"]
+                        + [_duration(cluster_estimate(group, c)) for c in CLUSTER_CPUS])
+    return rows
+
+
+def timings_note(parts: list[dict]) -> str:
+    """What the wall-time table's columns mean, and the whole reproduction's Ray split."""
     every = [s for p in parts for s in p["sweeps"]]
     line = ", ".join(f"{c} CPUs ≈ {_duration(cluster_estimate(every, c))}" for c in CLUSTER_CPUS)
-    return ("<h2>Wall time</h2><table>" + head + "".join(rows) + "</table><p class=note>Sum of task seconds: each "
-            "task's own time (training and evaluation). Sweep wall time: the driver's, summed over the sittings of a "
-            "resumed run. The tasks are independent, so on a Ray cluster (<code>--backend ray --address …</code>) a "
-            "sweep takes about its longest task × ⌈tasks / CPUs⌉; the whole reproduction as one pool of tasks: "
-            f"{E(line)}.</p>")
+    return ("Sum of task seconds: each task's own time (training and evaluation). Sweep wall time: the driver's, "
+            "summed over the sittings of a resumed run. The tasks are independent, so on a Ray cluster (--backend ray "
+            "--address …) the Ray columns schedule the measured task seconds longest first onto the least-loaded CPU "
+            f"(a sweep alone, then its part); the whole reproduction as one pool of tasks: {line}.")
+
+
+def timings_html(parts: list[dict]) -> str:
+    """The wall-time table of every sweep and part, and the Ray split."""
+    head = "<tr>" + "".join(f"<th>{E(c)}</th>" for c in TIMING_COLUMNS) + "</tr>"
+    rows = "".join("<tr>" + "".join(f"<td{' class=num' if i > 1 else ''}>{E(v)}</td>" for i, v in enumerate(r))
+                   + "</tr>" for r in timing_rows(parts))
+    return f"<h2>Wall time</h2><table>{head}{rows}</table><p class=note>{E(timings_note(parts))}</p>"
+
+
+def _md_row(cells: list[str]) -> str:
+    return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+
+def summary_markdown(paper: dict) -> str:
+    """summary.md: the page's tables and wall times as Markdown, for the README and for diffs."""
+    done = sum(s["done"] for p in paper["parts"] for s in p["sweeps"])
+    tasks = sum(s["tasks"] for p in paper["parts"] for s in p["sweeps"])
+    lines = ["# The paper, reproduced over seeds", "",
+             f"Written by `python -m lorentz reproduce` ({paper['written']}): seeds "
+             f"{', '.join(map(str, paper['seeds']))}; {done} of {tasks} tasks done. Each value is the mean over the "
+             f"finished training seeds with its {int(LEVEL * 100)}% percentile bootstrap interval of the mean "
+             f"([low, high]; {BOOTSTRAP} resamples); rows starting \"paper:\" are the paper's.", ""]
+    for p in paper["parts"]:
+        lines += [f"## {p['title']}", ""] + ([p["note"], ""] if p.get("note") else [])
+        for t in p["tables"]:
+            lines += [f"### {t['title']}", ""] if t.get("title") else []
+            lines += [_md_row(["", "seeds", *t["columns"]]), _md_row(["---"] * (len(t["columns"]) + 2))]
+            lines += [_md_row([r["label"], seeds_text(r), *(entry_text(e) for e in r["cells"])]) for r in t["rows"]]
+            lines += ["", t["note"], ""] if t.get("note") else [""]
+    lines += ["## Wall time", "", _md_row(list(TIMING_COLUMNS)), _md_row(["---"] * len(TIMING_COLUMNS))]
+    lines += [_md_row(r) for r in timing_rows(paper["parts"])] + ["", timings_note(paper["parts"]), ""]
+    return "\n".join(lines)
 
 
 def build_paper(out: Path, parts: list[PaperPart], seeds: tuple[int, ...], runs: dict) -> dict:
@@ -234,8 +289,8 @@ def page_parts(paper: dict) -> list[str]:
 
 
 def write_paper(out: str | Path, publish: str | Path | None = None) -> dict:
-    """Write OUT/index.html and OUT/paper.json from the plan in OUT/reproduce.json and the task
-    directories; with ``publish``, copy both there (index.html, paper.json).  Returns {html, json,
+    """Write OUT/index.html, OUT/paper.json and OUT/summary.md from the plan in OUT/reproduce.json and the task
+    directories; with ``publish``, copy the three there.  Returns {html, json,
     published, paper}."""
     from lorentz.sweep.reproduce.plan import STATE, plan_from_json, read_state
 
@@ -248,11 +303,12 @@ def write_paper(out: str | Path, publish: str | Path | None = None) -> dict:
     html = write_page(out / "index.html", "lorentz: the paper over seeds", page_parts(paper),
                       footer="python -m lorentz reproduce: paper.json holds every value shown")
     write_text_atomic(out / "paper.json", strict_json(paper) + "\n")
+    write_text_atomic(out / "summary.md", summary_markdown(paper))
     done = {"html": html, "json": out / "paper.json", "published": None, "paper": paper}
     if publish is not None:
         to = Path(publish)
         to.mkdir(parents=True, exist_ok=True)
-        for name in ("index.html", "paper.json"):
+        for name in ("index.html", "paper.json", "summary.md"):
             shutil.copyfile(out / name, to / name)
         done["published"] = to
     return done

@@ -4,7 +4,8 @@ sweeps' own progress bars between, and the page rewritten after every sweep.
 
 DIR/reproduce.json (``plan.STATE``) keeps the plan (parts and seeds, what ``--page-only`` reads) and, per
 sweep, one record per sitting: when it started, its wall seconds, tasks run / skipped / failed, the
-backend and workers, and whether it ended or was interrupted, so the page can sum a sweep's wall time
+backend and workers, and whether it ended or was interrupted (a sitting killed outright keeps
+``seconds: null``), so the page can sum a sweep's wall time
 over the sittings of a reproduction that spans sessions.
 """
 
@@ -57,7 +58,12 @@ def run_reproduction(parts: list[PaperPart], out: str | Path, seeds: tuple[int, 
         t_part, part_failed = time.perf_counter(), 0
         for sw, engine_sweep, tasks, configs in sweeps:
             _say(f"  sweep {sw.name} started: {len(tasks)} tasks ({sw.regime}{', ' + sw.label if sw.label else ''})")
-            record = {"started": _now(), "backend": backend, "workers": workers, "status": "interrupted"}
+            # recorded before the sweep runs, so a sitting killed without ``finally`` (SIGKILL, a session's
+            # end) still shows, as interrupted with no wall time
+            record = {"started": _now(), "backend": backend, "workers": workers, "status": "interrupted",
+                      "seconds": None}
+            state.setdefault("runs", {}).setdefault(sw.name, []).append(record)
+            write_json(out / STATE, state)
             t0 = time.perf_counter()
             try:
                 res = run_sweep(engine_sweep, tasks, configs, sweep_dir(out, sw), backend=backend, workers=workers,
@@ -65,7 +71,6 @@ def run_reproduction(parts: list[PaperPart], out: str | Path, seeds: tuple[int, 
                 record.update(status="ended", ran=res["ran"], skipped=res["skipped"], failed=res["failed"])
             finally:
                 record["seconds"] = time.perf_counter() - t0
-                state.setdefault("runs", {}).setdefault(sw.name, []).append(record)
                 write_json(out / STATE, state)
             for k in totals:
                 totals[k] += res[k]
