@@ -98,7 +98,7 @@ def evaluate(out_dir: str | os.PathLike, ckpt: str | os.PathLike, options: dict)
     sep = (v.get("static") or {}).get("separation") or {}
     horizons = v.get("horizons") or []
     metrics = {"validator.g_tt_center": _number(v.get("g_tt_center")), "validator.g_tt_far": _number(v.get("g_tt_far")),
-               "validator.horizon_r": _number(horizons[0]) if horizons else None,
+               "validator.horizon_r": _number(max(horizons)) if horizons else None,
                "validator.sep_fresh": _number(sep.get("fresh")), "validator.sep_frozen": _number(sep.get("frozen_t0")),
                "validator.clamp_saturated": _number((v.get("clamp") or {}).get("saturated_share"))}
     slices = v.get("per_slice") or []

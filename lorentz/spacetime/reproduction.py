@@ -70,6 +70,13 @@ def _truth(v) -> bool:
     return v is True or str(v).lower() == "true"
 
 
+def _outer_horizon(line: dict) -> float | None:
+    """The outermost counted horizon's radius, from the validator's JSON (its ``horizons``, every
+    counted horizon's median radius; None where it counts none)."""
+    radii = [r for r in ((_evaluation(line).get("validator") or {}).get("horizons") or []) if _number(r) is not None]
+    return max(radii) if radii else None
+
+
 def _verdicts(lines: list[dict]) -> dict:
     """The verdict counts of a cell's finished seeds, with the genuine and black-hole-horizon counts."""
     verdicts = Counter(str(_evaluation(ln).get("verdicts", {}).get("verdict", "none")) for ln in lines)
@@ -115,7 +122,7 @@ def spacetime_table(cells: list[dict]) -> list[dict]:
                    _values(lines, lambda ln: _first_slice(ln).get("g_tt_center")),
                    _values(lines, ev("validator.sep_fresh")),
                    _values(lines, ev("validator.sep_frozen")),
-                   _values(lines, ev("validator.horizon_r")),
+                   _values(lines, _outer_horizon),
                    _values(lines, lambda ln: (ln.get("metrics") or {}).get("separation"))]
         name, paper = _paper_cells(cell["regime"], cell["config"])
         if name is not None:
