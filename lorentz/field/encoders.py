@@ -4,11 +4,14 @@ its feature map at query points, and a Fourier positional encoding.
 Grids are channel-first without a batch axis: a scene is (C, N_0, …, N_{d−1}) and covers the
 box [lo, hi]^d with nodes at both ends (node i of axis a sits at lo + i·(hi − lo)/(N_a − 1)).
 PyTorch has no 4D convolution; ``Conv4d`` builds one from a 3D convolution whose output
-channels hold the k taps along the first axis, shifted and summed.
+channels hold the k taps along the first axis, shifted and summed.  Small 3D grids convolve by one
+matrix product over the shifted copies of the grid (``Conv3d``), about twice as fast on one CPU
+thread as oneDNN's kernels at these sizes.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import warnings
 
@@ -52,11 +55,70 @@ class Conv4d(nn.Module):
         return out
 
 
+# grids of at most this many nodes convolve by one matrix product (``_Im2colConv``); larger ones by
+# torch's (oneDNN's) conv3d.  Measured (benchmarks/bench_conv.py, one thread, a 3-layer 32-channel
+# CNN, forward and backward): 12³ 2.2×, 16³ 2.0×, 24³ 1.7× faster by the product; 32³ with one input
+# channel 4× slower.
+IM2COL_MAX_NODES = 24**3
+
+
+class _Im2colConv(torch.autograd.Function):
+    """Same-padded, stride-1 convolution of one grid x: (C, N_0, …) with w: (O, C, k, …, k) and
+    b: (O,) as one matrix product: y = W·cols + b, cols: (k^d·C, ΠN) the k^d shifted copies of the
+    zero-padded grid, W: (O, k^d·C).  Backward: W̄ = ȳ·colsᵀ, b̄ = Σ ȳ, and x̄ the k^d shifted
+    slices of Wᵀ·ȳ added into one padded grid (in place, where autograd's own backward of the
+    slices would build k^d zero grids)."""
+
+    @staticmethod
+    def forward(ctx, x, w, b):
+        C, *N = x.shape
+        d, O, k = len(N), w.shape[0], w.shape[-1]
+        p = k // 2
+        xp = F.pad(x, (p,) * (2 * d)).contiguous()
+        taps = list(itertools.product(range(k), repeat=d))
+        s = xp.stride()  # cols[(j_0 … j_{d−1}), c, i] = xp[c, i + j]: a strided view, copied once
+        cols = xp.as_strided((k,) * d + (C, *N), s[1:] + s[:1] + s[1:]).reshape(len(taps) * C, -1)
+        W = w.permute(0, *range(2, 2 + d), 1).reshape(O, -1)  # (O, taps·C): tap-major, as cols
+        ctx.save_for_backward(cols, W)
+        ctx.geometry = (C, N, k, p, taps)
+        return torch.addmm(b[:, None], W, cols).view(O, *N)
+
+    @staticmethod
+    def backward(ctx, g):
+        cols, W = ctx.saved_tensors
+        C, N, k, p, taps = ctx.geometry
+        d, O = len(N), g.shape[0]
+        g2 = g.reshape(O, -1)
+        gx = gw = gb = None
+        if ctx.needs_input_grad[1]:
+            gw = (g2 @ cols.T).view(O, *([k] * d), C).permute(0, d + 1, *range(1, d + 1))
+        if ctx.needs_input_grad[2]:
+            gb = g2.sum(1)
+        if ctx.needs_input_grad[0]:
+            gc = (W.T @ g2).view(len(taps), C, *N)
+            gxp = g.new_zeros(C, *(n + 2 * p for n in N))
+            for t, off in enumerate(taps):
+                gxp[(slice(None),) + tuple(slice(o, o + n) for o, n in zip(off, N))] += gc[t]
+            gx = gxp[(slice(None),) + tuple(slice(p, p + n) for n in N)]
+        return gx, gw, gb
+
+
+class Conv3d(nn.Conv3d):
+    """``nn.Conv3d`` (same parameters, same state dict), same-padded with an odd kernel; one grid
+    of at most ``IM2COL_MAX_NODES`` nodes convolves by ``_Im2colConv``, anything else by conv3d."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if (x.dim() == 5 and x.shape[0] == 1 and math.prod(x.shape[2:]) <= IM2COL_MAX_NODES
+                and x.device.type == "cpu" and self.bias is not None):
+            return _Im2colConv.apply(x[0], self.weight, self.bias).unsqueeze(0)
+        return super().forward(x)
+
+
 def conv_nd(d: int, in_ch: int, out_ch: int, k: int = 3) -> nn.Module:
     if d == 2:
         return nn.Conv2d(in_ch, out_ch, k, padding=k // 2)
     if d == 3:
-        return nn.Conv3d(in_ch, out_ch, k, padding=k // 2)
+        return Conv3d(in_ch, out_ch, k, padding=k // 2)
     if d == 4:
         return Conv4d(in_ch, out_ch, k)
     raise ValueError(f"no CNN for grids of dimension {d} (2, 3 or 4)")
