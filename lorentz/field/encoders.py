@@ -57,8 +57,8 @@ class Conv4d(nn.Module):
 
 # grids of at most this many nodes convolve by one matrix product (``_Im2colConv``); larger ones by
 # torch's (oneDNN's) conv3d.  Measured (benchmarks/bench_conv.py, one thread, a 3-layer 32-channel
-# CNN, forward and backward): 12³ 2.2×, 16³ 2.0×, 24³ 1.7× faster by the product; 32³ with one input
-# channel 4× slower.
+# CNN, forward and backward, two runs): 12³ 1.6–2.2×, 16³ 1.9–3.0×, 24³ 1.5–1.7× faster by the
+# product, 8³ even; 32³ with one input channel (the 6D scene) 4–5× slower.
 IM2COL_MAX_NODES = 24**3
 
 
