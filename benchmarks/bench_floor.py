@@ -710,10 +710,12 @@ def strict(obj):
 
 
 def gathers_only() -> None:
-    """Time and count the same computation: the library's CSR interpolation product cannot run under
-    a dispatch mode (FlopCounterMode), where it falls back to the 2^d corner gathers, so this
-    benchmark makes it take the gathers in every step, timed or counted.  The library's own steps
-    (points without gradient: the CSR product) are 1.06–1.09× faster than the ones timed here (3D/4D)."""
+    """Time and count the same computation: the library's CSR interpolation product (3D, 4D, 6D
+    readouts) cannot run under a dispatch mode (FlopCounterMode), where it falls back to the 2^d
+    corner gathers, so this benchmark makes it take the gathers in every step, timed or counted.  The
+    library's own steps (points without gradient: the CSR product) are 1.06–1.09× faster than the ones
+    timed here (3D/4D).  2D's grid_sample runs under the mode, so 2D times and counts the library's own
+    step."""
     import lorentz.field.encoders as enc
 
     enc.SPARSE_PRODUCT = False
@@ -744,7 +746,7 @@ def main(argv=None) -> int:
                 ("op",)] + [("eigh", k) for k in (2, 3, 4, 6)]:
         rates.get(key)
     header = (f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), median of {args.repeats} steps; "
-              "interpolation by corner gathers in timed and counted steps alike (gathers_only)")
+              "interpolation by corner gathers (2D: grid_sample) in timed and counted steps alike (gathers_only)")
     print(header, flush=True)
     results, md = [], [f"# FLOP floor of one training step\n\n`python benchmarks/bench_floor.py "
                        f"{' '.join(sys.argv[1:] if argv is None else argv)}`\n\n{header}\n"]

@@ -231,3 +231,31 @@ def test_a_dispatch_mode_without_sparse_support_falls_back_to_the_gathers():
     with FlopCounterMode(display=False):
         counted = multilinear_interpolate(fmap, x, -1.0, 1.0)
     torch.testing.assert_close(counted, plain, rtol=0, atol=TOL64)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_grid_sample_agrees_with_the_corner_gathers(d, monkeypatch):
+    """A third implementation, torch's grid_sample (the 2D training path; 3D for comparison): the
+    same values and feature-map gradient as the gathers, to float64 rounding, inside, on nodes and
+    faces, and outside the box (clamped); a 2D point without gradient takes it."""
+    import lorentz.field.encoders as enc
+
+    shape = {2: (5, 7), 3: (4, 5, 3)}[d]
+    rng = np.random.default_rng(300 + d)
+    x = torch.from_numpy(np.concatenate([rng.uniform(-1.3, 1.3, (300, d)),
+                                         special_points(shape, -1.0, 1.0, 310 + d)[:100]]))
+    cot = torch.from_numpy(rng.standard_normal((len(x), 3)))
+    out = {}
+    for path in ("grid_sample", "gathers"):
+        fmap = random_fmap(shape, 3, seed=320 + d).requires_grad_(True)
+        v = enc._grid_sample(fmap, x, -1.0, 1.0) if path == "grid_sample" else \
+            multilinear_interpolate(fmap, x.clone().requires_grad_(True), -1.0, 1.0)
+        (v * cot).sum().backward()
+        out[path] = (v.detach(), fmap.grad)
+    for a, b in zip(out["grid_sample"], out["gathers"]):
+        torch.testing.assert_close(a, b, rtol=0, atol=TOL64)
+    calls = []
+    real = enc._grid_sample
+    monkeypatch.setattr(enc, "_grid_sample", lambda *a: calls.append(1) or real(*a))
+    multilinear_interpolate(random_fmap(shape, 3, seed=1), x, -1.0, 1.0)
+    assert calls == ([1] if d == 2 else [])

@@ -146,8 +146,12 @@ class GridCNN(nn.Module):
         return self.net(grid.unsqueeze(0)).squeeze(0)
 
 
-# points without gradient go through one CSR product on the CPU (``_sparse_interpolate``); False: the
-# 2^d corner gathers always (a benchmark that must time what a dispatch mode counts sets it)
+# points without gradient: on 2D grids one torch grid_sample kernel (``_grid_sample``), on other grids
+# one CSR product on the CPU (``_sparse_interpolate``).  Forward and backward at the training batches,
+# one thread (benchmarks/bench_interpolation.py): 2D grid_sample 0.29× the corner gathers' time, CSR
+# 0.52×; 3D CSR 0.59×, grid_sample 0.68×; 4D CSR 0.46×.  SPARSE_PRODUCT = False: the 2^d corner gathers
+# for d ≥ 3 always (a benchmark that must time what a dispatch mode counts sets it).
+GRID_SAMPLE = True
 SPARSE_PRODUCT = True
 
 
@@ -169,6 +173,8 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
     strides = [1] * d
     for a in range(d - 2, -1, -1):
         strides[a] = strides[a + 1] * N[a + 1]
+    if GRID_SAMPLE and not frac.requires_grad and d == 2:
+        return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)
     if SPARSE_PRODUCT and not frac.requires_grad and fmap.device.type == "cpu":
         try:
             return _sparse_interpolate(fmap, i0, frac, N, strides).reshape(*batch, C)
@@ -185,6 +191,18 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
             wgt = wgt * (frac[:, a] if bit else 1.0 - frac[:, a])
         out = out + wgt.unsqueeze(-1) * flat[:, idx].T
     return out.reshape(*batch, C)
+
+
+def _grid_sample(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> torch.Tensor:
+    """The same n-linear interpolation (d = 2 or 3) by torch.nn.functional.grid_sample: nodes at both
+    ends of the box (align_corners=True), points outside clamped to it (padding_mode="border", so a
+    point on a face reads the face, as the gathers do).  x: (P, d) in axis order 0 … d−1, which
+    grid_sample reads last axis first.  Returns (P, C)."""
+    C, *N = fmap.shape
+    d = len(N)
+    g = (2.0 * (x - lo) / (hi - lo) - 1.0).flip(-1).reshape(1, -1, *([1] * (d - 1)), d)
+    out = F.grid_sample(fmap.unsqueeze(0), g, mode="bilinear", padding_mode="border", align_corners=True)
+    return out.reshape(C, -1).T
 
 
 def _sparse_interpolate(fmap: torch.Tensor, i0: torch.Tensor, frac: torch.Tensor, N: list[int],
