@@ -1,7 +1,8 @@
 """Files a user names or keeps: atomic writes, and one clear error for an unusable path.
 
 ``atomic_write`` writes to a temporary file beside the target and renames it into place, so
-a killed process never leaves half a file (checkpoints, sampled fields, reports, results).
+a killed process never leaves half a file (checkpoints, sampled fields, reports, results), and
+holds Ctrl-C and SIGTERM until the file is in place.
 """
 
 from __future__ import annotations
@@ -9,7 +10,10 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import tempfile
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, BinaryIO, Callable
 
@@ -18,21 +22,46 @@ class CheckpointError(Exception):
     """A checkpoint file that cannot be used; the message is one line for the user."""
 
 
+HELD_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextmanager
+def signals_held():
+    """Hold SIGINT and SIGTERM while the block runs, then deliver the first one that came to the
+    handler in place before (main thread only; elsewhere Python runs no signal handlers).  A handler
+    that raises (Ctrl-C's KeyboardInterrupt, the CLI's SIGTERM) would otherwise raise inside a writer
+    such as torch.save, whose own clean-up then fails with an unrelated error and a traceback."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in HELD_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if pending:
+            signal.raise_signal(pending[0])
+
+
 def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> Path:
-    """Call ``write(binary file)`` on a temporary file beside ``path``, then rename it onto path."""
+    """Call ``write(binary file)`` on a temporary file beside ``path``, then rename it onto path;
+    Ctrl-C and SIGTERM wait until the file is in place (``signals_held``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes 0600; these are ordinary files
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    with signals_held():
+        fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+        try:
+            umask = os.umask(0)
+            os.umask(umask)
+            os.fchmod(fd, 0o666 & ~umask)  # mkstemp makes 0600; these are ordinary files
+            with os.fdopen(fd, "wb") as fh:
+                write(fh)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
     return path
 
 
