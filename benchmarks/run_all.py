@@ -2,7 +2,7 @@
 
     python benchmarks/run_all.py [--out reports/benchmarks.md] [--ckpt2d CKPT] [--skip NAME,…]
 
-Runs, each as its own process on one torch thread (about 12 minutes on the project's 2-core machine):
+Runs, each as its own process on one torch thread (7–12 minutes on the project's 2-core machine):
   cli        benchmarks/bench_cli.py                 every --help ≤ 0.5 s
   main       benchmarks/bench_main_job.py            train btz3d 400 epochs + validator ≤ 40 s, ≤ 1.5× pure steps
   4d         benchmarks/bench_main_job.py --regime schwarzschild4d --train-only      400 epochs ≤ 90 s
