@@ -11,12 +11,11 @@ the gathers, and the largest difference between the paths' outputs.
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import torch
 
 import lorentz.field.encoders as enc
+from bench_conv import median_ms  # benchmarks/, beside this script
 
 CASES = [("2D", (20, 64, 64), 15360), ("3D", (20, 12, 12, 12), 9600), ("4D", (20, 12, 12, 12, 12), 9600)]
 
@@ -30,17 +29,6 @@ def interpolate(path: str, fmap: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
         return enc.multilinear_interpolate(fmap, x, -1.0, 1.0)
     finally:
         enc.GRID_SAMPLE, enc.SPARSE_PRODUCT = True, True
-
-
-def median_ms(fn, repeats: int) -> float:
-    for _ in range(3):
-        fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
 
 
 def main() -> None:
