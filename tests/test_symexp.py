@@ -106,3 +106,32 @@ def test_divided_differences_limits():
     assert torch.allclose(F[0, 1], torch.exp(torch.tensor(0.3, dtype=torch.float64)), rtol=1e-8)
     exact = (torch.exp(mu[2]) - torch.exp(mu[0])) / (mu[2] - mu[0])
     assert torch.allclose(F[0, 2], exact, rtol=1e-13)
+
+
+@pytest.mark.parametrize("dtype,tol", [(torch.float64, 1e-14), (torch.float32, 1e-6)])
+def test_the_closed_form_2x2_eigendecomposition_is_lapacks(dtype, tol):
+    """symmetric_eigh's n = 2 closed form against torch.linalg.eigh (LAPACK): the same ascending
+    eigenvalues and H = U diag(λ) Uᵀ with orthonormal U, to tol·‖H‖, on random matrices, multiples of
+    the identity (the common H = t₀I), diagonal ones in either order, and entries from 1e-8 to 1e8."""
+    from lorentz.geometry.symexp import symmetric_eigh
+
+    g = torch.Generator().manual_seed(0)
+    X = torch.randn(4000, 2, 2, generator=g, dtype=torch.float64)
+    H = X + X.transpose(-1, -2)
+    H[:100] = 3.0 * torch.eye(2, dtype=torch.float64)
+    H[100:200, 0, 1] = H[100:200, 1, 0] = 0.0
+    H[200:300] *= 10.0 ** torch.linspace(-8, 8, 100, dtype=torch.float64)[:, None, None]
+    H = H.to(dtype)
+    lam, U = symmetric_eigh(H)
+    ref = torch.linalg.eigvalsh(H)
+    norm = H.abs().amax(dim=(-1, -2)).clamp_min(torch.finfo(dtype).tiny)
+    assert ((lam - ref).abs().amax(-1) <= tol * norm).all()
+    assert (lam[..., 0] <= lam[..., 1]).all()
+    rebuilt = U @ torch.diag_embed(lam) @ U.transpose(-1, -2)
+    assert ((rebuilt - H).abs().amax(dim=(-1, -2)) <= 4 * tol * norm).all()
+    assert ((U.transpose(-1, -2) @ U - torch.eye(2, dtype=dtype)).abs().max() <= 4 * tol)
+    # and the Cartan exponential built on it is the matrix exponential
+    Hs = H[:200].double()  # entries of order one (exp overflows at 1e8)
+    E = cartan_exp(Hs, None)[0]
+    ref_E = torch.linalg.matrix_exp(Hs)
+    assert ((E - ref_E).abs().amax(dim=(-1, -2)) <= RTOL * ref_E.abs().amax(dim=(-1, -2))).all()
