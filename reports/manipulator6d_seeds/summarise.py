@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""The 6D variants over five training seeds (issue 15), from their sweep directories.
+
+    python reports/manipulator6d_seeds/summarise.py NAME=SWEEP_DIR [NAME=SWEEP_DIR ...] > OUT.md
+
+Each SWEEP_DIR is a ``python -m lorentz sweep manipulator6d`` directory (its results.jsonl: one line per
+training seed, each with the full suite on the 91 certified queries).  Prints, per variant, one row of
+the all-levels figures — pass rate, strong separation, median separation, initial-path pass, learned /
+RRTConnect length and the planner's median time per query (scene encoding apart) — as the mean over the
+seeds with its 95% bootstrap interval of the mean (``lorentz.sweep.report.bootstrap_interval``, the
+sweep report's), and each seed's pass rate; then each variant's per-level table as the reproduction
+page shows it (``robotics.manipulator6d.paper.table``).
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from lorentz.sweep.reproduce.page import entry_text, seeds_text, summarise  # noqa: E402
+from robotics.manipulator6d.paper import table  # noqa: E402
+
+PLAN_MS = "plan ms (median, encoding apart)"
+ROW = ("Pass rate (%)", "Strong sep (≥2×, %)", "Median sep (×)", "Initial path pass (%)",
+       "Learned / RRTConnect length (median)", PLAN_MS)
+
+
+def lines_of(directory: Path) -> list[dict]:
+    out = [json.loads(s) for s in (directory / "results.jsonl").read_text().splitlines() if s.strip()]
+    return sorted((ln for ln in out if ln.get("status") == "done"), key=lambda ln: ln["seed"])
+
+
+def all_levels(lines: list[dict], label: str, directory: Path) -> dict:
+    """The All column's ``label`` per seed; the planning time (the sweep line keeps no timings of the
+    suite) as each seed's median plan_ms over its queries, from DIR/<tag>/suite/suite.json."""
+    if label == PLAN_MS:
+        values = []
+        for ln in lines:
+            rows = json.loads((directory / ln["tag"] / "suite" / "suite.json").read_text())["rows"]
+            values.append(statistics.median(r["plan_ms"] for r in rows))
+    else:
+        values = [((ln["evaluation"]["suite"]["table"].get("All") or {}).get(label)) for ln in lines]
+    return summarise({"values": [v for v in values if isinstance(v, (int, float))]})
+
+
+def main(args: list[str]) -> int:
+    if not args or any("=" not in a for a in args):
+        print(__doc__, file=sys.stderr)
+        return 2
+    variants = [(a.split("=", 1)[0], Path(a.split("=", 1)[1])) for a in args]
+    head = ["variant", "seeds", *ROW, "pass per seed"]
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    detail = []
+    for name, d in variants:
+        lines = lines_of(d)
+        per_seed = ", ".join(f"s{ln['seed']} {ln['evaluation']['suite']['table']['All']['Pass rate (%)']:.1f}"
+                             for ln in lines)
+        out.append("| " + " | ".join([name, str(len(lines)), *(entry_text(all_levels(lines, r, d)) for r in ROW),
+                                      per_seed]) + " |")
+        cell = {"point": {}, "planned": [ln["seed"] for ln in lines], "lines": lines}
+        (t,) = table([cell])
+        rows = [f"| {r['label']} | {seeds_text(r) if 'planned' in r else ''} | "
+                + " | ".join(entry_text(summarise(e)) for e in r["cells"]) + " |" for r in t["rows"]]
+        detail += [f"\n### {name} (`{d}`)\n", "|  | seeds | " + " | ".join(t["columns"]) + " |",
+                   "|" + "---|" * (len(t["columns"]) + 2), *rows]
+    print("\n".join(out))
+    print("\n".join(detail))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
