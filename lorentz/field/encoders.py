@@ -148,9 +148,10 @@ class GridCNN(nn.Module):
 
 # points without gradient: on 2D grids one torch grid_sample kernel (``_grid_sample``), on other grids
 # one CSR product on the CPU (``_sparse_interpolate``).  Forward and backward at the training batches,
-# one thread (benchmarks/bench_interpolation.py): 2D grid_sample 0.29× the corner gathers' time, CSR
-# 0.52×; 3D CSR 0.59×, grid_sample 0.68×; 4D CSR 0.46×.  SPARSE_PRODUCT = False: the 2^d corner gathers
-# for d ≥ 3 always (a benchmark that must time what a dispatch mode counts sets it).
+# one thread, two runs (benchmarks/bench_interpolation.py): 2D grid_sample 0.23–0.29× the corner
+# gathers' time, CSR 0.50–0.52×; 3D CSR 0.59–0.65×, grid_sample 0.64–0.68×; 4D CSR 0.43–0.46×.
+# SPARSE_PRODUCT = False: the 2^d corner gathers for d ≥ 3 always (a benchmark that must time what a
+# dispatch mode counts sets it).
 GRID_SAMPLE = True
 SPARSE_PRODUCT = True
 
