@@ -4,5 +4,5 @@
 set -e
 cd "$(dirname "$0")/../.."
 SETS="--set paths.clearance=0.05 --set train.epochs=1200 --set paths.perturbed_negatives=0.25 --set paths.pool_dir=runs/m6d_combo/pools"
-.venv/bin/python -m lorentz sweep manipulator6d --out runs/m6d_combo/sweep --seeds 0 $SETS --workers 1
-.venv/bin/python -m lorentz sweep manipulator6d --out runs/m6d_combo/sweep --seeds 0-4 $SETS --workers 2
+"${PYTHON:-python}" -m lorentz sweep manipulator6d --out runs/m6d_combo/sweep --seeds 0 $SETS --workers 1
+"${PYTHON:-python}" -m lorentz sweep manipulator6d --out runs/m6d_combo/sweep --seeds 0-4 $SETS --workers 2
