@@ -166,6 +166,8 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
         raise ValueError(f"points have {x.shape[-1]} coordinates, the grid has {d} axes")
     batch = x.shape[:-1]
     xf = x.reshape(-1, d).to(fmap.dtype)
+    if GRID_SAMPLE and not xf.requires_grad and d == 2:  # (frac below needs a gradient exactly when x does)
+        return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)
     sizes = torch.tensor(N, device=x.device, dtype=fmap.dtype)
     u = ((xf - lo) / (hi - lo)) * (sizes - 1)
     u = torch.clamp(u.clamp_min(0.0), max=sizes - 1)  # clamp passes the full gradient on the faces
@@ -174,8 +176,6 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
     strides = [1] * d
     for a in range(d - 2, -1, -1):
         strides[a] = strides[a + 1] * N[a + 1]
-    if GRID_SAMPLE and not frac.requires_grad and d == 2:
-        return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)
     if SPARSE_PRODUCT and not frac.requires_grad and fmap.device.type == "cpu":
         try:
             return _sparse_interpolate(fmap, i0, frac, N, strides).reshape(*batch, C)

@@ -22,6 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
+from lorentz.sweep.engine import read_results  # noqa: E402
 from lorentz.sweep.reproduce.page import entry_text, seeds_text, summarise  # noqa: E402
 from robotics.manipulator6d.paper import table  # noqa: E402
 
@@ -31,8 +32,7 @@ ROW = ("Pass rate (%)", "Strong sep (≥2×, %)", "Median sep (×)", "Initial pa
 
 
 def lines_of(directory: Path) -> list[dict]:
-    out = [json.loads(s) for s in (directory / "results.jsonl").read_text().splitlines() if s.strip()]
-    return sorted((ln for ln in out if ln.get("status") == "done"), key=lambda ln: ln["seed"])
+    return sorted((ln for ln in read_results(directory) if ln.get("status") == "done"), key=lambda ln: ln["seed"])
 
 
 def all_levels(lines: list[dict], label: str, directory: Path) -> dict:
