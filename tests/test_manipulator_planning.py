@@ -135,3 +135,28 @@ def test_via_candidates_price_the_polyline_and_include_the_straight_segment():
     plan = plan_joint_path(m, start, goal, PlanConfig(search="via", via=20, via_pieces=4, segments=16,
                                                       iterations=20))
     assert plan.source == "straight" and plan.cost == pytest.approx(costs[0], rel=1e-6)
+
+
+def test_powered_metric_raises_the_eigenvalues_and_keeps_the_eigenvectors():
+    """G^p of a random SPD field: V diag(λ^p) Vᵀ of G's eigendecomposition (float64, 1e-9
+    relative); p = 1 is the metric itself; a plan under p = 2 prices its path under G²."""
+    from robotics.manipulator6d.plan import powered_metric
+
+    A = torch.randn(6, 6, dtype=torch.float64, generator=torch.Generator().manual_seed(0))
+    G0 = A @ A.T + 0.5 * torch.eye(6, dtype=torch.float64)
+    metric = lambda x: (1 + x.square().sum(-1))[..., None, None] * G0  # noqa: E731
+    x = torch.rand(5, 6, dtype=torch.float64)
+    lam, V = torch.linalg.eigh(metric(x))
+    for p in (2, 3):
+        want = V @ torch.diag_embed(lam**p) @ V.transpose(-1, -2)
+        assert torch.allclose(powered_metric(metric, p)(x), want, rtol=1e-9, atol=0)
+    assert powered_metric(metric, 1) is metric
+    start, goal = np.full(6, -0.5), np.full(6, 0.5)
+    plan = plan_joint_path(metric, start, goal, PlanConfig(refine=False, via=4, metric_power=2))
+    seg = torch.from_numpy(plan.points)
+    d, m = seg[1:] - seg[:-1], 0.5 * (seg[1:] + seg[:-1])
+    cost = torch.einsum("ki,kij,kj->k", d, torch.linalg.matrix_power(metric(m), 2), d).sqrt().sum()
+    assert math.isclose(plan.cost, float(cost), rel_tol=1e-9)
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="metric_power"):
+            PlanConfig(metric_power=bad)

@@ -112,3 +112,41 @@ def test_pools_are_bit_identical_under_load():
         for b in burners:
             b.terminate()
     assert torch.equal(quiet[0], loaded[0]) and torch.equal(quiet[1], loaded[1])
+
+
+def test_several_training_scenes_split_the_pools_and_feed_their_grids(tmp_path):
+    """scenes=3: T1 and two suite-like scenes (L1: T1's spheres moved; L2: two random spheres),
+    deterministic; the pools split 16 → 6/5/5 and 48 → 16 each, every scene's positives free and
+    negatives colliding in *its* scene; every batch comes from one scene with that scene's grid,
+    and the loop encodes the grid it is given (the step's field map is that scene's)."""
+    from robotics.manipulator6d.regime import scene_grid, training_scenes
+
+    cfg = apply_overrides(manipulator6d(), SMALL + ["batch_pos=4", "scenes=3", "epochs=6", f"pool_dir={tmp_path / 'pools'}"])
+    scenes = training_scenes(cfg)
+    assert scenes[0] == t1() and len(scenes) == 3 and scenes == training_scenes(cfg)
+    assert len(scenes[1].spheres) == len(t1().spheres) and scenes[1] != t1() and len(scenes[2].spheres) == 2
+    task = Manipulator6DTask(cfg)
+    assert [len(p[0]) for p in task.pools] == [6, 5, 5] and [len(p[1]) for p in task.pools] == [16, 16, 16]
+    for scene, (pos, neg, grid) in zip(scenes, task.pools):
+        chk = ArmCollision(scene)
+        assert all(chk.dense_free(p) for p in pos) and bool(chk.label(neg).all())
+        assert torch.equal(grid, scene_grid(scene, cfg.field))
+    seen = set()
+    for e in range(12):
+        pos, neg, grid = task.batch(torch.Generator().manual_seed(e))
+        k = next(i for i, p in enumerate(task.pools) if p[2] is grid)
+        seen.add(k)
+        pool_pos, pool_neg, _ = task.pools[k]
+        assert all(any(torch.equal(p, q) for q in pool_pos) for p in pos)
+        assert all(any(torch.equal(p, q) for q in pool_neg) for p in neg)
+    assert seen == {0, 1, 2}
+    state = new_state(cfg, build_field(cfg), torch.device("cpu"))
+    encoded = []
+    encode = state.field.encode
+    state.field.encode = lambda g=None: (encoded.append(g), encode(g))[1]
+    train(state, task)
+    grids = [g for g in encoded if g is not None]
+    assert any(torch.equal(g, task.pools[1][2]) or torch.equal(g, task.pools[2][2]) for g in grids)
+    assert state.epoch == 6 and all(np.isfinite(h["loss"]) for h in state.history)
+    with pytest.raises(ValueError, match="smaller than a batch"):
+        apply_overrides(manipulator6d(), SMALL + ["scenes=4"])

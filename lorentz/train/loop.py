@@ -83,6 +83,8 @@ class Task(Protocol):
     ``state_dict() -> dict | None`` and ``load_state_dict(dict)``."""
 
     def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]: ...
+    # … or (pos, neg, grid): a task over several scenes names the scene grid of its batch, which the
+    # step encodes instead of ``scene()`` (evaluation keeps ``scene()``)
 
     def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]: ...
 
@@ -191,9 +193,9 @@ def train(state: TrainState, task: Task, observers: list[Observer] = ()) -> Trai
         epoch = state.epoch + 1
         t_start = time.perf_counter()
         field.train()
-        pos, neg = task.batch(epoch_generator(tc.seed, epoch))
-        pos, neg = pos.to(state.device), neg.to(state.device)
-        fmap = field.encode(scene)
+        drawn = task.batch(epoch_generator(tc.seed, epoch))
+        pos, neg = drawn[0].to(state.device), drawn[1].to(state.device)
+        fmap = field.encode(scene if len(drawn) < 3 else drawn[2].to(state.device))
         cp, cn = batch_costs(field, fmap, pos, neg)
         loss = LOSSES[tc.loss](cp, cn)
         if not torch.isfinite(loss):

@@ -244,7 +244,7 @@ class TrainingRecorder(Observer):
         if self.task is None or self.sample_paths < 1:
             return
         gen = torch.Generator().manual_seed(int(self.cfg.train.seed) * 31 + 5)
-        pos, neg = self.task.batch(gen)
+        pos, neg = self.task.batch(gen)[:2]  # a (pos, neg, grid) batch: its paths
         pos, neg = pos[: self.sample_paths].double().cpu().numpy(), neg[: self.sample_paths].double().cpu().numpy()
         colors = [POS_COLOR] * len(pos) + [NEG_COLOR] * len(neg)
         labels = ["positive"] * len(pos) + ["negative"] * len(neg)

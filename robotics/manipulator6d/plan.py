@@ -97,6 +97,7 @@ class PlanConfig:
     refine: bool = True
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
+    metric_power: int = 1  # price paths under G^p (p = 1: the learned metric itself; see ``powered_metric``)
 
     @property
     def searches(self) -> tuple[str, ...]:
@@ -115,6 +116,8 @@ class PlanConfig:
             raise ValueError("heuristic must be 'floor' or 'local'")
         if self.heuristic_weight < 0:
             raise ValueError("heuristic_weight must be >= 0")
+        if not isinstance(self.metric_power, int) or isinstance(self.metric_power, bool) or self.metric_power < 1:
+            raise ValueError(f"metric_power must be an integer >= 1, not {self.metric_power!r}")
         if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1 or self.batch < 1:
             raise ValueError("segments >= 2, iterations >= 1, max_expansions >= 1, batch >= 1")
 
@@ -247,6 +250,17 @@ def lattice_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
     return grid_points(grid, res.nodes, start, goal), res.seconds, ""
 
 
+def powered_metric(metric, p: int):
+    """x (..., 6) → G(x)^p: the same eigenvectors, eigenvalues λ^p.  With G = exp(2H̃) (η = I) this
+    is exp(2pH̃): the learned field with its log-spectrum stretched by p, so the ratio of the cost
+    per radian across an obstacle to that in free space is raised to the power p while the cheapest
+    directions stay the same.  A planner option: training and the field are unchanged.  p = 1
+    returns ``metric`` itself; the product is differentiable (refinement's ∂G/∂q)."""
+    if p == 1:
+        return metric
+    return lambda x: torch.linalg.matrix_power(metric(x), p)
+
+
 def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
     """Initial paths under ``metric`` (x (..., 6) → G (..., 6, 6)), then refinement; the path of
     least metric length wins.  search 'astar': the grid A* path; 'via': the ``via_refine``
@@ -254,7 +268,7 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
     whole grid (``lattice``); 'a+b': all of them."""
     t_all = time.perf_counter()
     start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
-    tm = TimedMetric(metric)
+    tm = TimedMetric(powered_metric(metric, cfg.metric_power))
     cands: list[tuple[float, np.ndarray, str]] = []
     expanded = priced = calls = 0
     reason = ""

@@ -57,7 +57,8 @@ from robotics.manipulator6d.plan import PlanConfig
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
 from robotics.manipulator6d.pullback import PullbackField, PullbackReadout
-from robotics.manipulator6d.scene import VOXELS, WORKSPACE_BOX, SphereScene, resolve_scene, scene_from_dict, voxelize
+from robotics.manipulator6d.scene import (VOXELS, WORKSPACE_BOX, SphereScene, level_scene, resolve_scene,
+                                          scene_from_dict, voxelize)
 
 # (link, fraction) of the readout points; link k runs from frame origin o_k to o_{k+1}
 READOUT_LINKS = ((1, (0.25, 0.5, 0.75, 1.0)), (2, (0.25, 0.5, 0.75, 1.0)), (3, (0.5, 1.0)), (5, (1.0,)))
@@ -179,6 +180,9 @@ class ArmPathConfig(PoolConfig):
 class Manipulator6DRun:
     regime: str = setting("manipulator6d", "the regime's name (fixed by the command's REGIME argument)")
     scene: str = setting("T1", "the training scene: a built-in name (T1) or the scene's JSON text (--scene FILE sets it)")
+    scenes: int = setting(1, "training scenes: the scene and scenes − 1 random ones drawn as the suite draws its "
+                             "levels L1–L5 in turn, from seeds the suite does not use; the pools are split evenly "
+                             "and each epoch's batch comes from one scene (1: the paper)")
     field: FieldConfig = dc_field(default_factory=manipulator_field_config)
     paths: ArmPathConfig = dc_field(default_factory=ArmPathConfig)
     train: TrainConfig = dc_field(default_factory=lambda: TrainConfig(epochs=400, lr=3e-3, eval_every=5))
@@ -189,6 +193,12 @@ class Manipulator6DRun:
             raise ValueError("manipulator6d needs n=6, signature=riemannian, a 3-axis grid and 1 channel")
         if f.readout not in ("arm", PULLBACK):
             raise ValueError("manipulator6d reads the workspace through the arm: readout must be 'arm' or 'pullback'")
+        if self.scenes < 1:
+            raise ValueError("scenes must be >= 1 (1: the run's scene alone, the paper)")
+        per = self.paths.n_pos // self.scenes, self.paths.n_neg // self.scenes
+        if per[0] < self.paths.batch_pos or per[1] < self.paths.batch_neg:
+            raise ValueError(f"with {self.scenes} scenes a scene's pool ({per[0]}, {per[1]}) is smaller than a batch "
+                             f"({self.paths.batch_pos}, {self.paths.batch_neg})")
 
 
 def manipulator6d() -> Manipulator6DRun:
@@ -200,6 +210,26 @@ def run_scene(cfg: Manipulator6DRun) -> SphereScene:
     if text.startswith("{"):
         return scene_from_dict(json.loads(text), "the run's scene")
     return resolve_scene(text)
+
+
+# the seed stream of the extra training scenes; the suite's scenes come from robotics.common.suites.level_seed
+TRAINING_SCENE_STREAM = 0x5CE7E
+EXTRA_LEVELS = ("L1", "L2", "L3", "L4", "L5")
+
+
+def training_scenes(cfg: Manipulator6DRun) -> list[SphereScene]:
+    """The run's scene, then ``scenes`` − 1 scenes of the suite's levels L1, L2, …, L5, L1, … (scene
+    k from the generator seeded [pool_seed, TRAINING_SCENE_STREAM, k], a stream the suite never uses)."""
+    out = [run_scene(cfg)]
+    for k in range(1, cfg.scenes):
+        rng = np.random.default_rng([cfg.paths.pool_seed, TRAINING_SCENE_STREAM, k])
+        out.append(level_scene(EXTRA_LEVELS[(k - 1) % len(EXTRA_LEVELS)], rng))
+    return out
+
+
+def scene_shares(total: int, scenes: int) -> list[int]:
+    """``total`` paths split over the scenes as evenly as integers allow, the first ones larger."""
+    return [total // scenes + (1 if k < total % scenes else 0) for k in range(scenes)]
 
 
 def scene_spec(text: str) -> str:
@@ -227,11 +257,13 @@ def make_field(cfg: Manipulator6DRun) -> MetricField | PullbackField:
     return MetricField(cfg.field, scene=scene)
 
 
-def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> dict:
-    """Everything that determines a pool, hashed into its cache key (``robotics.manipulator6d.paths.cache_key``)."""
+def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, scene: SphereScene | None = None,
+                 index: int = 0) -> dict:
+    """Everything that determines a pool, hashed into its cache key (``robotics.manipulator6d.paths.cache_key``):
+    of the run's scene, or of training scene ``index`` (``scene``; its seed offset by the index)."""
     pc = cfg.paths
-    seed = pc.seed(which)
-    payload = {"scene": run_scene(cfg).to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg,
+    seed = pc.seed(which) + 1_000_003 * index
+    payload = {"scene": (scene or run_scene(cfg)).to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg,
                "points": pc.points, "hard_fraction": pc.hard_fraction, "plan_seconds": pc.plan_seconds,
                "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}
     if pc.clearance > 0:  # only then, so the paper's pools (clearance 0) keep their cache key
@@ -242,11 +274,13 @@ def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int) -> d
     return payload
 
 
-def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int):
-    """(positives (n_pos, K+1, 6), negatives (n_neg, K+1, 6), info) of the run's scene, cached."""
+def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, scene: SphereScene | None = None,
+                index: int = 0):
+    """(positives (n_pos, K+1, 6), negatives (n_neg, K+1, 6), info) of the run's scene (or of training
+    scene ``index``, ``scene``), cached."""
     pc = cfg.paths
-    checker = ArmCollision(run_scene(cfg))
-    payload = pool_payload(cfg, which, n_pos, n_neg)
+    checker = ArmCollision(scene or run_scene(cfg))
+    payload = pool_payload(cfg, which, n_pos, n_neg, scene, index)
     seed = payload["seed"]
 
     def build():
@@ -263,7 +297,8 @@ def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int):
         return {"pos": pos, "neg": neg}, {"neg_seconds": t_neg, "pos_seconds": st.seconds,
                                           "pos_queries": st.queries, "pos_unsolved": st.unsolved}
 
-    arrays, info = cached_arrays(pc.pool_dir, f"pools-{which}", payload, build)
+    name = f"pools-{which}" if index == 0 else f"pools-{which}-scene{index}"
+    arrays, info = cached_arrays(pc.pool_dir, name, payload, build)
     return torch.from_numpy(arrays["pos"]), torch.from_numpy(arrays["neg"]), info
 
 
@@ -271,17 +306,25 @@ class Manipulator6DTask(PooledTask):
     def __init__(self, cfg: Manipulator6DRun):
         self.cfg = cfg
         pc = cfg.paths
-        self.scene_obj = run_scene(cfg)
-        self.pool_pos, self.pool_neg, self.pool_info = build_pools(cfg, "train", pc.n_pos, pc.n_neg)
-        k = round(pc.perturbed_negatives * pc.n_neg)
-        if k:  # made from the (cached) positives on every start: seeded, cheap, not cached
-            rng = np.random.default_rng([pc.pool_seed, 3])
-            bent = perturbed_negatives(ArmCollision(self.scene_obj), self.pool_pos.numpy(), rng, k,
-                                       pc.perturb_sigma)
-            self.pool_neg = torch.cat([self.pool_neg[:pc.n_neg - k], torch.from_numpy(bent)])
-            self.pool_info = {**self.pool_info, "perturbed_negatives": k}
+        self.scenes = training_scenes(cfg)
+        self.scene_obj = self.scenes[0]
+        # per training scene: (positives, negatives, grid); one scene (the paper): the whole pools
+        self.pools = []
+        infos = []
+        for k, (scene, n_pos, n_neg) in enumerate(zip(self.scenes, scene_shares(pc.n_pos, cfg.scenes),
+                                                      scene_shares(pc.n_neg, cfg.scenes))):
+            pos, neg, info = build_pools(cfg, "train", n_pos, n_neg, scene if k else None, k)
+            m = round(pc.perturbed_negatives * n_neg)
+            if m:  # made from the (cached) positives on every start: seeded, cheap, not cached
+                rng = np.random.default_rng([pc.pool_seed, 3] if k == 0 else [pc.pool_seed, 3, k])
+                bent = perturbed_negatives(ArmCollision(scene), pos.numpy(), rng, m, pc.perturb_sigma)
+                neg = torch.cat([neg[:n_neg - m], torch.from_numpy(bent)])
+                info = {**info, "perturbed_negatives": m}
+            self.pools.append((pos, neg, scene_grid(scene, cfg.field)))
+            infos.append(info)
+        self.pool_pos, self.pool_neg, self.grid = self.pools[0]
+        self.pool_info = infos[0] if cfg.scenes == 1 else {"scenes": infos}
         self.eval_pos, self.eval_neg, self.eval_info = build_pools(cfg, "eval", pc.eval_pos, pc.eval_neg)
-        self.grid = scene_grid(self.scene_obj, cfg.field)
         self.batch_sizes = (pc.batch_pos, pc.batch_neg)
         # the planner's failures (paths.mine_every > 0): (M, K+1, 6), the newest mine_max, oldest first
         self.mined = torch.zeros((0, pc.points, 6), dtype=torch.float64)
@@ -294,9 +337,20 @@ class Manipulator6DTask(PooledTask):
         """Positives (batch_pos, K+1, 6) and negatives (batch_neg, K+1, 6), without replacement.
         Without mined negatives, the paper's draw (``PooledTask.batch``), generator use included.
         With them: mine_share = s > 0 takes m = min(round(s·batch_neg), M) negatives from the M
-        mined and batch_neg − m from the pool; s = 0 draws from the pool and the mined together."""
+        mined and batch_neg − m from the pool; s = 0 draws from the pool and the mined together.
+        With several training scenes: (pos, neg, grid) of one scene, drawn uniformly by ``gen``
+        (mined negatives, of the first scene, join its batches only)."""
+        if len(self.pools) > 1:
+            k = int(torch.randint(len(self.pools), (1,), generator=gen))
+            if k > 0 or not len(self.mined):
+                pos, neg, grid = self.pools[k]
+                return (*draw_from_pools(pos, neg, *self.batch_sizes, gen), grid)
+            return (*self._with_mined(gen), self.grid)
         if not len(self.mined):
             return super().batch(gen)
+        return self._with_mined(gen)
+
+    def _with_mined(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
         n_pos, n_neg = self.batch_sizes
         share = self.cfg.paths.mine_share
         if share == 0:

@@ -178,3 +178,22 @@ def perturbed(scene: SphereScene, rng: np.random.Generator, amount: float) -> Sp
             raise RuntimeError("could not perturb a sphere inside the box")
         out.append(Sphere(tuple(float(v) for v in c), s.radius))
     return SphereScene(tuple(out))
+
+
+def level_scene(level: str, rng: np.random.Generator) -> SphereScene:
+    """A scene of a suite level (``robotics.manipulator6d.suite``): L0 is T1; L1 moves T1's spheres
+    (``perturbed``, 0.15); L2 has 2 random spheres, L3 1–6; L4 and L5 the same with radii in
+    [0.05, 0.20]."""
+    if level == "L0":
+        return t1()
+    if level == "L1":
+        return perturbed(t1(), rng, 0.15)
+    if level == "L2":
+        return SphereScene(tuple(random_sphere(rng) for _ in range(2)))
+    if level == "L3":
+        return SphereScene(tuple(random_sphere(rng) for _ in range(int(rng.integers(1, 7)))))
+    if level == "L4":
+        return SphereScene(tuple(random_sphere(rng, (0.05, 0.20)) for _ in range(2)))
+    if level == "L5":
+        return SphereScene(tuple(random_sphere(rng, (0.05, 0.20)) for _ in range(int(rng.integers(1, 7)))))
+    raise ValueError(f"unknown level {level!r}")

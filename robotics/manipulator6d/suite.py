@@ -57,7 +57,7 @@ from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
 from robotics.common.planning import polyline_cost
 from robotics.common.suites import Level, Stat, TABLE1, level_seed, select_levels
 from robotics.manipulator6d import suite_defaults as defaults
-from robotics.manipulator6d.scene import SphereScene, perturbed, random_sphere, t1, voxelize
+from robotics.manipulator6d.scene import SphereScene, level_scene, voxelize
 
 CERTIFY_CAP_SECONDS = 600.0  # only stops a runaway search when certifying by checks
 
@@ -99,22 +99,6 @@ class SuiteOptions6D:
 
     def levels_used(self) -> list[Level]:
         return select_levels(LEVELS, self.levels, self.counts)
-
-
-def level_scene(level: str, rng: np.random.Generator) -> SphereScene:
-    if level == "L0":
-        return t1()
-    if level == "L1":
-        return perturbed(t1(), rng, 0.15)
-    if level == "L2":
-        return SphereScene(tuple(random_sphere(rng) for _ in range(2)))
-    if level == "L3":
-        return SphereScene(tuple(random_sphere(rng) for _ in range(int(rng.integers(1, 7)))))
-    if level == "L4":
-        return SphereScene(tuple(random_sphere(rng, (0.05, 0.20)) for _ in range(2)))
-    if level == "L5":
-        return SphereScene(tuple(random_sphere(rng, (0.05, 0.20)) for _ in range(int(rng.integers(1, 7)))))
-    raise ValueError(f"unknown level {level!r}")
 
 
 @dataclass
