@@ -1,5 +1,5 @@
 """The manipulator6d regime: a Riemannian metric field on the joint space [−π, π]⁶ of the
-paper's 6-DOF arm, trained on one sphere scene (T1), on the core's one loop.  The ``Regime`` that
+paper's 6-DOF arm, trained on one sphere scene (T1; ``scenes`` adds more), on the core's one loop.  The ``Regime`` that
 names this code is in ``robotics.manipulator6d.plugin``.
 
 Field (section 6D of the paper): η = I, m = 21, uniform Cartan clamp L = 3, eigenvalue floor
@@ -30,6 +30,9 @@ share f of the training negatives are positives bent until they collide (``robot
 held-out pools stay as in the paper, so ``separation`` compares across runs); with
 ``paths.mine_every`` = k > 0 the planner's own colliding plans on training-scene queries are added
 to the negatives every k epochs (``robotics.manipulator6d.mining``; 0, the default, is the paper);
+with ``scenes`` = S > 1 the run trains on S scenes, its own and S − 1 drawn as the suite draws its
+levels (``training_scenes``), the pools split evenly over them and each epoch's batch drawn from one
+scene, whose grid the step encodes (1, the default, is the paper; held-out paths stay the first scene's);
 80 and 160 drawn per epoch without replacement;
 ``evaluate`` reports held-out costs and ``separation`` (mean negative / mean positive cost).
 """
