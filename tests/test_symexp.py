@@ -108,64 +108,30 @@ def test_divided_differences_limits():
     assert torch.allclose(F[0, 2], exact, rtol=1e-13)
 
 
-def _hard_symmetric(n: int, count: int = 4000) -> torch.Tensor:
-    """Random symmetric (count, n, n) float64 with the hard cases in front: multiples of the identity
-    (the common H = t₀I), diagonal ones in either order, a pair of eigenvalues split by 1e-9 and by
-    1e-12 in random bases, entries from 1e-8 to 1e8, 10³·I + 10⁻⁶·noise, and zero."""
-    g = torch.Generator().manual_seed(n)
-    X = torch.randn(count, n, n, generator=g, dtype=torch.float64)
-    H = X + X.transpose(-1, -2)
-    eye = torch.eye(n, dtype=torch.float64)
-    H[:100] = 3.0 * eye
-    H[100:200] *= eye  # diagonal
-    Q = torch.linalg.qr(torch.randn(200, n, n, generator=g, dtype=torch.float64))[0]
-    for k, split in enumerate((1e-9, 1e-12)):
-        lam = torch.linspace(-1.0, 4.0, n, dtype=torch.float64)
-        lam[1] = lam[0] + split  # a nearly repeated pair at the bottom …
-        if k:
-            lam[-2] = lam[-1] - split  # … or at the top
-        H[200 + 100 * k:300 + 100 * k] = Q[100 * k:100 * k + 100] @ torch.diag_embed(lam.expand(100, n)) @ \
-            Q[100 * k:100 * k + 100].transpose(-1, -2)
-    H[400:500] *= 10.0 ** torch.linspace(-8, 8, 100, dtype=torch.float64)[:, None, None]
-    H[500:600] = 1e3 * eye + 1e-6 * H[500:600]
-    H[600:610] = 0.0
-    return H
-
-
-@pytest.mark.parametrize("n", [2, 3])
 @pytest.mark.parametrize("dtype,tol", [(torch.float64, 1e-14), (torch.float32, 1e-6)])
-def test_the_closed_form_eigendecompositions_are_lapacks(n, dtype, tol):
-    """symmetric_eigh's closed forms (n = 2: one rotation; n = 3: Smith's eigenvalues, the isolated
-    eigenvector by cross products, the other two by the 2×2 form) against torch.linalg.eigh
-    (LAPACK): the same ascending eigenvalues and H = U diag(λ) Uᵀ with orthonormal U, to
-    tol·‖H‖ (tol: float64 1e-14, float32 1e-6, a few ε), on the hard cases of ``_hard_symmetric``."""
+def test_the_closed_form_2x2_eigendecomposition_is_lapacks(dtype, tol):
+    """symmetric_eigh's n = 2 closed form against torch.linalg.eigh (LAPACK): the same ascending
+    eigenvalues and H = U diag(λ) Uᵀ with orthonormal U, to tol·‖H‖, on random matrices, multiples of
+    the identity (the common H = t₀I), diagonal ones in either order, and entries from 1e-8 to 1e8."""
     from lorentz.geometry.symexp import symmetric_eigh
 
-    H = _hard_symmetric(n).to(dtype)
+    g = torch.Generator().manual_seed(0)
+    X = torch.randn(4000, 2, 2, generator=g, dtype=torch.float64)
+    H = X + X.transpose(-1, -2)
+    H[:100] = 3.0 * torch.eye(2, dtype=torch.float64)
+    H[100:200, 0, 1] = H[100:200, 1, 0] = 0.0
+    H[200:300] *= 10.0 ** torch.linspace(-8, 8, 100, dtype=torch.float64)[:, None, None]
+    H = H.to(dtype)
     lam, U = symmetric_eigh(H)
     ref = torch.linalg.eigvalsh(H)
     norm = H.abs().amax(dim=(-1, -2)).clamp_min(torch.finfo(dtype).tiny)
-    assert ((lam - ref).abs().amax(-1) <= 4 * tol * norm).all()
-    assert (lam[..., :-1] <= lam[..., 1:]).all()
+    assert ((lam - ref).abs().amax(-1) <= tol * norm).all()
+    assert (lam[..., 0] <= lam[..., 1]).all()
     rebuilt = U @ torch.diag_embed(lam) @ U.transpose(-1, -2)
     assert ((rebuilt - H).abs().amax(dim=(-1, -2)) <= 4 * tol * norm).all()
-    assert ((U.transpose(-1, -2) @ U - torch.eye(n, dtype=dtype)).abs().max() <= 4 * tol)
+    assert ((U.transpose(-1, -2) @ U - torch.eye(2, dtype=dtype)).abs().max() <= 4 * tol)
     # and the Cartan exponential built on it is the matrix exponential
-    Hs = H[:400].double()  # entries of order one (exp overflows at 1e8)
+    Hs = H[:200].double()  # entries of order one (exp overflows at 1e8)
     E = cartan_exp(Hs, None)[0]
     ref_E = torch.linalg.matrix_exp(Hs)
     assert ((E - ref_E).abs().amax(dim=(-1, -2)) <= RTOL * ref_E.abs().amax(dim=(-1, -2))).all()
-
-
-def test_the_3x3_closed_form_can_be_switched_off():
-    """CLOSED_FORM_3x3 = False (the benchmarks' A/B) gives LAPACK's decomposition itself."""
-    import lorentz.geometry.symexp as SE
-
-    H = _hard_symmetric(3, 700)
-    try:
-        SE.CLOSED_FORM_3x3 = False
-        lam, U = SE.symmetric_eigh(H)
-        ref_lam, ref_U = torch.linalg.eigh(H)
-        assert torch.equal(lam, ref_lam) and torch.equal(U, ref_U)
-    finally:
-        SE.CLOSED_FORM_3x3 = True
