@@ -82,9 +82,9 @@ class Task(Protocol):
     that change while training (module docstring): ``on_epoch(epoch, field) -> dict | None``,
     ``state_dict() -> dict | None`` and ``load_state_dict(dict)``."""
 
-    def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]: ...
-    # … or (pos, neg, grid): a task over several scenes names the scene grid of its batch, which the
-    # step encodes instead of ``scene()`` (evaluation keeps ``scene()``)
+    def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, ...]: ...
+    # (pos, neg), or (pos, neg, grid): a task over several scenes names the scene grid of its batch,
+    # which the step encodes instead of ``scene()`` (evaluation keeps ``scene()``)
 
     def evaluate(self, field: MetricField, fmap: torch.Tensor) -> dict[str, float]: ...
 

@@ -336,7 +336,7 @@ class Manipulator6DTask(PooledTask):
     def mining(self) -> bool:
         return self.cfg.paths.mine_every > 0
 
-    def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    def batch(self, gen: torch.Generator) -> tuple[torch.Tensor, ...]:
         """Positives (batch_pos, K+1, 6) and negatives (batch_neg, K+1, 6), without replacement.
         Without mined negatives, the paper's draw (``PooledTask.batch``), generator use included.
         With them: mine_share = s > 0 takes m = min(round(s·batch_neg), M) negatives from the M
