@@ -5,8 +5,8 @@
 
 For every failing query of the suite rows: re-plan it (the suite's planner, via + refinement), find
 the deepest colliding configuration of the densified path, the link and the sphere it hits (and where
-along the link, t ∈ [0, 1]), and G's largest eigenvalue there against its median and maximum along the
-path (every fifth dense configuration).  ``replanned`` is shared with
+along the link, t ∈ [0, 1]), G's largest eigenvalue there against its median and maximum along the
+path (every fifth dense configuration), and all six eigenvalues of G at the deepest point.  ``replanned`` is shared with
 ``reports/manipulator6d_pricing/repriced.py``.
 """
 
@@ -60,9 +60,11 @@ def main(ckpt: str, rows_path: str) -> None:
         t = float((ch.centers[sph] - oo[link]) @ d / (d @ d)) if float(d @ d) > 0 else 0.0
         with torch.no_grad():
             top = torch.linalg.eigvalsh(metric(pts[::5]).double())[:, -1]
+            at_hit = torch.linalg.eigvalsh(metric(pts[i:i + 1]).double())[0]
         print(r["level"], r["index"], f"depth {-float(cm[i]):.3f} link {link} t {min(max(t, 0), 1):.2f} "
               f"sphere r {float(ch.radii[sph]):.2f}", f"λmax at hit {float(top[i // 5]):.2f}, path median "
-              f"{float(top.median()):.2f}, max {float(top.max()):.2f}, colliding frac {float((cm < 0).double().mean()):.2f}")
+              f"{float(top.median()):.2f}, max {float(top.max()):.2f}, colliding frac {float((cm < 0).double().mean()):.2f}",
+              "| eigenvalues at the deepest point", " ".join(f"{v:.4g}" for v in at_hit.tolist()))
 
 
 if __name__ == "__main__":
