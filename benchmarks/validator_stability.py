@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -32,28 +33,23 @@ def pattern(x: np.ndarray, d: int) -> np.ndarray:
     return np.sin(3.0 + 7.0 * lo + 11.0 * hi + (1.0 + lo + hi) * s[:, None, None])
 
 
+@contextmanager
 def perturbed(eps: float):
-    """A context in which every LiveField evaluation returns G·(1 + ε·ξ(x))."""
-    from contextlib import contextmanager
-
+    """Within it, every LiveField evaluation returns G·(1 + ε·ξ(x))."""
     from analysis.sampled import LiveField
 
-    @contextmanager
-    def ctx():
-        original = LiveField.evaluate
+    original = LiveField.evaluate
 
-        def evaluate(self, x):
-            G, mu, L = original(self, x)
-            x = np.asarray(x, dtype=np.float64).reshape(-1, self.d)
-            return G * (1.0 + eps * pattern(x, self.d)), mu, L
+    def evaluate(self, x):
+        G, mu, L = original(self, x)
+        x = np.asarray(x, dtype=np.float64).reshape(-1, self.d)
+        return G * (1.0 + eps * pattern(x, self.d)), mu, L
 
-        LiveField.evaluate = evaluate
-        try:
-            yield
-        finally:
-            LiveField.evaluate = original
-
-    return ctx()
+    LiveField.evaluate = evaluate
+    try:
+        yield
+    finally:
+        LiveField.evaluate = original
 
 
 def reading(res: dict) -> dict:

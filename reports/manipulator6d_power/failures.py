@@ -24,25 +24,23 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 from robotics.common.suite_report import load_regime_field  # noqa: E402
 from robotics.manipulator6d.collision import ArmCollision, densify  # noqa: E402
 from robotics.manipulator6d.kinematics import PAPER_ARM  # noqa: E402
-from robotics.manipulator6d.plan import PlanConfig, plan_joint_path  # noqa: E402
-from robotics.manipulator6d.scene import scene_from_dict, voxelize  # noqa: E402
+from robotics.manipulator6d.plan import plan_joint_path  # noqa: E402
+from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
+from robotics.manipulator6d.suite import Evaluator6D, SuiteOptions6D  # noqa: E402
 
 
 def replanned(ckpt: str, rows_path: str):
     """(row, checker, metric, plan) of every failing row, re-planned with the suite's planner."""
     torch.set_num_threads(1)
-    field, cfg, _ = load_regime_field(ckpt, "manipulator6d")
+    field, _, _ = load_regime_field(ckpt, "manipulator6d")
+    evaluator = Evaluator6D(field, SuiteOptions6D())  # the suite's scene encoding and planner settings
     for r in (json.loads(line) for line in open(rows_path) if line.strip()):
         if r["pass"]:
             continue
         scene = scene_from_dict(r["scene"])
+        metric, _ = evaluator.metric_of(scene)
         with torch.no_grad():
-            fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
-
-            def metric(x, fmap=fmap):
-                return field(x, fmap)
-
-            plan = plan_joint_path(metric, np.array(r["start"]), np.array(r["goal"]), PlanConfig())
+            plan = plan_joint_path(metric, np.array(r["start"]), np.array(r["goal"]), evaluator.opts.plan)
         yield r, ArmCollision(scene), metric, plan
 
 

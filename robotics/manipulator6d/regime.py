@@ -316,7 +316,7 @@ class Manipulator6DTask(PooledTask):
         infos = []
         for k, (scene, n_pos, n_neg) in enumerate(zip(self.scenes, scene_shares(pc.n_pos, cfg.scenes),
                                                       scene_shares(pc.n_neg, cfg.scenes))):
-            pos, neg, info = build_pools(cfg, "train", n_pos, n_neg, scene if k else None, k)
+            pos, neg, info = build_pools(cfg, "train", n_pos, n_neg, scene, k)
             m = round(pc.perturbed_negatives * n_neg)
             if m:  # made from the (cached) positives on every start: seeded, cheap, not cached
                 rng = np.random.default_rng([pc.pool_seed, 3] if k == 0 else [pc.pool_seed, 3, k])
