@@ -19,8 +19,13 @@ coefficients of h (degree 8 on the circle, 6 on the sphere), with a Jacobian bui
 finite differences in the local values (h, ∇h, ∇∇h) at each point.  The residual is scaled by the
 equation's radial slope times h, so a residual of 1 is the value the equation takes one grid
 spacing off the root; a surface is accepted when its largest residual on a second, denser set of
-directions is below ``ACCEPT`` (3) and it lies inside the box; it is ``converged`` when the 90th
-percentile of the residual is below 0.5 and its largest value below 1.5.  Each
+directions is below ``ACCEPT`` (3), it lies inside the box, and at every point the Newton step to
+the root along the ray, |eq / ∂_ρ eq| with the slope measured there (``root_displacement``), is
+below ``ACCEPT`` cells too: the bracket's slope is one number for the whole surface, and where the
+equation is steep without vanishing (a core where θ ∝ 1/α) it made surfaces on which eq keeps its
+sign pass.  A surface is ``converged`` when the 90th percentile of the residual is below 0.5 and
+its largest value below 1.5, and on a live field (evaluated where asked, no interpolation error)
+also every Newton step below 0.5 cells.  Each
 surface reports ``resolution`` = max h·|∂g|_F/|g|_F on it (of g^{ij} for null surfaces): above 0.5 (``resolved`` false) the
 metric changes by more than half its size across one cell and the surface is not trusted (it does
 not count towards a verdict) — unless the geometry is read from the live field (a checkpoint),
@@ -166,8 +171,37 @@ def solve_surface(geom: SliceGeometry, centre: np.ndarray, eq, rho0: float, slop
     res = float(r.max())
     if not np.isfinite(res) or res > ACCEPT:
         return None
+    steps = root_displacement(geom, check, a, eq, v)
+    steps = steps[~np.isnan(steps)]
+    newton = float(steps.max()) if steps.size else np.inf
+    if newton > ACCEPT:
+        return None
     return {"a": a, "check": check, "points": sp, "residual_max": res, "residual_p90": float(np.quantile(r, 0.9)),
-            "scale": scale}
+            "scale": scale, "root_displacement_max": newton}
+
+
+def root_displacement(geom: SliceGeometry, check: StarSurface, a: np.ndarray, eq, v: np.ndarray) -> np.ndarray:
+    """|eq / ∂_ρ eq| at each point of the surface, in grid spacings: the Newton step to the root along
+    the point's ray, with the slope ∂_ρ eq measured there (the surface scaled about its centre so that
+    it moves by ±h/2).  NaN where the scaled points are invalid or outside the box.
+
+    The residual test of ``solve_surface`` divides by the slope of the bracketing scan — one number
+    for the whole surface.  Where the equation is steep but does not vanish (deep inside a core
+    where θ ∝ 1/α with the lapse α → 0) a surface on which |eq| is everywhere small against that
+    slope passes it, though eq keeps its sign across it at many points; such a surface moves with
+    the search centre and with rounding.  At a root the local Newton step is a small fraction of a
+    cell at every point."""
+    rho = check.points(a).h
+    f = 0.5 * geom.h / float(np.median(rho))
+    vals = []
+    for s in (1.0 - f, 1.0 + f):
+        sp = check.points(a * s)
+        w, valid = eq(sp)
+        vals.append(np.where(valid & geom.inside(sp.y), w, np.nan))
+    slope = (vals[1] - vals[0]) / (2.0 * f * rho)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = np.abs(v / slope) / geom.h
+    return np.where(np.isfinite(slope), step, np.nan)
 
 
 def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float, iterations: int = 40,
@@ -236,9 +270,21 @@ def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> 
         extra = {"g_tt_deficit": float(deficit.max()), "g_tt_consistent": bool(deficit.max() <= CONVERGED_MAX)}
     return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c, "area": area, **extra,
             "residual_max": found["residual_max"], "residual_p90": found["residual_p90"],
-            "converged": found["residual_p90"] <= CONVERGED and found["residual_max"] <= CONVERGED_MAX,
-            "resolution": resolution, "resolved": bool(getattr(geom, "exact", False) or resolution <= RESOLVED),
+            "converged": converged(found, getattr(geom, "exact", False)),
+            "root_displacement_max": found["root_displacement_max"], "resolution": resolution, "resolved": bool(getattr(geom, "exact", False) or resolution <= RESOLVED),
             "g_tt_min": float(g_tt.min()), "g_tt_max": float(g_tt.max()), "_n": sp.n, "_y": sp.y}
+
+
+def converged(found: dict, exact: bool) -> bool:
+    """The scaled residual's 90th percentile ≤ CONVERGED and its largest value ≤ CONVERGED_MAX; on a
+    geometry evaluated where asked (``exact``: a checkpoint's live field) also the largest pointwise
+    Newton step to the root ≤ CONVERGED cells.  There no interpolation error limits the solve.
+    Measured on learned checkpoints (README, "Accuracy"): the horizons that persist under a 10⁻¹²
+    perturbation of G take steps of 0 to 0.2 cells; the surfaces that Levenberg–Marquardt leaves
+    half-solved in a core where G_tt ~ 10²–10⁴ take 0.7–2.9 cells at a few points, and they appear
+    or vanish with a shift of the search centre by a sixteenth of a cell."""
+    ok = found["residual_p90"] <= CONVERGED and found["residual_max"] <= CONVERGED_MAX
+    return bool(ok and (not exact or found["root_displacement_max"] <= CONVERGED))
 
 
 def _dedupe(surfaces: list[dict], h: float) -> list[dict]:

@@ -223,6 +223,39 @@ def test_live_and_grid_geometry_find_the_same_horizon():
     assert worst_error(b, ref.truth(0.0)["horizons"][0]) < 1e-3 * sf.spatial_spacing  # exact evaluation
 
 
+def test_root_displacement_is_the_newton_step_in_cells():
+    """eq = |y − c₀|² − R² on spheres about c₀: ∂_ρ eq = 2ρ exactly (central differences of a
+    quadratic), so the Newton step is |ρ² − R²| / (2ρ h) at every point, in float64 to rounding."""
+    from analysis.horizons import root_displacement
+
+    h, R, c0 = 0.05, 0.4, np.array([0.1, -0.05, 0.02])
+    geom = LiveGeometry(lambda x: None, tuple(np.linspace(-1, 1, 41) for _ in range(3)), 0.0)
+    assert geom.h == pytest.approx(h)
+
+    def eq(sp):
+        return ((sp.y - c0) ** 2).sum(-1) - R**2, np.ones(len(sp.y), dtype=bool)
+
+    surf = StarSurface(c0, 3, 4, directions(3, 60))
+    for rho in (R + 0.3 * h, R - 1.7 * h, R):
+        a = surf.basis.sphere(rho)
+        v, _ = eq(surf.points(a))
+        np.testing.assert_allclose(root_displacement(geom, surf, a, eq, v), abs(rho**2 - R**2) / (2 * rho * h),
+                                   rtol=1e-9, atol=1e-12)
+    far = surf.basis.sphere(0.98)  # the surface scaled outwards leaves the box: no slope there
+    assert np.isnan(root_displacement(geom, surf, far, eq, eq(surf.points(far))[0])).any()
+
+
+def test_on_a_live_field_a_surface_converges_only_as_a_root():
+    """On exact (live) geometry a surface also needs every pointwise Newton step ≤ CONVERGED cells;
+    on a grid the scaled residual alone decides (interpolation error allows outliers there)."""
+    from analysis.horizons import CONVERGED, converged
+
+    solved = {"residual_p90": 0.02, "residual_max": 0.16, "root_displacement_max": 0.72}  # a half-solved one
+    assert converged(solved, exact=False) and not converged(solved, exact=True)
+    assert converged({**solved, "root_displacement_max": 0.9 * CONVERGED}, exact=True)
+    assert not converged({**solved, "residual_p90": 0.6, "root_displacement_max": 0.0}, exact=True)
+
+
 def test_the_jacobian_reads_each_point_set_once():
     """The Levenberg–Marquardt Jacobian perturbs h, ∇h and ∇∇h; only the h step moves the points,
     so a live field is evaluated for 2 point sets, not 1 + D + D(D+1)/2 = 10 (D = 3), and the
