@@ -59,6 +59,7 @@ paths of 20 points) and so the step are the paper's.  ``--m6-pools paper`` build
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import json
 import math
@@ -543,13 +544,14 @@ def bench_regime(name: str, args, rates: Rates, replayer: Replayer) -> dict:
     fcount = copy.deepcopy(field)
     ocount = torch.optim.Adam(fcount.parameters(), lr=lr)
     counting = Counting()
-    with counting.counter:
+    with corner_gathers(), counting.counter:
         segmented_step(fcount, ocount, scene, pos0, neg0, clip, counting.probe)
     seg_events = counting.counter.events
     whole = Counting()
-    with whole.counter:
+    with corner_gathers(), whole.counter:
         with whole.probe("step", "all"):
             real_step(fcount, ocount, scene, pos0, neg0, clip)
+    interp = interpolation_check(field, lr, scene, pos0, neg0, clip, min(args.repeats, 7))
 
     # time: alternate real and segmented steps on the training batches (2 warm-up steps each)
     opt = torch.optim.Adam(field.parameters(), lr=lr)
@@ -593,7 +595,7 @@ def bench_regime(name: str, args, rates: Rates, replayer: Replayer) -> dict:
     mismatch = [f"{r['component']}/{r['direction']}" for r in rows if r["flopcounter_flops"] != r["mm_conv_flops"]]
     return {
         "regime": name, "overrides": overrides, "task_build_s": t_task,
-        "description": describe(cfg, field, pos0, neg0), "check": check,
+        "description": describe(cfg, field, pos0, neg0), "check": check, "interpolation": interp,
         "rows": rows,
         "step": {"measured_real_s": step_real, "measured_segmented_s": step_seg,
                  "floor_s": real_total["floor_s"], "kernel_s": real_total["kernel_s"],
@@ -684,6 +686,10 @@ def regime_header(res: dict) -> list[str]:
              f"FlopCounterMode mm/conv FLOPs: real step {s['flopcounter_flops_real']:,}, cut step "
              f"{s['flopcounter_flops_segmented']:,}; OpCounter agrees per piece: "
              + ("yes" if not s["flop_counter_mismatch"] else "NO: " + ", ".join(s["flop_counter_mismatch"]))]
+    i = res["interpolation"]
+    lines.append(f"library step vs the counted one (corner gathers): loss rel diff {i['loss_rel_diff']:.1e}, grads "
+                 f"{i['grad_max_rel_diff']:.1e}; {_ms(i['library_s'])} ms against {_ms(i['gathers_s'])} ms "
+                 f"({i['library_s'] / i['gathers_s']:.2f}×, interleaved)")
     return lines
 
 
@@ -709,16 +715,47 @@ def strict(obj):
     return obj
 
 
-def gathers_only() -> None:
-    """Time and count the same computation: the library's CSR interpolation product (3D, 4D, 6D
-    readouts) cannot run under a dispatch mode (FlopCounterMode), where it falls back to the 2^d
-    corner gathers, so this benchmark makes it take the gathers in every step, timed or counted.  The
-    library's own steps (points without gradient: the CSR product) are 1.06–1.09× faster than the ones
-    timed here (3D/4D).  2D's grid_sample runs under the mode, so 2D times and counts the library's own
-    step."""
+@contextmanager
+def corner_gathers():
+    """Within it, the readout interpolates by the 2^d corner gathers.  The library's CSR product
+    (points without gradient on 3-, 4- and 6-axis grids) cannot run under a dispatch mode
+    (FlopCounterMode, OpCounter): the steps are *counted* by the gathers, which do the same 2^d·C
+    multiply-adds per point from the same corner indices and weights, and *timed* as the library
+    runs them.  ``interpolation_check`` compares the two."""
     import lorentz.field.encoders as enc
 
-    enc.SPARSE_PRODUCT = False
+    saved, enc.SPARSE_PRODUCT = enc.SPARSE_PRODUCT, False
+    try:
+        yield
+    finally:
+        enc.SPARSE_PRODUCT = saved
+
+
+def interpolation_check(field, lr, scene, pos, neg, clip, repeats: int) -> dict:
+    """The real step with the library's interpolation against the same step by corner gathers (what
+    is counted): loss and gradients from the same weights and batch, and the two steps' median times."""
+    fa, fb = copy.deepcopy(field), copy.deepcopy(field)
+    oa, ob = torch.optim.Adam(fa.parameters(), lr=lr), torch.optim.Adam(fb.parameters(), lr=lr)
+    la = real_step(fa, oa, scene, pos, neg, clip)
+    with corner_gathers():
+        lb = real_step(fb, ob, scene, pos, neg, clip)
+
+    def rel(a, b):
+        a, b = a.double(), b.double()
+        return float((a - b).abs().max() / b.abs().max().clamp_min(1e-300))
+
+    grad = max(rel(pa.grad, pb.grad) for pa, pb in zip(fa.parameters(), fb.parameters()))
+    times = {"library": [], "gathers": []}
+    for i in range(repeats + 2):  # interleaved, two warm-up steps each
+        for key, f, o in (("library", fa, oa), ("gathers", fb, ob)):
+            with corner_gathers() if key == "gathers" else contextlib.nullcontext():
+                t0 = time.perf_counter()
+                real_step(f, o, scene, pos, neg, clip)
+                dt = time.perf_counter() - t0
+            if i >= 2:
+                times[key].append(dt)
+    return {"loss_rel_diff": rel(la, lb), "grad_max_rel_diff": grad,
+            "library_s": statistics.median(times["library"]), "gathers_s": statistics.median(times["gathers"])}
 
 
 def main(argv=None) -> int:
@@ -739,14 +776,14 @@ def main(argv=None) -> int:
     if unknown:
         ap.error(f"unknown regime(s) {unknown}; known: {', '.join(ALL_REGIMES)}")
     torch.set_num_threads(args.threads)
-    gathers_only()
     rates, replayer = Rates(), Replayer()
     for key in [("mm", "float32"), ("mm", "float64"), ("conv", 2, "fwd", "float32"), ("conv", 2, "bwd", "float32"),
                 ("conv", 3, "fwd", "float32"), ("conv", 3, "bwd", "float32"), ("ew", "float32"), ("ew", "float64"),
                 ("op",)] + [("eigh", k) for k in (2, 3, 4, 6)]:
         rates.get(key)
     header = (f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), median of {args.repeats} steps; "
-              "interpolation by corner gathers (2D: grid_sample) in timed and counted steps alike (gathers_only)")
+              "timed: the library's step (interpolation by its CSR product, 2D by grid_sample); counted: the "
+              "same step with the CSR product's corner gathers (corner_gathers)")
     print(header, flush=True)
     results, md = [], [f"# FLOP floor of one training step\n\n`python benchmarks/bench_floor.py "
                        f"{' '.join(sys.argv[1:] if argv is None else argv)}`\n\n{header}\n"]
