@@ -137,6 +137,30 @@ def test_via_candidates_price_the_polyline_and_include_the_straight_segment():
     assert plan.source == "straight" and plan.cost == pytest.approx(costs[0], rel=1e-6)
 
 
+def test_three_leg_candidates_bend_only_at_their_two_via_points():
+    """via_legs = 3: each candidate is start → v₁ → v₂ → goal, straight between (second differences
+    vanish except at points pieces and 2·pieces), candidate 0 the straight segment; its cost is the
+    midpoint rule on its polyline; under a constant metric the search over two and three legs
+    still returns the straight segment, priced once (with the two-leg candidates)."""
+    from robotics.manipulator6d.plan import via_candidates, via_search
+    from robotics.common.planning import polyline_cost
+
+    m = constant_metric(np.eye(6))
+    start, goal = np.array([-2.0, -1.0, 0.5, 2.0, 0.0, 0.3]), np.array([2.0, 1.5, -0.5, -2.0, 1.0, 0.0])
+    paths, costs = via_candidates(m, start, goal, 16, 4, seed=3, legs=3)
+    assert paths.shape == (17, 13, 6)
+    np.testing.assert_allclose(paths[0], start + np.linspace(0, 1, 13)[:, None] * (goal - start), atol=1e-14)
+    bends = np.abs(np.diff(paths, 2, axis=1)).max(-1)  # (17, 11): at interior point i + 1
+    assert (np.delete(bends, [3, 7], axis=1) < 1e-12).all() and (bends[1:, [3, 7]] > 1e-6).all()
+    for k in (0, 4, 15):
+        assert costs[k] == pytest.approx(polyline_cost(m, paths[k]), rel=1e-12)
+    two, c2 = via_candidates(m, start, goal, 16, 4, seed=3)
+    assert two.shape == (17, 9, 6) and costs[0] == pytest.approx(c2[0], rel=1e-12)
+
+    best = via_search(m, start, goal, PlanConfig(search="via", via=16, via_pieces=4, via_legs=3))
+    assert len(best) == 1 and best[0][2] == "straight" and best[0][0] == pytest.approx(c2[0], rel=1e-12)
+
+
 def test_powered_metric_raises_the_eigenvalues_and_keeps_the_eigenvectors():
     """G^p of a random SPD field: V diag(λ^p) Vᵀ of G's eigendecomposition (float64, 1e-9
     relative); p = 1 is the metric itself; a plan under p = 2 prices its path under G²."""

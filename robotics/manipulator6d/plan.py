@@ -6,7 +6,8 @@ Via-point search (search 'via', the default).  Candidates are the straight segme
 ``via`` = 512 two-leg polylines start → v → goal (v seeded: half uniform in [−π, π]⁶, half
 N(mid, 1 rad²) around the midpoint), each leg cut into ``via_pieces`` = 8 pieces and priced by
 the midpoint rule Σ sqrt(δᵀ G(m) δ) in one field call (513·16 points); the ``via_refine``
-cheapest are refined.  Why: on the joint grid (below) the learned metric's cheap regions lure
+cheapest are refined.  ``via_legs`` = L > 2 adds ``via`` candidates of each leg count 3 … L
+(via points around the points j/L of the straight segment), priced the same way.  Why: on the joint grid (below) the learned metric's cheap regions lure
 A* into expanding thousands of nodes (the expansion limit on most suite queries), while one
 batched field call prices all 513 whole paths.
 
@@ -92,6 +93,7 @@ class PlanConfig:
     search: str = "via"  # initial paths: via, astar, lattice, or several joined by '+' (see module doc)
     via: int = 512  # via-point candidates (search 'via')
     via_pieces: int = 8  # pieces per leg when a candidate is priced
+    via_legs: int = 2  # candidates of 2 … via_legs legs (via of each); 2: one via point, the default
     via_refine: int = 1  # cheapest candidates kept (each is refined)
     via_seed: int = 0
     refine: bool = True
@@ -110,8 +112,8 @@ class PlanConfig:
         if not self.searches or any(m not in SEARCHES for m in self.searches):
             raise ValueError(f"search must be one of {', '.join(SEARCHES)} or several joined by '+', "
                              f"not {self.search!r}")
-        if self.via < 0 or self.via_pieces < 1 or self.via_refine < 1:
-            raise ValueError("via >= 0, via_pieces >= 1, via_refine >= 1")
+        if self.via < 0 or self.via_pieces < 1 or self.via_refine < 1 or self.via_legs < 2:
+            raise ValueError("via >= 0, via_pieces >= 1, via_refine >= 1, via_legs >= 2")
         if self.heuristic not in ("floor", "local"):
             raise ValueError("heuristic must be 'floor' or 'local'")
         if self.heuristic_weight < 0:
@@ -182,23 +184,40 @@ class ExpansionLimit(Exception):
 
 
 def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, pieces: int, seed: int,
-                   limit: float = LIMIT) -> tuple[np.ndarray, np.ndarray]:
-    """The straight segment and ``count`` two-leg polylines start → v → goal, priced in one call.
+                   limit: float = LIMIT, legs: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """The straight segment and ``count`` polylines of ``legs`` legs, start → v_1 → … → v_{legs−1}
+    → goal, priced in one call.
 
-    v is drawn (seeded) half uniformly in the box [−limit, limit]⁶ and half from N(mid, 1 rad²)
-    around the midpoint of start and goal, clipped into the box; the straight segment is v =
-    mid.  Each leg is cut into ``pieces`` equal parts and costed by the midpoint rule, so a
-    candidate's cost is the metric length of its (2·pieces)-segment polyline.
-    Returns paths (count + 1, 2·pieces + 1, 6) and costs (count + 1,) float64."""
+    The via points are drawn (seeded) half uniformly in the box [−limit, limit]⁶ and half from
+    N(p_j, 1 rad²) around the points p_j = start + (j/legs)(goal − start) of the straight segment,
+    clipped into the box; the straight segment is v_j = p_j.  Each leg is cut into ``pieces`` equal
+    parts and costed by the midpoint rule, so a candidate's cost is the metric length of its
+    (legs·pieces)-segment polyline.  Two legs draw exactly as before this option existed.
+    Returns paths (count + 1, legs·pieces + 1, 6) and costs (count + 1,) float64."""
     rng = np.random.default_rng(seed)
-    mid = 0.5 * (start + goal)
+    j = np.arange(1, legs)[:, None]
+    on_line = ((legs - j) * start + j * goal) / legs  # (legs − 1, 6); two legs: the midpoint, as before
     n_u = count // 2
-    v = np.concatenate([mid[None], rng.uniform(-limit, limit, (n_u, 6)),
-                        np.clip(mid + rng.normal(0.0, 1.0, (count - n_u, 6)), -limit, limit)])
-    leg1 = straight_paths(np.broadcast_to(start, v.shape), v, pieces + 1)
-    leg2 = straight_paths(v, np.broadcast_to(goal, v.shape), pieces + 1)
-    paths = np.concatenate([leg1, leg2[:, 1:]], axis=1)
+    v = np.concatenate([on_line[None], rng.uniform(-limit, limit, (n_u, legs - 1, 6)),
+                        np.clip(on_line + rng.normal(0.0, 1.0, (count - n_u, legs - 1, 6)), -limit, limit)])
+    ends = np.concatenate([np.broadcast_to(start, (len(v), 1, 6)), v, np.broadcast_to(goal, (len(v), 1, 6))], axis=1)
+    paths = np.concatenate([straight_paths(ends[:, 0], ends[:, 1], pieces + 1)]
+                           + [straight_paths(ends[:, j], ends[:, j + 1], pieces + 1)[:, 1:] for j in range(1, legs)],
+                           axis=1)
     return paths, polyline_costs(metric, torch.from_numpy(paths)).numpy()
+
+
+def via_search(metric, start: np.ndarray, goal: np.ndarray, cfg: "PlanConfig") -> list[tuple[float, np.ndarray, str]]:
+    """The ``via_refine`` cheapest candidates of every leg count 2 … ``via_legs`` (``via`` each; the
+    straight segment once), as (cost, points, source)."""
+    out = []
+    for legs in range(2, cfg.via_legs + 1):
+        seed = cfg.via_seed if legs == 2 else [cfg.via_seed, legs]
+        paths, costs = via_candidates(metric, start, goal, cfg.via, cfg.via_pieces, seed, legs=legs)
+        first = 0 if legs == 2 else 1  # the straight segment is priced with the two-leg ones
+        for k in np.argsort(costs[first:], kind="stable")[:cfg.via_refine] + first:
+            out.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
+    return sorted(out, key=lambda c: c[0])[:cfg.via_refine]
 
 
 def grid_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
@@ -284,9 +303,7 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
         if pts is not None:
             cands.append((polyline_cost(tm, pts), pts, "astar"))
     if "via" in cfg.searches:
-        paths, costs = via_candidates(tm, start, goal, cfg.via, cfg.via_pieces, cfg.via_seed)
-        for k in np.argsort(costs, kind="stable")[:cfg.via_refine]:
-            cands.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
+        cands.extend(via_search(tm, start, goal, cfg))
     t_search = time.perf_counter() - t0
     field_search = tm.seconds
     if not cands:
