@@ -30,7 +30,8 @@ the README documents every key with its definition):
                        null_surface (joined by + when both find it), condition, r_median, r_min, r_max,
                        area (length in 2+1; null where the chart is singular on it), centre, residual_max,
                        root_displacement_max (the largest pointwise Newton step |eq/∂_ρ eq| to
-                       the root, in grid spacings; ≤ 3 on every accepted surface), converged, resolution, resolved, bifurcate, orientation, inside_sign, outside_sign,
+                       the root, in grid spacings; ≤ 3 on every accepted surface), converged,
+                       resolution, resolved, bifurcate, orientation, inside_sign, outside_sign,
                        g_tt_min, g_tt_max, null surfaces: g_tt_deficit, g_tt_consistent}] (outermost first;
                        marginal, unresolved or unconverged ones, and null ones with G_tt < 0, do not count)
   static_limit, static_limit_surfaces   radii of the G_tt = 0 surfaces; [{r_median, r_min, r_max, inside_sign,

@@ -271,7 +271,8 @@ def _describe(geom: SliceGeometry, found: dict, method: str, condition: str) -> 
     return {"method": method, "condition": condition, **radius_stats(sp.y, c), "centre": c, "area": area, **extra,
             "residual_max": found["residual_max"], "residual_p90": found["residual_p90"],
             "converged": converged(found, getattr(geom, "exact", False)),
-            "root_displacement_max": found["root_displacement_max"], "resolution": resolution, "resolved": bool(getattr(geom, "exact", False) or resolution <= RESOLVED),
+            "root_displacement_max": found["root_displacement_max"], "resolution": resolution,
+            "resolved": bool(getattr(geom, "exact", False) or resolution <= RESOLVED),
             "g_tt_min": float(g_tt.min()), "g_tt_max": float(g_tt.max()), "_n": sp.n, "_y": sp.y}
 
 

@@ -75,8 +75,8 @@ def _median_dt(sf: SampledField, part, rows: int = 8) -> np.ndarray:
 
 def _public(s: dict) -> dict:
     keep = ("kind", "method", "condition", "r_median", "r_min", "r_max", "area", "centre", "residual_max", "residual_p90",
-            "root_displacement_max", "converged", "resolution", "resolved", "bifurcate", "orientation", "inside_sign", "outside_sign",
-            "g_tt_min", "g_tt_max", "g_tt_deficit", "g_tt_consistent")
+            "root_displacement_max", "converged", "resolution", "resolved", "bifurcate", "orientation", "inside_sign",
+            "outside_sign", "g_tt_min", "g_tt_max", "g_tt_deficit", "g_tt_consistent")
     return {k: s[k] for k in keep if k in s} | {"_y": s.get("_y"), "_n": s.get("_n")}
 
 
