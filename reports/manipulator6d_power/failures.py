@@ -29,13 +29,14 @@ from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
 from robotics.manipulator6d.suite import Evaluator6D, SuiteOptions6D  # noqa: E402
 
 
-def replanned(ckpt: str, rows_path: str):
-    """(row, checker, metric, plan) of every failing row, re-planned with the suite's planner."""
+def replanned(ckpt: str, rows_path: str, failing_only: bool = True):
+    """(row, checker, metric, plan) of every failing row (every row: ``failing_only=False``),
+    re-planned with the suite's planner."""
     torch.set_num_threads(1)
     field, _, _ = load_regime_field(ckpt, "manipulator6d")
     evaluator = Evaluator6D(field, SuiteOptions6D())  # the suite's scene encoding and planner settings
     for r in (json.loads(line) for line in open(rows_path) if line.strip()):
-        if r["pass"]:
+        if r["pass"] and failing_only:
             continue
         scene = scene_from_dict(r["scene"])
         metric, _ = evaluator.metric_of(scene)
