@@ -79,6 +79,26 @@ def test_readout_points_lie_on_links():
     np.testing.assert_allclose(mid.numpy(), (0.5 * (o[:, 2] + o[:, 3])).numpy(), atol=ATOL64)
 
 
+def test_the_elementwise_chain_is_the_matrix_product():
+    """chain_origins (rotation columns carried elementwise) against origins (4×4 products): float64 to
+    1e-14, float32 to 1e-5, any batch shape, differentiable (gradcheck); the readout points by one
+    weight product against link_points link by link, to float64 rounding."""
+    from robotics.manipulator6d.regime import READOUT_LINKS
+
+    q = random_q(64, 5)
+    np.testing.assert_allclose(PAPER_ARM.chain_origins(q).numpy(), PAPER_ARM.origins(q).numpy(), rtol=0, atol=1e-14)
+    q32 = q.float().reshape(8, 8, 6)
+    np.testing.assert_allclose(PAPER_ARM.chain_origins(q32).numpy(), PAPER_ARM.origins(q32).numpy(), rtol=0, atol=1e-5)
+    assert PAPER_ARM.chain_origins(q32).shape == (8, 8, 7, 3) and PAPER_ARM.chain_origins(q32).dtype == torch.float32
+    qg = random_q(3, 6).requires_grad_(True)
+    assert torch.autograd.gradcheck(PAPER_ARM.chain_origins, (qg,), eps=1e-6, atol=1e-7)
+    o = PAPER_ARM.origins(q)
+    ref = torch.cat([link_points(o, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
+    np.testing.assert_allclose(arm_points(q).numpy(), ref.numpy(), rtol=0, atol=1e-14)
+    with pytest.raises(ValueError):
+        PAPER_ARM.chain_origins(q[:, :5])
+
+
 def test_voxel_grid_occupancy():
     sc = t1()
     v = voxelize(sc)[0].numpy()

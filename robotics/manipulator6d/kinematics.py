@@ -70,6 +70,31 @@ class DHArm:
         """Frame origins o_0 … o_dof: (..., dof+1, 3); o_0 = 0 is the base."""
         return self.transforms(q)[..., :3, 3]
 
+    def chain_origins(self, q: torch.Tensor) -> torch.Tensor:
+        """The frame origins of ``origins`` (..., dof+1, 3), equal to rounding, by elementwise
+        operations: T_i = T_{i−1} A_i carried as the rotation's columns (x, y, z) and the origin p,
+
+            u = cθ x + sθ y,   w = −sθ x + cθ y,
+            x' = u,   y' = cα w + sα z,   z' = −sα w + cα z,   p' = p + a u + d z,
+
+        instead of 4×4 matrix products and stacks (6–7× faster on batches of 4,560 and 8,208 in float64,
+        ``benchmarks/bench_kinematics.py``)."""
+        if q.shape[-1] != self.dof:
+            raise ValueError(f"configurations must have {self.dof} joint angles, got shape {tuple(q.shape)}")
+        c, s = torch.cos(q).unsqueeze(-1), torch.sin(q).unsqueeze(-1)  # (..., dof, 1)
+        e = torch.eye(3, dtype=q.dtype, device=q.device).expand(*q.shape[:-1], 3, 3)
+        x, y, z = e[..., 0, :], e[..., 1, :], e[..., 2, :]
+        p = torch.zeros_like(x)
+        out = [p]
+        for i, (d, a, alpha) in enumerate(zip(self.d, self.a, self.alpha)):
+            ca, sa = math.cos(alpha), math.sin(alpha)
+            ci, si = c[..., i, :], s[..., i, :]
+            u, w = ci * x + si * y, ci * y - si * x
+            p = p + d * z + a * u if a else p + d * z
+            x, y, z = u, ca * w + sa * z, ca * z - sa * w
+            out.append(p)
+        return torch.stack(out, dim=-2)
+
     def origin_jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(origins (..., dof+1, 3), ∂o_m/∂q_i (..., dof+1, 3, dof)) for revolute joints: joint i
         turns frames i … dof about the axis z_{i−1} through o_{i−1}, so ∂o_m/∂q_i = z_{i−1} × (o_m − o_{i−1})

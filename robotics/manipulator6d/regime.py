@@ -39,6 +39,7 @@ scene, whose grid the step encodes (1, the default, is the paper; held-out paths
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass, field as dc_field
@@ -58,7 +59,7 @@ from robotics.manipulator6d.collision import ArmCollision
 from robotics.manipulator6d.mining import mine_failures, mining_queries
 from robotics.manipulator6d.plan import PlanConfig
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
-from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
+from robotics.manipulator6d.kinematics import PAPER_ARM
 from robotics.manipulator6d.pullback import PullbackField, PullbackReadout
 from robotics.manipulator6d.scene import (VOXELS, WORKSPACE_BOX, SphereScene, level_scene, resolve_scene,
                                           scene_from_dict, voxelize)
@@ -67,15 +68,29 @@ from robotics.manipulator6d.scene import (VOXELS, WORKSPACE_BOX, SphereScene, le
 READOUT_LINKS = ((1, (0.25, 0.5, 0.75, 1.0)), (2, (0.25, 0.5, 0.75, 1.0)), (3, (0.5, 1.0)), (5, (1.0,)))
 
 
+@functools.lru_cache(maxsize=None)
+def _link_weights(frames: int) -> torch.Tensor:
+    """W: (P, frames) with p_i = Σ_k W_ik o_k: (1 − f) at o_k and f at o_{k+1} for the point o_k + f (o_{k+1} − o_k)."""
+    rows = []
+    for k, fractions in READOUT_LINKS:
+        for f in fractions:
+            w = torch.zeros(frames, dtype=torch.float64)
+            w[k], w[k + 1] = 1.0 - f, f
+            rows.append(w)
+    return torch.stack(rows)
+
+
 def _on_links(origins: torch.Tensor) -> torch.Tensor:
-    """The readout points' combination of frame origins (..., dof+1, 3) → (..., P, 3); linear, so it
-    also takes the origins' derivatives to the points'."""
-    return torch.cat([link_points(origins, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
+    """The readout points' combination of frame origins (..., dof+1, 3) → (..., P, 3), one product with
+    ``_link_weights`` (``link_points`` link by link, to rounding); linear, so it also takes the origins'
+    derivatives to the points'."""
+    W = _link_weights(origins.shape[-2]).to(dtype=origins.dtype, device=origins.device)
+    return torch.einsum("pk,...kc->...pc", W, origins)
 
 
 def arm_points(q: torch.Tensor) -> torch.Tensor:
     """The readout points (..., P, 3) of configurations q (..., 6), in q's dtype."""
-    return _on_links(PAPER_ARM.origins(q))
+    return _on_links(PAPER_ARM.chain_origins(q))
 
 
 def arm_point_jacobians(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
