@@ -7,9 +7,10 @@ Via-point search (search 'via', the default).  Candidates are the straight segme
 N(mid, 1 rad²) around the midpoint), each leg cut into ``via_pieces`` = 8 pieces and priced by
 the midpoint rule Σ sqrt(δᵀ G(m) δ) in one field call (513·16 points); the ``via_refine``
 cheapest are refined.  ``via_legs`` = L > 2 adds ``via`` candidates of each leg count 3 … L
-(via points around the points j/L of the straight segment), priced the same way.  Why: on the joint grid (below) the learned metric's cheap regions lure
-A* into expanding thousands of nodes (the expansion limit on most suite queries), while one
-batched field call prices all 513 whole paths.
+(via points around the points j/L of the straight segment), priced the same way.  Why: on the
+joint grid (below) the learned metric's cheap regions lure A* into expanding thousands of nodes
+(the expansion limit on most suite queries), while one batched field call prices all 513 whole
+paths.
 
 Lattice search (search 'lattice').  The same grid, tabulated whole: G at every node in
 chunked field calls (8⁶ = 262 144 nodes when the start is off the symmetric grid, up to
@@ -207,7 +208,7 @@ def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, piec
     return paths, polyline_costs(metric, torch.from_numpy(paths)).numpy()
 
 
-def via_search(metric, start: np.ndarray, goal: np.ndarray, cfg: "PlanConfig") -> list[tuple[float, np.ndarray, str]]:
+def via_search(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig) -> list[tuple[float, np.ndarray, str]]:
     """The ``via_refine`` cheapest candidates of every leg count 2 … ``via_legs`` (``via`` each; the
     straight segment once), as (cost, points, source)."""
     out = []
