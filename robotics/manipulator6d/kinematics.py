@@ -77,8 +77,10 @@ class DHArm:
             u = cθ x + sθ y,   w = −sθ x + cθ y,
             x' = u,   y' = cα w + sα z,   z' = −sα w + cα z,   p' = p + a u + d z,
 
-        instead of 4×4 matrix products and stacks (6–7× faster on batches of 4,560 and 8,208 in float64,
-        ``benchmarks/bench_kinematics.py``)."""
+        instead of 4×4 matrix products and stacks: 6–7× faster on the readout's batches of 4,560 and
+        8,208 in float64 (``benchmarks/bench_kinematics.py``), but 1.6× slower on one configuration
+        (0.51 against 0.31 ms: more, smaller ops), so collision checks, which RRTConnect calls one
+        state at a time, keep ``origins``."""
         if q.shape[-1] != self.dof:
             raise ValueError(f"configurations must have {self.dof} joint angles, got shape {tuple(q.shape)}")
         c, s = torch.cos(q).unsqueeze(-1), torch.sin(q).unsqueeze(-1)  # (..., dof, 1)
