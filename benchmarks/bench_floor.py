@@ -302,6 +302,12 @@ def _no_probe(*_):
     yield
 
 
+def _rel(a: torch.Tensor, b: torch.Tensor) -> float:
+    """max|a − b| / max|b|, in float64 (1e-300 underflows to 0 in float32, and a zero gradient gave 0/0)."""
+    a, b = a.double(), b.double()
+    return float((a - b).abs().max() / b.abs().max().clamp_min(1e-300))
+
+
 def check_segmentation(field, lr, scene, pos, neg, clip) -> dict:
     """The cut step against the real one from the same weights and batch: loss, gradients and
     updated weights."""
@@ -309,13 +315,9 @@ def check_segmentation(field, lr, scene, pos, neg, clip) -> dict:
     la = real_step(fa, torch.optim.Adam(fa.parameters(), lr=lr), scene, pos, neg, clip)
     lb = segmented_step(fb, torch.optim.Adam(fb.parameters(), lr=lr), scene, pos, neg, clip, _no_probe)
 
-    def rel(a, b):  # in float64: 1e-300 underflows to 0 in float32, and a zero gradient gave 0/0
-        a, b = a.double(), b.double()
-        return float((a - b).abs().max() / b.abs().max().clamp_min(1e-300))
-
-    grad = max(rel(pa.grad, pb.grad) for pa, pb in zip(fa.parameters(), fb.parameters()))
-    weight = max(rel(pa.detach(), pb.detach()) for pa, pb in zip(fa.parameters(), fb.parameters()))
-    return {"loss_rel_diff": rel(lb, la), "grad_max_rel_diff": grad, "weight_max_rel_diff": weight}
+    grad = max(_rel(pa.grad, pb.grad) for pa, pb in zip(fa.parameters(), fb.parameters()))
+    weight = max(_rel(pa.detach(), pb.detach()) for pa, pb in zip(fa.parameters(), fb.parameters()))
+    return {"loss_rel_diff": _rel(lb, la), "grad_max_rel_diff": grad, "weight_max_rel_diff": weight}
 
 
 # ---------------------------------------------------------------- machine rates
@@ -740,11 +742,7 @@ def interpolation_check(field, lr, scene, pos, neg, clip, repeats: int) -> dict:
     with corner_gathers():
         lb = real_step(fb, ob, scene, pos, neg, clip)
 
-    def rel(a, b):
-        a, b = a.double(), b.double()
-        return float((a - b).abs().max() / b.abs().max().clamp_min(1e-300))
-
-    grad = max(rel(pa.grad, pb.grad) for pa, pb in zip(fa.parameters(), fb.parameters()))
+    grad = max(_rel(pa.grad, pb.grad) for pa, pb in zip(fa.parameters(), fb.parameters()))
     times = {"library": [], "gathers": []}
     for i in range(repeats + 2):  # interleaved, two warm-up steps each
         for key, f, o in (("library", fa, oa), ("gathers", fb, ob)):
@@ -754,7 +752,7 @@ def interpolation_check(field, lr, scene, pos, neg, clip, repeats: int) -> dict:
                 dt = time.perf_counter() - t0
             if i >= 2:
                 times[key].append(dt)
-    return {"loss_rel_diff": rel(la, lb), "grad_max_rel_diff": grad,
+    return {"loss_rel_diff": _rel(la, lb), "grad_max_rel_diff": grad,
             "library_s": statistics.median(times["library"]), "gathers_s": statistics.median(times["gathers"])}
 
 
