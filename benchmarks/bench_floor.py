@@ -76,6 +76,8 @@ from torch.utils._python_dispatch import TorchDispatchMode
 from torch.utils._pytree import tree_flatten, tree_map
 from torch.utils.flop_counter import FlopCounterMode, flop_registry
 
+from lorentz.train.loop import adam
+
 aten = torch.ops.aten
 
 COMPONENTS = ("encoder", "readout", "head", "assembly", "cost", "optimizer")
@@ -85,6 +87,10 @@ M6_SMALL_POOLS = ["paths.n_pos=80", "paths.n_neg=160", "paths.eval_pos=8", "path
 MATMUL_OPS = {aten.mm, aten.addmm, aten.bmm, aten.baddbmm}
 CONV_OPS = {aten.convolution, aten._convolution, aten.convolution_backward}
 EIGH_OPS = {aten._linalg_eigh, aten.linalg_eigh}
+# torch's fused Adam (``lorentz.train.loop.adam``) is one op over all weights; it counts as the ops of
+# the unfused update per element: lerp (m), mul + addcmul (v), sqrt, div, add (denominator), addcdiv
+FUSED_ADAM_OPS = {aten._fused_adam_, aten._fused_adamw_}
+ADAM_OPS = 7
 REDUCTIONS = {aten.sum, aten.mean, aten.amax, aten.amin, aten.max, aten.min, aten.norm, aten.linalg_vector_norm,
               aten._foreach_norm, aten.prod, aten.any, aten.all, aten.logsumexp, aten.std, aten.var}
 FREE_OPS = {aten.empty, aten.empty_like, aten.empty_strided, aten.new_empty, aten.new_empty_strided, aten.detach,
@@ -189,10 +195,13 @@ class OpCounter(TorchDispatchMode):
             ev = OpEvent(self.region, str(packet), "eigh", ("eigh", k), batch * eigh_flops(k, compute_v), batch,
                          (func, *meta()))
         else:
-            n = _numel(args) if packet in REDUCTIONS else _numel(out)
+            ew = "float32" if dtype == torch.float32 else "float64"
+            if packet in FUSED_ADAM_OPS:  # one kernel doing Adam's ADAM_OPS elementwise ops on every weight
+                n = ADAM_OPS * _numel(args[0])
+            else:
+                n = _numel(args) if packet in REDUCTIONS else _numel(out)
             if n == 0:  # in-place foreach ops return nothing: count the tensors they update
                 n = _numel(args[0]) if args else 0
-            ew = "float32" if dtype == torch.float32 else "float64"
             ev = OpEvent(self.region, str(packet), "elementwise", ("ew", ew), float(n), float(n), (func, *meta()))
         self.events.append(ev)
 
@@ -312,8 +321,8 @@ def check_segmentation(field, lr, scene, pos, neg, clip) -> dict:
     """The cut step against the real one from the same weights and batch: loss, gradients and
     updated weights."""
     fa, fb = copy.deepcopy(field), copy.deepcopy(field)
-    la = real_step(fa, torch.optim.Adam(fa.parameters(), lr=lr), scene, pos, neg, clip)
-    lb = segmented_step(fb, torch.optim.Adam(fb.parameters(), lr=lr), scene, pos, neg, clip, _no_probe)
+    la = real_step(fa, adam(fa.parameters(), lr), scene, pos, neg, clip)
+    lb = segmented_step(fb, adam(fb.parameters(), lr), scene, pos, neg, clip, _no_probe)
 
     grad = max(_rel(pa.grad, pb.grad) for pa, pb in zip(fa.parameters(), fb.parameters()))
     weight = max(_rel(pa.detach(), pb.detach()) for pa, pb in zip(fa.parameters(), fb.parameters()))
@@ -544,7 +553,7 @@ def bench_regime(name: str, args, rates: Rates, replayer: Replayer) -> dict:
 
     # count: one segmented step and one real step under the counting modes
     fcount = copy.deepcopy(field)
-    ocount = torch.optim.Adam(fcount.parameters(), lr=lr)
+    ocount = adam(fcount.parameters(), lr)
     counting = Counting()
     with corner_gathers(), counting.counter:
         segmented_step(fcount, ocount, scene, pos0, neg0, clip, counting.probe)
@@ -556,7 +565,7 @@ def bench_regime(name: str, args, rates: Rates, replayer: Replayer) -> dict:
     interp = interpolation_check(field, lr, scene, pos0, neg0, clip, min(args.repeats, 7))
 
     # time: alternate real and segmented steps on the training batches (2 warm-up steps each)
-    opt = torch.optim.Adam(field.parameters(), lr=lr)
+    opt = adam(field.parameters(), lr)
     timing = Timing()
     t_real, t_seg = [], []
     comp_times: dict[tuple[str, str], list[float]] = defaultdict(list)
@@ -737,7 +746,7 @@ def interpolation_check(field, lr, scene, pos, neg, clip, repeats: int) -> dict:
     """The real step with the library's interpolation against the same step by corner gathers (what
     is counted): loss and gradients from the same weights and batch, and the two steps' median times."""
     fa, fb = copy.deepcopy(field), copy.deepcopy(field)
-    oa, ob = torch.optim.Adam(fa.parameters(), lr=lr), torch.optim.Adam(fb.parameters(), lr=lr)
+    oa, ob = adam(fa.parameters(), lr), adam(fb.parameters(), lr)
     la = real_step(fa, oa, scene, pos, neg, clip)
     with corner_gathers():
         lb = real_step(fb, ob, scene, pos, neg, clip)

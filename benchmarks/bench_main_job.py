@@ -26,7 +26,7 @@ from pathlib import Path
 
 import torch
 
-from lorentz.train.loop import batch_costs, epoch_generator
+from lorentz.train.loop import adam, batch_costs, epoch_generator
 from lorentz.train.loss import causal_contrastive_loss
 from lorentz.train.regime import get_regime
 
@@ -37,7 +37,7 @@ def pure_steps(regime: str, epochs: int) -> float:
     reg = get_regime(regime)
     cfg = reg.default()
     task, field = reg.make_task(cfg), reg.make_field(cfg)
-    opt = torch.optim.Adam(field.parameters(), lr=cfg.train.lr)
+    opt = adam(field.parameters(), cfg.train.lr)
     t0 = time.perf_counter()
     for e in range(1, epochs + 1):
         pos, neg = task.batch(epoch_generator(cfg.train.seed, e))

@@ -24,7 +24,7 @@ from lorentz.train.config import apply_overrides
 from lorentz.train.loss import causal_contrastive_loss
 from lorentz.geometry.cost import midpoints_and_steps, segment_costs
 from lorentz.train.regime import get_regime
-from lorentz.train.loop import batch_costs, epoch_generator
+from lorentz.train.loop import adam, batch_costs, epoch_generator
 
 
 def straightforward_metric(field, fmap, x):
@@ -61,7 +61,7 @@ def our_step(field, opt, pos, neg):
 
 
 def time_epochs(step, field, task, epochs, seed):
-    opt = torch.optim.Adam(field.parameters(), lr=3e-3)
+    opt = adam(field.parameters(), 3e-3)
     batches = [task.batch(epoch_generator(seed, e)) for e in range(1, epochs + 2)]
     step(field, opt, *batches[0])  # warm-up
     times = []

@@ -169,9 +169,21 @@ class Observer:
     def on_end(self, state: TrainState) -> None: ...
 
 
+def adam(params, lr: float) -> torch.optim.Adam:
+    """The training optimizer: Adam, with torch's fused kernel where it has one for the parameters'
+    device (CPU and CUDA since torch 2.4): one kernel over every tensor instead of a loop of
+    elementwise ops per tensor, 0.2 against 0.8 ms a step for btz3d's 56,090 weights on one core
+    (``benchmarks/bench_floor.py``, the optimizer row).  Elsewhere the default implementation."""
+    params = list(params)
+    try:
+        return torch.optim.Adam(params, lr=lr, fused=True)
+    except RuntimeError:  # a device (or dtype) without the fused kernel
+        return torch.optim.Adam(params, lr=lr)
+
+
 def new_state(cfg: Any, field: MetricField, device: torch.device) -> TrainState:
     field.to(device)
-    opt = torch.optim.Adam(field.parameters(), lr=cfg.train.lr)
+    opt = adam(field.parameters(), cfg.train.lr)
     return TrainState(cfg=cfg, field=field, optimizer=opt, device=device)
 
 
