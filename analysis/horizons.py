@@ -207,18 +207,26 @@ def root_displacement(geom: SliceGeometry, check: StarSurface, a: np.ndarray, eq
 def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float, iterations: int = 40,
                         tol: float = 1e-10) -> np.ndarray | None:
     """Minimise |r(a)|² (r: pointwise residuals on the surface) by Levenberg–Marquardt with the
-    local-structure Jacobian of ``StarSurface.jacobian``; None if it breaks down."""
+    local-structure Jacobian of ``StarSurface.jacobian``; None if it breaks down.
+
+    A rejected step raises the damping λ by ν and doubles ν (ν = 4 after every accepted step;
+    Nielsen's rule), so a search that cannot improve reaches λ = 10⁸ in a few trials rather than
+    the ~25 that a fixed factor takes from λ = 10⁻⁹.  It also stops as soon as the damped step is
+    below the convergence tolerance (|δa| ≤ tol·|a|): a smaller step would end it as converged
+    if accepted, so the trials that would follow change a by less than tol."""
     r = residual(surf.points(a))
     cost, lam = float(r @ r), 1e-3
     for _ in range(iterations):
         J = surf.jacobian(residual, a, r, step)
         A, g = J.T @ J, J.T @ r
-        improved = False
+        improved, nu = False, 4.0
         while lam < 1e8:
             try:
                 da = -np.linalg.solve(A + lam * np.diag(np.diag(A) + 1e-12), g)
             except np.linalg.LinAlgError:
                 return None
+            if np.abs(da).max() <= tol * np.abs(a).max():
+                break
             r_new = residual(surf.points(a + da))
             c_new = float(r_new @ r_new)
             if np.isfinite(c_new) and c_new < cost:
@@ -226,7 +234,7 @@ def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float,
                 done = cost - c_new <= tol * max(cost, 1e-300) or np.abs(da).max() <= tol * np.abs(a).max()
                 cost = c_new
                 break
-            lam *= 4
+            lam, nu = lam * nu, 2.0 * nu
         if not improved or done or cost < 1e-24:
             break
     return a if np.all(np.isfinite(a)) else None
