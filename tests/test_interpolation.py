@@ -235,9 +235,10 @@ def test_a_dispatch_mode_without_sparse_support_falls_back_to_the_gathers():
 
 @pytest.mark.parametrize("d", [2, 3])
 def test_grid_sample_agrees_with_the_corner_gathers(d, monkeypatch):
-    """A third implementation, torch's grid_sample (the 2D training path; 3D for comparison): the
-    same values and feature-map gradient as the gathers, to float64 rounding, inside, on nodes and
-    faces, and outside the box (clamped); a 2D point without gradient takes it."""
+    """A third implementation, torch's grid_sample (the 2D training path; 3D where no gradient reaches
+    the feature map): the same values and feature-map gradient as the gathers, to float64 rounding,
+    inside, on nodes and faces, and outside the box (clamped); a 2D point without gradient takes it,
+    and a 3D one unless the feature map needs a gradient (training takes the CSR product there)."""
     import lorentz.field.encoders as enc
 
     shape = {2: (5, 7), 3: (4, 5, 3)}[d]
@@ -258,4 +259,9 @@ def test_grid_sample_agrees_with_the_corner_gathers(d, monkeypatch):
     real = enc._grid_sample
     monkeypatch.setattr(enc, "_grid_sample", lambda *a: calls.append(1) or real(*a))
     multilinear_interpolate(random_fmap(shape, 3, seed=1), x, -1.0, 1.0)
-    assert calls == ([1] if d == 2 else [])
+    assert calls == [1]
+    multilinear_interpolate(random_fmap(shape, 3, seed=1).requires_grad_(True), x, -1.0, 1.0)
+    assert calls == ([1, 1] if d == 2 else [1])
+    with torch.no_grad():
+        multilinear_interpolate(random_fmap(shape, 3, seed=1).requires_grad_(True), x, -1.0, 1.0)
+    assert calls == ([1, 1, 1] if d == 2 else [1, 1])

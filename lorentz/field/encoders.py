@@ -146,10 +146,13 @@ class GridCNN(nn.Module):
         return self.net(grid.unsqueeze(0)).squeeze(0)
 
 
-# points without gradient: on 2D grids one torch grid_sample kernel (``_grid_sample``), on other grids
-# one CSR product on the CPU (``_sparse_interpolate``).  Forward and backward at the training batches,
-# one thread, two runs (benchmarks/bench_interpolation.py): 2D grid_sample 0.23–0.29× the corner
-# gathers' time, CSR 0.50–0.52×; 3D CSR 0.59–0.65×, grid_sample 0.64–0.68×; 4D CSR 0.43–0.46×.
+# points without gradient: on 2D grids one torch grid_sample kernel (``_grid_sample``); on 3D grids
+# the same where no gradient reaches the feature map (validation, planning, recording), the CSR
+# product when one does (training); on other grids one CSR product on the CPU (``_sparse_interpolate``).
+# ``benchmarks/bench_interpolation.py``, one thread: forward and backward at the training batches,
+# 2D grid_sample 0.29× the corner gathers' time, CSR 0.32×; 3D CSR 0.58×, grid_sample 0.51× (0.64–0.68×
+# in two earlier runs, against CSR's 0.59–0.65×); 4D CSR 0.59×.  Forward alone in 3D: grid_sample
+# 0.26× at 9,600 points and 0.11× at 448 (one horizon-finder call), CSR 0.31× and 0.47×.
 # SPARSE_PRODUCT = False: the 2^d corner gathers for d ≥ 3 always (a benchmark that must time what a
 # dispatch mode counts sets it).
 GRID_SAMPLE = True
@@ -166,8 +169,9 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
         raise ValueError(f"points have {x.shape[-1]} coordinates, the grid has {d} axes")
     batch = x.shape[:-1]
     xf = x.reshape(-1, d).to(fmap.dtype)
-    if GRID_SAMPLE and not xf.requires_grad and d == 2:  # (frac below needs a gradient exactly when x does)
-        return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)
+    no_backward = not (fmap.requires_grad and torch.is_grad_enabled())
+    if GRID_SAMPLE and not xf.requires_grad and (d == 2 or d == 3 and no_backward):  # (frac below needs a
+        return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)                      # gradient when x does)
     sizes = torch.tensor(N, device=x.device, dtype=fmap.dtype)
     u = ((xf - lo) / (hi - lo)) * (sizes - 1)
     u = torch.clamp(u.clamp_min(0.0), max=sizes - 1)  # clamp passes the full gradient on the faces
