@@ -108,6 +108,19 @@ def test_divided_differences_limits():
     assert torch.allclose(F[0, 2], exact, rtol=1e-13)
 
 
+def test_divided_differences_are_symmetric_and_the_quotient():
+    """F is exactly symmetric, and where μ_i and μ_j are apart (|Δμ| > 10⁻², so the quotient loses at
+    most ~10⁻¹⁴ to cancellation) it is (e^{μ_i} − e^{μ_j})/(μ_i − μ_j) to 10⁻¹³, over |μ| ≤ 12."""
+    g = torch.Generator().manual_seed(5)
+    mu = (torch.rand(500, 4, dtype=torch.float64, generator=g) - 0.5) * 24
+    F = exp_divided_differences(mu)
+    assert torch.equal(F, F.mT)
+    a, b = mu.unsqueeze(-1), mu.unsqueeze(-2)
+    apart = (a - b).abs() > 1e-2
+    quotient = (torch.exp(a) - torch.exp(b)) / torch.where(apart, a - b, 1.0)
+    torch.testing.assert_close(F[apart], quotient[apart], rtol=1e-13, atol=0)
+
+
 @pytest.mark.parametrize("dtype,tol", [(torch.float64, 1e-14), (torch.float32, 1e-6)])
 def test_the_closed_form_2x2_eigendecomposition_is_lapacks(dtype, tol):
     """symmetric_eigh's n = 2 closed form against torch.linalg.eigh (LAPACK): the same ascending
