@@ -44,11 +44,14 @@ def run(name: str, args: list[str], tmp: Path) -> tuple[dict | None, str, float]
     return json.loads(out.read_text()), res.stdout, dt
 
 
-def status(ok: bool | None) -> str:
+def status(ok: bool | str | None) -> str:
+    """met / **not met** for a target, a remark as it is, — for a breakdown row."""
+    if isinstance(ok, str):
+        return ok
     return "—" if ok is None else ("met" if ok else "**not met**")
 
 
-def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | None]]:
+def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | str | None]]:
     """(figure, measured, baseline in the same run, target, met) rows of one benchmark's JSON."""
     if name == "cli":
         worst = max(r["seconds"], key=r["seconds"].get)
@@ -90,6 +93,20 @@ def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | None]]
     return []
 
 
+def floor_rows(results: dict) -> list[tuple[str, str, str, str, bool | str | None]]:
+    """Whether the 4D target is reachable here at all: 400 × the 4D step's FLOP floor (from the
+    floor benchmark of the same sitting) against the ≤ 90 s target."""
+    floor, d4 = results.get("floor"), results.get("4d")
+    v = next((v for v in (floor or {}).get("regimes", []) if v["regime"] == "schwarzschild4d"), None)
+    if v is None or not d4:
+        return []
+    epochs = int(d4.get("epochs", 400))
+    need = epochs * v["step"]["floor_s"]
+    return [(f"  schwarzschild4d: {epochs} × its step's FLOP floor", f"{need:.1f} s",
+             "the steps alone at this machine's measured conv/matmul rates (floor benchmark)", "≤ 90 s",
+             "reachable" if need <= 90.0 else "below the floor here: the target cannot be met on this machine")]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=str(ROOT / "reports" / "benchmarks.md"), help="the markdown report to write")
@@ -111,6 +128,8 @@ def main() -> None:
                 continue
             results[name], outputs[name], seconds[name] = run(name, cmd, Path(tmp))
     table = [row for name, r in results.items() if r for row in rows_for(name, r)]
+    at = next((i + 1 for i, row in enumerate(table) if row[0].startswith("schwarzschild4d, ")), len(table))
+    table[at:at] = floor_rows(results)
     when = datetime.datetime.now().strftime("%Y-%m-%d %H:%M")
     lines = ["# Benchmarks", "",
              f"Written by `python benchmarks/run_all.py` on {when}: {platform.machine()}, {os.cpu_count()} CPU cores "
