@@ -2,101 +2,24 @@
 part of ``analysis.report``): the validator's verdict and numbers, G_tt(r) per time slice with
 the reference fits, the rubber sheet, the signature and cross-term maps, and all the numbers.
 
-Formatting helpers shared by the reports (``fmt``, ``table``, ``Link``) live here too; the page
-itself, its stylesheet and the PNG embedding are ``lorentz.viz.html``'s.  This module imports
+The formatting helpers shared by the reports (``fmt``, ``table``, ``Link``), the page itself, its
+stylesheet and the PNG embedding are ``lorentz.viz.html``'s.  This module imports
 no analysis driver (``horizon``, ``report``): those import it.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
 import json
-import math
-import platform
-from importlib import metadata
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from lorentz.viz.html import E, img, page
+from lorentz.viz.html import (E, Link, flatten, fmt, generated_note, img, page, software_versions,  # noqa: F401
+                              table)
 
 from analysis import figures as F
 from analysis.fits import fit_curves, result_fits
 from analysis.profiles import plane_of
-
-SOFTWARE = ("lorentz", "torch", "numpy", "scipy", "sympy", "matplotlib", "rerun-sdk")
-
-
-def generated_note(by: str = "analysis.report") -> str:
-    stamp = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
-    return f"Generated {stamp} by {by}."
-
-
-# ---------------------------------------------------------------- formatting
-
-def fmt(v: Any) -> str:
-    """A value as report text (not yet escaped)."""
-    if v is None:
-        return "—"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        return "—" if not math.isfinite(float(v)) else f"{float(v):.6g}"
-    if isinstance(v, (list, tuple)):
-        return "—" if len(v) == 0 else ", ".join(fmt(x) for x in v)
-    if isinstance(v, dict):
-        return json.dumps(v, default=str)
-    return str(v)
-
-
-class Link:
-    """A table cell that links to a relative path (both escaped)."""
-
-    def __init__(self, href: str, text: str):
-        self.href, self.text = href, text
-
-
-def table(rows: list[tuple], header: tuple | None = None) -> str:
-    out = ["<table>"]
-    if header:
-        out.append("<tr>" + "".join(f"<th>{E(str(h))}</th>" for h in header) + "</tr>")
-    for row in rows:
-        cells = []
-        for c in row:
-            if isinstance(c, Link):
-                cells.append(f'<td><a href="{E(c.href)}">{E(c.text)}</a></td>')
-                continue
-            raw = c if isinstance(c, str) else fmt(c)
-            cls = ' class="num"' if isinstance(c, (int, float, np.number)) and not isinstance(c, bool) else ""
-            cells.append(f"<td{cls}>{E(raw)}</td>")
-        out.append("<tr>" + "".join(cells) + "</tr>")
-    out.append("</table>")
-    return "\n".join(out)
-
-
-def software_versions() -> dict[str, str]:
-    out = {"python": platform.python_version(), "platform": platform.platform()}
-    for name in SOFTWARE:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "not installed"
-    return out
-
-
-def flatten(d: Any, prefix: str = "") -> list[tuple[str, Any]]:
-    if isinstance(d, dict):
-        out = []
-        for k, v in d.items():
-            out += flatten(v, f"{prefix}.{k}" if prefix else str(k))
-        return out
-    return [(prefix, d)]
-
-
-
 
 # ---------------------------------------------------------------- sections
 

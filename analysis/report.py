@@ -23,49 +23,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import shlex
 from pathlib import Path
 
 import numpy as np
 
 from lorentz.train.files import write_text_atomic
-from lorentz.viz.html import img, page
+from lorentz.viz.html import page
+from lorentz.viz.report import (config_overrides, reproduce_command, riemannian_sections, run_header,  # noqa: F401
+                                run_page, training_sections)
 
-from analysis import figures as F
 from analysis.field_page import (E, Link, field_report, field_sections, flatten, fmt, generated_note,  # noqa: F401
                                  json_section, software_versions, table, verdict_section)
-
-# ---------------------------------------------------------------- run facts (no analysis needed)
-
-def config_overrides(regime: str, config: dict) -> list[str]:
-    """key=value for every configuration leaf that differs from the regime's default."""
-    from lorentz.train.config import to_dict
-    from lorentz.train.regime import get_regime
-
-    try:
-        default = dict(flatten(to_dict(get_regime(regime).default())))
-    except KeyError:
-        default = {}
-    sets = []
-    for k, v in flatten(config):
-        if k == "regime" or default.get(k, object()) == v or (isinstance(v, list) and default.get(k) == tuple(v)):
-            continue
-        sets.append(f"{k}={','.join(map(str, v)) if isinstance(v, (list, tuple)) else v}")
-    return sets
-
-
-def reproduce_command(regime: str, config: dict, run_dir: Path) -> str:
-    from lorentz.train.regime import get_regime
-
-    try:
-        prog = get_regime(regime).program
-    except KeyError:
-        prog = "lorentz"
-    parts = ["python", "-m", prog, "train", regime, "--out", str(run_dir)]
-    for s in config_overrides(regime, config):
-        parts += ["--set", s]
-    return shlex.join(parts)
-
 
 # ---------------------------------------------------------------- analysis adapter
 
@@ -77,107 +45,24 @@ def analyse_source(source: str, resolution: int | None = None, slices: int | Non
     return horizon.analyse_field(source, **opts)
 
 
-def riemannian_sections(field, cfg) -> list[str]:
-    """½ log det G over the (x⁰, x¹) plane of the box with unit-cost ellipses (other axes at 0)."""
-    import torch
-
-    from lorentz.viz.plot_geometry import ellipse_strips
-
-    lo, hi = (float(b) for b in cfg.field.box)
-    n = cfg.field.n
-    res, k = 96, 14
-    c = np.linspace(lo, hi, res)
-    X = np.zeros((res, res, n))
-    X[..., 0], X[..., 1] = np.meshgrid(c, c, indexing="ij")
-    ce = lo + (np.arange(k) + 0.5) * (hi - lo) / k
-    Xe = np.zeros((k, k, n))
-    Xe[..., 0], Xe[..., 1] = np.meshgrid(ce, ce, indexing="ij")
-    with torch.no_grad():
-        fmap = field.encode()
-        G = field(torch.from_numpy(X), fmap).numpy()
-        Ge = field(torch.from_numpy(Xe.reshape(-1, n)), fmap).numpy()[:, :2, :2]
-    half = 0.5 * np.linalg.slogdet(G)[1]
-    ell = ellipse_strips(Ge, Xe[..., :2].reshape(-1, 2), 0.45 * (hi - lo) / k)
-    scene = field.scene[0].double().cpu().numpy() if field.scene.dim() == 3 else None
-    fig = F.plane_figure(c, c, half, ell, scene, "½ log det G and unit-cost ellipses {δ: δᵀGδ = s²}")
-    return ["<h2>The learned metric over the plane</h2>",
-            "<p class=\"note\">Colour: ½ log det G (the log of the area element); black: unit-cost ellipses of the "
-            "plane block of G (axes ∝ 1/√λ, so small ellipses mark expensive regions); white: the scene's half-density "
-            "contour when the field carries a 2-axis scene.</p>", img(fig, "learned metric over the plane")]
-
-
-def training_sections(data: dict, run_dir: Path) -> list[str]:
-    from lorentz.train.config import describe
-
-    from lorentz.train.checkpoint import config_of
-
-    out = []
-    history = data.get("history") or []
-    fig = F.history_figure(history)
-    out.append("<h2>Training</h2>")
-    if fig is not None:
-        out.append(img(fig, "training curves"))
-    if history:
-        last = history[-1]
-        out.append(table([(k, v) for k, v in last.items() if isinstance(v, (int, float))], ("final metric", "value")))
-    cfg = config_of(data)
-    out.append("<h2>Configuration</h2>")
-    out.append(table([(k, fmt(v)) for k, v in describe(cfg)], ("key", "value")))
-    soft = software_versions()
-    trained = data.get("software") or {}
-    names = list(dict.fromkeys(list(soft) + list(trained)))
-    out.append("<h2>Software</h2>")
-    out.append(table([(k, soft.get(k, "—"), trained.get(k, "—")) for k in names], ("package", "this report", "training")))
-    out.append("<h2>Reproduce</h2>")
-    out.append("<pre>" + E(reproduce_command(data["regime"], data["config"], run_dir)) + "\n" +
-               E(shlex.join(["python", "-m", "analysis.report", str(run_dir), "--out", str(run_dir / "report.html")])) +
-               "</pre>")
-    return out
-
-
 # ---------------------------------------------------------------- single reports
 
-def probe_sections(field, ckpt: Path, slices: int = 5) -> list[str]:
-    """The training probe's G_tt(r) (median over directions about the origin) on ``slices`` time
-    slices, without the validator: what a run report shows before ``analysis.horizon`` has read it."""
-    import torch
-
-    from lorentz.spacetime.probes import radial_profile
-
-    lo, hi = (float(b) for b in field.cfg.box)
-    times = np.linspace(lo, hi, slices)
-    with torch.no_grad():
-        fmap = field.encode()
-        rows = [radial_profile(field, fmap, float(t)) for t in times]
-    r = rows[0][0].numpy()
-    g = np.stack([p.numpy() for _, p in rows])
-    fig = F.profiles_figure(r, g, times, np.median(g, axis=0), [], title="G_tt(r) about the origin, per time slice")
-    command = shlex.join(["python", "-m", "analysis.horizon", str(ckpt), "--html", str(ckpt.parent / "analysis.html")])
-    return ["<h2>G_tt(r), the training probe</h2>",
-            "<p class=\"note\">The median over directions of G_tt on rays from the origin, as the training log "
-            "measures it. It is not a verdict: a sign change of G_tt is a static limit, not a horizon. The validator "
-            f"decides what emerged (horizons as null and trapped surfaces, stationarity, symmetry): <code>{E(command)}</code>"
-            "</p>", img(fig, "G_tt(r) per time slice")]
-
-
 def run_report(ckpt: Path, resolution: int | None = None, slices: int | None = None, analyse: bool = True) -> str:
+    """A run's page: with ``analyse`` and a Lorentzian field, the validator's verdict and sections
+    in place of the training probe; otherwise the page training writes (``lorentz.viz.report``)."""
+    from lorentz.spacetime.report import probe_sections
     from lorentz.train.checkpoint import load_field
 
-    field, cfg, data = load_field(ckpt)
-    run_dir = ckpt.parent
-    title = f"{data['regime']} — {run_dir.name or run_dir}"
-    body = [f"<h1>{E(title)}</h1>",
-            f"<p class=\"note\">checkpoint {E(str(ckpt))}, epoch {E(fmt(data.get('epoch')))} of "
-            f"{E(fmt(cfg.train.epochs))}, signature {E(str(field.sig))}</p>"]
-    if field.sig.is_lorentzian and not analyse:
-        body += probe_sections(field, ckpt, slices or 5)
-    elif field.sig.is_lorentzian:
-        result, sf = analyse_source(str(ckpt), resolution, slices)
-        body += verdict_section(result) + field_sections(result, sf)
-        body.append(json_section(result))
-    else:
-        body += riemannian_sections(field, cfg)
-    body += training_sections(data, run_dir)
+    loaded = field, cfg, data = load_field(ckpt)
+    if not field.sig.is_lorentzian:
+        return run_page(ckpt, riemannian_sections, by="analysis.report", loaded=loaded)
+    if not analyse:
+        return run_page(ckpt, lambda f, c, p: probe_sections(f, c, p, slices or 5), by="analysis.report", loaded=loaded)
+    title, body = run_header(ckpt, field, cfg, data)
+    result, sf = analyse_source(str(ckpt), resolution, slices)
+    body += verdict_section(result) + field_sections(result, sf)
+    body.append(json_section(result))
+    body += training_sections(data, ckpt.parent)
     return page(title, body, footer=generated_note())
 
 

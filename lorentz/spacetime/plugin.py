@@ -8,7 +8,7 @@ from lorentz.train.regime import Regime
 
 _CODE = "lorentz.spacetime.regime:"
 _PARTS = dict(config_cls=_CODE + "SpacetimeRun", make_task=_CODE + "SpacetimeTask", make_field=_CODE + "spacetime_field",
-              recorders=("lorentz.spacetime.recorder:recorder_factory",), report="lorentz.viz.report:write_report",
+              recorders=("lorentz.spacetime.recorder:recorder_factory",), report="lorentz.spacetime.report:write_report",
               evaluate="lorentz.spacetime.evaluate:evaluate",
               evaluate_options="lorentz.spacetime.evaluate:evaluation_options")
 

@@ -4,6 +4,8 @@
   write_page(path, title, body_parts, …) -> Path  the same, written atomically
   png_base64(fig) / png_data_uri(fig)             a matplotlib ``Figure`` as PNG text / data: URL
   img(fig, alt) / img_file(path, alt)             an <img> with the PNG embedded (the page opens offline)
+  fmt(v) / table(rows, header) / Link(href, text)  values as report text, an escaped <table>, a linked cell
+  software_versions() / generated_note(by)        the versions a report was made with, its time stamp
 
 Bodies are lists of HTML fragments; every string that comes from data must go through
 ``E`` (``html.escape``) before it is put into one.  Figures are ``matplotlib.figure.Figure``
@@ -13,11 +15,18 @@ objects (no pyplot, no backend switch): saving one needs no global state.
 from __future__ import annotations
 
 import base64
+import datetime as _dt
 import html
 import io
+import json
+import math
 import os
+import platform
+from importlib import metadata
 from pathlib import Path
-from typing import Iterable
+from typing import Any, Iterable
+
+import numpy as np
 
 from lorentz.train.files import write_text_atomic
 
@@ -74,3 +83,76 @@ def page(title: str, body_parts: Iterable[str], footer: str | None = None) -> st
 def write_page(path: str | os.PathLike, title: str, body_parts: Iterable[str], footer: str | None = None) -> Path:
     """``page(...)`` written atomically to ``path`` (a reader never sees half a page)."""
     return write_text_atomic(path, page(title, body_parts, footer))
+
+
+# ---------------------------------------------------------------- report text
+
+SOFTWARE = ("lorentz", "torch", "numpy", "scipy", "sympy", "matplotlib", "rerun-sdk")
+
+
+def generated_note(by: str = "analysis.report") -> str:
+    stamp = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
+    return f"Generated {stamp} by {by}."
+
+
+# ---------------------------------------------------------------- formatting
+
+def fmt(v: Any) -> str:
+    """A value as report text (not yet escaped)."""
+    if v is None:
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return "—" if not math.isfinite(float(v)) else f"{float(v):.6g}"
+    if isinstance(v, (list, tuple)):
+        return "—" if len(v) == 0 else ", ".join(fmt(x) for x in v)
+    if isinstance(v, dict):
+        return json.dumps(v, default=str)
+    return str(v)
+
+
+class Link:
+    """A table cell that links to a relative path (both escaped)."""
+
+    def __init__(self, href: str, text: str):
+        self.href, self.text = href, text
+
+
+def table(rows: list[tuple], header: tuple | None = None) -> str:
+    out = ["<table>"]
+    if header:
+        out.append("<tr>" + "".join(f"<th>{E(str(h))}</th>" for h in header) + "</tr>")
+    for row in rows:
+        cells = []
+        for c in row:
+            if isinstance(c, Link):
+                cells.append(f'<td><a href="{E(c.href)}">{E(c.text)}</a></td>')
+                continue
+            raw = c if isinstance(c, str) else fmt(c)
+            cls = ' class="num"' if isinstance(c, (int, float, np.number)) and not isinstance(c, bool) else ""
+            cells.append(f"<td{cls}>{E(raw)}</td>")
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    out.append("</table>")
+    return "\n".join(out)
+
+
+def software_versions() -> dict[str, str]:
+    out = {"python": platform.python_version(), "platform": platform.platform()}
+    for name in SOFTWARE:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def flatten(d: Any, prefix: str = "") -> list[tuple[str, Any]]:
+    if isinstance(d, dict):
+        out = []
+        for k, v in d.items():
+            out += flatten(v, f"{prefix}.{k}" if prefix else str(k))
+        return out
+    return [(prefix, d)]
