@@ -10,7 +10,9 @@ Phases, each a fresh process as a user runs it (one torch thread):
   train          ``python -m lorentz train REGIME`` as the README runs it (+ Rerun recording + report.html)
   validator      ``python -m analysis.horizon OUT/ckpt.pt --html OUT/analysis.html``
 The job is ``train`` + ``validator``; the target (issue 14) is ≤ 40 s and ≤ 1.5× the pure steps.
-The differences between phases say where the rest of the time goes.
+Where the rest of the time goes: each training run's wall time less its own steps (Σ step_seconds
+of its checkpoint) is its overhead; the bare run's is evaluation, checkpoints and start-up, the
+difference between the two runs' overheads is recording and report.html.
 """
 
 from __future__ import annotations
@@ -49,6 +51,11 @@ def pure_steps(regime: str, epochs: int) -> float:
     return time.perf_counter() - t0
 
 
+def step_seconds(ckpt: Path) -> float:
+    """The training steps' own time in a finished run: Σ step_seconds over its history."""
+    return sum(h["step_seconds"] for h in torch.load(ckpt, weights_only=True)["history"])
+
+
 def timed(cmd: list[str]) -> float:
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     t0 = time.perf_counter()
@@ -80,7 +87,8 @@ def main() -> None:
         if not args.train_only:
             rows["validator"] = timed([py, "-m", "analysis.horizon", str(full / "ckpt.pt"), "--html",
                                        str(full / "analysis.html")])
-        steps = sum(h["step_seconds"] for h in torch.load(full / "ckpt.pt", weights_only=True)["history"])
+        steps = step_seconds(full / "ckpt.pt")
+        bare_steps = None if args.train_only else step_seconds(bare / "ckpt.pt")
     base = rows["pure steps"]
     print(f"{args.regime}, {args.epochs} epochs, one torch thread")
     print(f"{'phase':<34}{'seconds':>9}{'× pure steps':>14}")
@@ -92,9 +100,12 @@ def main() -> None:
                                                    "steps_inside_train": steps}, indent=2, allow_nan=False))
         return
     job = rows["train"] + rows["validator"]
+    # each run's own steps taken out of its own wall time, so that a slower stretch of steps in one
+    # run (a shared machine) is not counted as the other run's overhead
+    rest_bare, rest_full = rows["train only"] - bare_steps, rows["train"] - steps
     extra = {"steps inside train (step_seconds)": steps,
-             "evaluation, checkpoints, start-up": rows["train only"] - steps,
-             "recording + report.html": rows["train"] - rows["train only"]}
+             "evaluation, checkpoints, start-up": rest_bare,
+             "recording + report.html": rest_full - rest_bare}
     for k, v in extra.items():
         print(f"  {k:<32}{v:9.2f}{v / base:14.2f}")
     ok = job <= TARGET_SECONDS and job <= TARGET_RATIO * base
