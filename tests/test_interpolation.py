@@ -265,3 +265,37 @@ def test_grid_sample_agrees_with_the_corner_gathers(d, monkeypatch):
     with torch.no_grad():
         multilinear_interpolate(random_fmap(shape, 3, seed=1).requires_grad_(True), x, -1.0, 1.0)
     assert calls == ([1, 1, 1] if d == 2 else [1, 1])
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_points_with_a_gradient_take_grid_sample_off_the_faces(d, monkeypatch):
+    """Refinement's ∂G/∂x: a batch of points that need a gradient, none on a face of the box, takes
+    grid_sample, with the gathers' values and point gradients to float64 rounding (inside, on
+    interior nodes, outside the box); a batch with a point on a face takes the gathers, whose
+    gradient there is the boundary cell's, in full (grid_sample's border clamp would stop it)."""
+    import lorentz.field.encoders as enc
+
+    shape = {2: (5, 7), 3: (4, 5, 3)}[d]
+    fmap = random_fmap(shape, 3, seed=330 + d)
+    rng = np.random.default_rng(340 + d)
+    sp = special_points(shape, -1.0, 1.0, 350 + d)
+    off_faces = sp[~np.any(np.isin(sp, (-1.0, 1.0)), axis=1)]
+    x = np.concatenate([rng.uniform(-1.3, 1.3, (200, d)), off_faces])
+    cot = torch.from_numpy(rng.standard_normal((len(x), 3)))
+    calls = []
+    real = enc._grid_sample
+    monkeypatch.setattr(enc, "_grid_sample", lambda *a: calls.append(1) or real(*a))
+    out = {}
+    for path in ("grid_sample", "gathers"):
+        monkeypatch.setattr(enc, "GRID_SAMPLE", path == "grid_sample")
+        xt = torch.from_numpy(x).requires_grad_(True)
+        v = multilinear_interpolate(fmap, xt, -1.0, 1.0)
+        (v * cot).sum().backward()
+        out[path] = (v.detach(), xt.grad)
+    assert calls == [1]
+    for a, b in zip(out["grid_sample"], out["gathers"]):
+        torch.testing.assert_close(a, b, rtol=0, atol=1e-12)
+    monkeypatch.setattr(enc, "GRID_SAMPLE", True)
+    face = np.concatenate([x, [[1.0] + [0.1] * (d - 1)]])
+    multilinear_interpolate(fmap, torch.from_numpy(face).requires_grad_(True), -1.0, 1.0)
+    assert calls == [1]  # the gathers

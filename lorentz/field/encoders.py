@@ -149,6 +149,8 @@ class GridCNN(nn.Module):
 # points without gradient: on 2D grids one torch grid_sample kernel (``_grid_sample``); on 3D grids
 # the same where no gradient reaches the feature map (validation, planning, recording), the CSR
 # product when one does (training); on other grids one CSR product on the CPU (``_sparse_interpolate``).
+# Points with a gradient (refinement's ∂G/∂x) on 2- and 3-axis grids: grid_sample unless a point is on
+# a face of the box (``_takes_grid_sample``); otherwise the corner gathers.
 # ``benchmarks/bench_interpolation.py``, one thread: forward and backward at the training batches,
 # 2D grid_sample 0.29× the corner gathers' time, CSR 0.32×; 3D CSR 0.58×, grid_sample 0.51× (0.64–0.68×
 # in two earlier runs, against CSR's 0.59–0.65×); 4D CSR 0.59×.  Forward alone in 3D: grid_sample
@@ -169,9 +171,8 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
         raise ValueError(f"points have {x.shape[-1]} coordinates, the grid has {d} axes")
     batch = x.shape[:-1]
     xf = x.reshape(-1, d).to(fmap.dtype)
-    no_backward = not (fmap.requires_grad and torch.is_grad_enabled())
-    if GRID_SAMPLE and not xf.requires_grad and (d == 2 or d == 3 and no_backward):  # (frac below needs a
-        return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)                      # gradient when x does)
+    if GRID_SAMPLE and d in (2, 3) and _takes_grid_sample(fmap, xf, lo, hi):
+        return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)
     sizes = torch.tensor(N, device=x.device, dtype=fmap.dtype)
     u = ((xf - lo) / (hi - lo)) * (sizes - 1)
     u = torch.clamp(u.clamp_min(0.0), max=sizes - 1)  # clamp passes the full gradient on the faces
@@ -196,6 +197,19 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
             wgt = wgt * (frac[:, a] if bit else 1.0 - frac[:, a])
         out = out + wgt.unsqueeze(-1) * flat[:, idx].T
     return out.reshape(*batch, C)
+
+
+def _takes_grid_sample(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> bool:
+    """Whether ``_grid_sample`` serves a 2- or 3-axis call: without a point gradient, in 2D always
+    and in 3D where no gradient reaches the feature map (the CSR product's backward to it is the
+    faster there); with a point gradient (planning's refinement: ∂G/∂x) where none reaches the
+    feature map and no point lies on a face of the box.  On a face (a coordinate exactly lo or hi)
+    grid_sample's border clamp stops the gradient that the gathers pass in full, one-sided; inside
+    and outside the box the two agree to rounding (``tests/test_interpolation.py``)."""
+    fmap_grad = fmap.requires_grad and torch.is_grad_enabled()
+    if x.requires_grad:
+        return not fmap_grad and not bool(((x == lo) | (x == hi)).any())
+    return x.shape[-1] == 2 or not fmap_grad
 
 
 def _grid_sample(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> torch.Tensor:
