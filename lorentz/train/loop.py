@@ -172,8 +172,8 @@ class Observer:
 def adam(params, lr: float) -> torch.optim.Adam:
     """The training optimizer: Adam, with torch's fused kernel where it has one for the parameters'
     device (CPU and CUDA since torch 2.4): one kernel over every tensor instead of a loop of
-    elementwise ops per tensor, 0.2 against 0.8 ms a step for btz3d's 56,090 weights on one core
-    (``benchmarks/bench_floor.py``, the optimizer row).  Elsewhere the default implementation."""
+    elementwise ops per tensor: the step alone took 0.17–0.26 against 0.68–0.97 ms for btz3d's
+    56,090 weights on one core, three interleaved runs of 200 steps.  Elsewhere the default."""
     params = list(params)
     try:
         return torch.optim.Adam(params, lr=lr, fused=True)

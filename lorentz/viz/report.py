@@ -11,7 +11,7 @@ line) and never takes the finished checkpoint with it.  Off with options['report
 (``--no-report``).
 
 It used to be ``python -m analysis.report DIR --no-analyse`` in a second interpreter, which
-imported torch and matplotlib again: about 5 s of the 3D main job (issue 14).
+imported torch and matplotlib again: 3.9 s for the btz3d report, against 2.0 s here (issue 14).
 """
 
 from __future__ import annotations
