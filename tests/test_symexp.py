@@ -148,3 +148,35 @@ def test_the_closed_form_2x2_eigendecomposition_is_lapacks(dtype, tol):
     E = cartan_exp(Hs, None)[0]
     ref_E = torch.linalg.matrix_exp(Hs)
     assert ((E - ref_E).abs().amax(dim=(-1, -2)) <= RTOL * ref_E.abs().amax(dim=(-1, -2))).all()
+
+
+def test_the_closed_form_2x2_cartan_exp_is_the_eigendecomposition_path():
+    """n = 2 runs in closed form (``_cartan_exp_2x2``, autograd); the eigendecomposition path
+    (``_CartanExp``, Daleckii–Krein backward) is a second implementation of the same map.  They
+    agree in E, μ, ‖H‖ and in the gradients to H and L, including at H = m·I (for E; the μ gradient
+    there is a subgradient), over ‖H‖ up to ~40 with planar2d's L = 12.  Where G's eigenvalues
+    differ by e^{±12} on the axes (H diagonal) the small entry of E keeps its relative precision."""
+    from lorentz.geometry.symexp import _CartanExp
+
+    H0 = rand_sym(600, 2, scale=8.0, seed=21)
+    H0[::6] = 0.3 * torch.eye(2, dtype=torch.float64)
+    H0[1::6, 0, 1] = H0[1::6, 1, 0] = 0.0
+    L0 = torch.full((600,), 12.0, dtype=torch.float64)
+    w = torch.randn(600, 2, 2, dtype=torch.float64, generator=torch.Generator().manual_seed(22))
+    out = {}
+    for name, f in (("closed", cartan_exp), ("eigh", _CartanExp.apply)):
+        H, L = H0.clone().requires_grad_(True), L0.clone().requires_grad_(True)
+        E, mu, s = f(H, L)
+        (E * w).sum().backward()
+        # H is symmetric: only the gradient's symmetric part is defined (the closed form reads
+        # H₀₁ and H₁₀ as their mean, the eigendecomposition path leaves the asymmetric part of Ē)
+        out[name] = (E.detach(), mu.detach(), s.detach(), 0.5 * (H.grad + H.grad.mT), L.grad)
+    for a, b in zip(out["closed"], out["eigh"]):
+        scale = b.abs().flatten(1).amax(-1).clamp_min(1e-300) if b.dim() > 1 else b.abs().clamp_min(1e-300)
+        err = (a - b).abs().flatten(1).amax(-1) if b.dim() > 1 else (a - b).abs()
+        assert (err / scale).max() <= 1e-11
+    E = out["closed"][0][1::6]
+    c = cartan_factor(out["closed"][2][1::6], 12.0)
+    exact = torch.exp(c[:, None] * torch.diagonal(H0[1::6], dim1=-2, dim2=-1))
+    torch.testing.assert_close(torch.diagonal(E, dim1=-2, dim2=-1), exact, rtol=1e-14, atol=0)
+    assert bool((E[:, 0, 1] == 0).all())
