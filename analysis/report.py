@@ -29,8 +29,7 @@ import numpy as np
 
 from lorentz.train.files import write_text_atomic
 from lorentz.viz.html import page
-from lorentz.viz.report import (config_overrides, reproduce_command, riemannian_sections, run_header,  # noqa: F401
-                                run_page, training_sections)
+from lorentz.viz.report import riemannian_sections, run_header, run_page, training_sections
 
 from analysis.field_page import (E, Link, field_report, field_sections, flatten, fmt, generated_note,  # noqa: F401
                                  json_section, software_versions, table, verdict_section)
