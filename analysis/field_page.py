@@ -137,4 +137,4 @@ def field_report(source: str, result: dict, sf, command: str | None = None) -> s
     body.append("<h2>Software</h2>" + table(list(software_versions().items()), ("package", "version")))
     if command:
         body.append("<h2>Reproduce</h2><pre>" + E(command) + "</pre>")
-    return page(title, body, footer=generated_note())
+    return page(title, body, footer=generated_note("analysis.report"))

@@ -62,7 +62,7 @@ def run_report(ckpt: Path, resolution: int | None = None, slices: int | None = N
     body += verdict_section(result) + field_sections(result, sf)
     body.append(json_section(result))
     body += training_sections(data, ckpt.parent)
-    return page(title, body, footer=generated_note())
+    return page(title, body, footer=generated_note("analysis.report"))
 
 
 # ---------------------------------------------------------------- several runs
@@ -161,7 +161,7 @@ def multi_report(directory: Path, analyse: bool = True, resolution: int | None =
                 "at the last epoch. The paper's values are from its Tables 2 and 3.</p>")
     body.append("<h2>Software</h2>" + table(list(software_versions().items()), ("package", "version")))
     body.append("<h2>Reproduce</h2><pre>" + E(f"python -m analysis.report {directory} --out report.html") + "</pre>")
-    return page(title, body, footer=generated_note())
+    return page(title, body, footer=generated_note("analysis.report"))
 
 
 # ---------------------------------------------------------------- the metrics history as CSV

@@ -90,7 +90,7 @@ def write_page(path: str | os.PathLike, title: str, body_parts: Iterable[str], f
 SOFTWARE = ("lorentz", "torch", "numpy", "scipy", "sympy", "matplotlib", "rerun-sdk")
 
 
-def generated_note(by: str = "analysis.report") -> str:
+def generated_note(by: str) -> str:
     stamp = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     return f"Generated {stamp} by {by}."
 

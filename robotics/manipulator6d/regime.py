@@ -59,7 +59,7 @@ from robotics.manipulator6d.collision import ArmCollision
 from robotics.manipulator6d.mining import mine_failures, mining_queries
 from robotics.manipulator6d.plan import PlanConfig
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
-from robotics.manipulator6d.kinematics import PAPER_ARM
+from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
 from robotics.manipulator6d.pullback import PullbackField, PullbackReadout
 from robotics.manipulator6d.scene import (VOXELS, WORKSPACE_BOX, SphereScene, level_scene, resolve_scene,
                                           scene_from_dict, voxelize)
@@ -70,14 +70,11 @@ READOUT_LINKS = ((1, (0.25, 0.5, 0.75, 1.0)), (2, (0.25, 0.5, 0.75, 1.0)), (3, (
 
 @functools.lru_cache(maxsize=None)
 def _link_weights(frames: int) -> torch.Tensor:
-    """W: (P, frames) with p_i = Σ_k W_ik o_k: (1 − f) at o_k and f at o_{k+1} for the point o_k + f (o_{k+1} − o_k)."""
-    rows = []
-    for k, fractions in READOUT_LINKS:
-        for f in fractions:
-            w = torch.zeros(frames, dtype=torch.float64)
-            w[k], w[k + 1] = 1.0 - f, f
-            rows.append(w)
-    return torch.stack(rows)
+    """W: (P, frames) with p_i = Σ_k W_ik o_k, ``link_points`` applied to each frame's unit origin
+    (one 1-D coordinate per frame): (1 − f) at o_k and f at o_{k+1} for the point o_k + f (o_{k+1} − o_k)."""
+    unit = torch.eye(frames, dtype=torch.float64).unsqueeze(-1)  # (frames, frames, 1): batch j, frame k
+    cols = torch.cat([link_points(unit, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)  # (frames, P, 1)
+    return cols[..., 0].T.contiguous()
 
 
 def _on_links(origins: torch.Tensor) -> torch.Tensor:
