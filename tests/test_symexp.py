@@ -150,6 +150,84 @@ def test_the_closed_form_2x2_eigendecomposition_is_lapacks(dtype, tol):
     assert ((E - ref_E).abs().amax(dim=(-1, -2)) <= RTOL * ref_E.abs().amax(dim=(-1, -2))).all()
 
 
+def _eigh_cases_3x3(dtype):
+    """Random symmetric 3×3 matrices and the hard cases: a repeated eigenvalue below and above the
+    third, a pair 1e-9 apart, multiples of the identity, zero, diagonal, a small spread about a large
+    mean, and entries from 1e-150 to 1e150 (1e-30 to 1e30 in float32)."""
+    g = torch.Generator().manual_seed(3)
+    X = torch.randn(6000, 3, 3, generator=g, dtype=torch.float64)
+    H = X + X.mT
+    Q, _ = torch.linalg.qr(torch.randn(600, 3, 3, generator=g, dtype=torch.float64))
+    for k, lam in enumerate(([1.0, 1.0, 2.0], [-3.0, 2.0, 2.0], [-3.0, 2.0, 2.0 + 1e-9])):
+        H[200 * k:200 * (k + 1)] = Q[200 * k:200 * (k + 1)] @ torch.diag(torch.tensor(lam, dtype=torch.float64)) @ Q[200 * k:200 * (k + 1)].mT
+    H[600:700] = 0.7 * torch.eye(3, dtype=torch.float64)
+    H[700:710] = 0.0
+    H[710:900] = torch.diag_embed(torch.randn(190, 3, generator=g, dtype=torch.float64))
+    H[900:1100] = 1e-6 * H[900:1100] + 5.0 * torch.eye(3, dtype=torch.float64)
+    top = 150.0 if dtype == torch.float64 else 30.0
+    H[1100:1600] *= 10.0 ** torch.linspace(-top, top, 500, dtype=torch.float64)[:, None, None]
+    return (0.5 * (H + H.mT)).to(dtype)
+
+
+@pytest.mark.parametrize("dtype,tol", [(torch.float64, 64 * 2.2e-16), (torch.float32, 64 * 1.2e-7)])
+def test_the_closed_form_3x3_eigendecomposition_is_lapacks(dtype, tol):
+    """``_eigh_3x3`` against torch.linalg.eigh (LAPACK): the same ascending eigenvalues, and
+    H = U diag(λ) Uᵀ with orthonormal U, to 64ε·‖H‖ (measured: 13ε at most), on the cases of
+    ``_eigh_cases_3x3``; where eigenvalues repeat only U's span is defined, which the
+    reconstruction tests."""
+    from lorentz.geometry.symexp import _eigh_3x3
+
+    H = _eigh_cases_3x3(dtype)
+    lam, U = _eigh_3x3(H)
+    ref = torch.linalg.eigvalsh(H.double()).to(dtype)
+    norm = H.abs().amax(dim=(-1, -2)).clamp_min(torch.finfo(dtype).tiny)
+    assert ((lam - ref).abs().amax(-1) <= tol * norm).all()
+    assert (lam[..., :-1] <= lam[..., 1:]).all()
+    assert ((H @ U - U * lam[..., None, :]).abs().amax(dim=(-1, -2)) <= tol * norm).all()
+    assert (U.mT @ U - torch.eye(3, dtype=dtype)).abs().max() <= tol
+    # a block-diagonal H (time decoupled: H_ti = 0) keeps U block-diagonal exactly, as LAPACK does,
+    # so that such a field's G_ti is exactly 0 (tests/test_theorems.py)
+    Hb = H[:3000].clone()
+    Hb[:, 0, 1:] = Hb[:, 1:, 0] = 0.0
+    _, Ub = _eigh_3x3(Hb)
+    assert ((Ub[:, 0, :] != 0).sum(-1) == 1).all() and ((Ub[:, 1:, :] != 0).sum(-2) != 3).all()
+
+
+def test_the_3x3_cartan_exp_takes_the_closed_form_only_under_a_gradient():
+    """With a gradient to H (training) the Cartan exp runs on ``_eigh_3x3`` and agrees with the
+    LAPACK path in E, μ and both gradients; without one (validation) it is the LAPACK path bit for
+    bit, so that a checkpoint's validator reading does not depend on the closed form."""
+    from lorentz.geometry.symexp import _CartanExp
+
+    H0 = rand_sym(800, 3, scale=3.0, seed=31)
+    H0[::8] = 0.3 * torch.eye(3, dtype=torch.float64)
+    L0 = torch.full((800,), 4.0, dtype=torch.float64)
+    w = torch.randn(800, 3, 3, dtype=torch.float64, generator=torch.Generator().manual_seed(32))
+    E_plain, mu_plain, _ = cartan_exp(H0, L0)
+    lam, U = torch.linalg.eigh(H0)
+    c = cartan_factor(lam.abs().amax(-1), L0)
+    mu = c[:, None] * lam
+    assert torch.equal(mu_plain, mu)
+    assert torch.equal(E_plain, (U * torch.exp(mu).unsqueeze(-2)) @ U.mT)
+    out = {}
+    for closed in (True, False):
+        H, L = H0.clone().requires_grad_(True), L0.clone().requires_grad_(True)
+        import lorentz.geometry.symexp as se
+
+        keep = se.symmetric_eigh
+        se.symmetric_eigh = lambda A, closed_form_3x3=False: keep(A, closed_form_3x3=closed)
+        try:
+            E, mu, s = _CartanExp.apply(H, L)
+        finally:
+            se.symmetric_eigh = keep
+        (E * w).sum().backward()
+        out[closed] = (E.detach(), mu.detach(), H.grad, L.grad)
+    for a, b in zip(out[True], out[False]):
+        torch.testing.assert_close(a, b, rtol=1e-12, atol=1e-12)
+    # and the library's own choice under a gradient is the closed form
+    assert torch.equal(cartan_exp(H0.clone().requires_grad_(True), L0)[0].detach(), out[True][0])
+
+
 def test_the_closed_form_2x2_cartan_exp_is_the_eigendecomposition_path():
     """n = 2 runs in closed form (``_cartan_exp_2x2``, autograd); the eigendecomposition path
     (``_CartanExp``, Daleckii–Krein backward) is a second implementation of the same map.  They

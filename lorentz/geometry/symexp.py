@@ -19,6 +19,8 @@ eigenvalue is repeated).  Unlike torch.linalg.eigh's own backward, nothing divid
 
 from __future__ import annotations
 
+import math
+
 import torch
 
 from lorentz.geometry.clamp import EPS, cartan_factor, cartan_factor_derivatives
@@ -39,12 +41,14 @@ def exp_divided_differences(mu: torch.Tensor) -> torch.Tensor:
     return torch.exp(torch.maximum(a, b)) * q
 
 
-def symmetric_eigh(H: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+def symmetric_eigh(H: torch.Tensor, closed_form_3x3: bool = False) -> tuple[torch.Tensor, torch.Tensor]:
     """(λ: (..., n) ascending, U: (..., n, n) orthonormal columns) with H = U diag(λ) Uᵀ, for
     symmetric H: (..., n, n).  n = 2 in closed form: with m = (a + c)/2, d = (a − c)/2, ρ = hypot(d, b)
     and θ = atan2(b, d)/2, λ = m ∓ ρ with eigenvectors (−sin θ, cos θ) and (cos θ, sin θ) — backward
     stable as LAPACK's (errors of order ε‖H‖), and 7× faster than its per-matrix call at 15,360
-    matrices; other n: torch.linalg.eigh."""
+    matrices; n = 3 in closed form (``_eigh_3x3``) if ``closed_form_3x3``; otherwise torch.linalg.eigh."""
+    if H.shape[-1] == 3 and closed_form_3x3:
+        return _eigh_3x3(H)
     if H.shape[-1] != 2:
         return torch.linalg.eigh(H)
     a, b, c = H[..., 0, 0], H[..., 0, 1], H[..., 1, 1]
@@ -57,10 +61,95 @@ def symmetric_eigh(H: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return lam, U
 
 
+def _eigh_3x3(H: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``symmetric_eigh`` for n = 3 without iteration, on the six entries as (...)-shaped tensors.
+
+    H is first divided by its largest entry (no overflow or underflow in the squares).  With
+    q = tr H/3, B = (H − qI)/p and p = ‖H − qI‖_F/√6, B's eigenvalues are 2cos(φ + 2πk/3) with
+    φ = acos(det B/2)/3 (Smith 1961).  The largest (det B ≥ 0, φ ≤ π/6) or else the smallest is
+    *isolated*: at least 1.5 from the other two in B's units.  Its eigenvector v, the largest
+    cross product of two rows of B − βI, is well conditioned by that gap, and its eigenvalue is the
+    Rayleigh quotient vᵀBv; the other two solve the 2×2 problem on the plane ⟂ v (basis u, w with
+    u from the axis v leans on least), so that repeated eigenvalues need no special case and U is
+    orthonormal by construction.  Errors of order ε‖H‖ as LAPACK's (``tests/test_symexp.py``)."""
+    where = torch.where
+    scale = H.abs().amax(dim=(-1, -2))
+    scale = where(scale > 0, scale, 1.0)
+    k0 = 1.0 / scale
+    a, b, c = H[..., 0, 0] * k0, H[..., 1, 1] * k0, H[..., 2, 2] * k0
+    d = 0.5 * (H[..., 0, 1] + H[..., 1, 0]) * k0
+    e = 0.5 * (H[..., 1, 2] + H[..., 2, 1]) * k0
+    f = 0.5 * (H[..., 0, 2] + H[..., 2, 0]) * k0
+    q = (a + b + c) / 3.0
+    a, b, c = a - q, b - q, c - q
+    p = torch.sqrt((a * a + b * b + c * c + 2.0 * (d * d + e * e + f * f)) / 6.0)
+    k = 1.0 / where(p > 0, p, 1.0)  # p = 0: H = qI, B = 0 and every basis diagonalises it
+    a, b, c, d, e, f = a * k, b * k, c * k, d * k, e * k, f * k
+    r = 0.5 * (a * (b * c - e * e) - d * (d * c - e * f) + f * (d * e - b * f))
+    phi = torch.acos(r.clamp(-1.0, 1.0)) / 3.0
+    top = r >= 0
+    beta = 2.0 * torch.cos(where(top, phi, phi + 2.0 * math.pi / 3.0))
+    ma, mb, mc = a - beta, b - beta, c - beta
+    # the rows of B − βI are (ma, d, f), (d, mb, e), (f, e, mc); their three cross products
+    x1, y1, z1 = d * e - f * mb, f * d - ma * e, ma * mb - d * d
+    x2, y2, z2 = d * mc - f * e, f * f - ma * mc, ma * e - d * f
+    x3, y3, z3 = mb * mc - e * e, e * f - d * mc, d * e - mb * f
+    n1, n2, n3 = x1 * x1 + y1 * y1 + z1 * z1, x2 * x2 + y2 * y2 + z2 * z2, x3 * x3 + y3 * y3 + z3 * z3
+    two = n2 > n1
+    x, y, z, n = where(two, x2, x1), where(two, y2, y1), where(two, z2, z1), torch.maximum(n1, n2)
+    three = n3 > n
+    x, y, z, n = where(three, x3, x), where(three, y3, y), where(three, z3, z), torch.maximum(n, n3)
+    none = n == 0  # B = 0
+    kv = torch.rsqrt(where(none, 1.0, n))
+    vx, vy, vz = where(none, 1.0, x * kv), y * kv, z * kv
+    lean = vx.abs() > vy.abs()  # u = v × e_y / |…| if v leans on x more than on y, else v × e_x
+    ku = torch.rsqrt(where(lean, vx * vx + vz * vz, vy * vy + vz * vz))
+    ux, uy, uz = where(lean, -vz, 0.0) * ku, where(lean, 0.0, vz) * ku, where(lean, vx, -vy) * ku
+    wx, wy, wz = vy * uz - vz * uy, vz * ux - vx * uz, vx * uy - vy * ux
+
+    def B_times(x, y, z):
+        return a * x + d * y + f * z, d * x + b * y + e * z, f * x + e * y + c * z
+
+    bux, buy, buz = B_times(ux, uy, uz)
+    bwx, bwy, bwz = B_times(wx, wy, wz)
+    bvx, bvy, bvz = B_times(vx, vy, vz)
+    m00 = ux * bux + uy * buy + uz * buz
+    m11 = wx * bwx + wy * bwy + wz * bwz
+    m01 = 0.5 * (ux * bwx + uy * bwy + uz * bwz + wx * bux + wy * buy + wz * buz)
+    iso = vx * bvx + vy * bvy + vz * bvz
+    mm, dd = 0.5 * (m00 + m11), 0.5 * (m00 - m11)
+    rho = torch.hypot(dd, m01)
+    # the rotation (cos θ, sin θ) with tan 2θ = m01/dd from half-angle formulas: the larger of the two
+    # is √((1 + |dd|/ρ)/2), the other m01/(2ρ·larger); exact zeros stay zero (a block-diagonal H
+    # keeps G_ti = 0 exactly), and ρ = 0 (a multiple of I on the plane) is no rotation
+    flat = rho > 0
+    rs = where(flat, rho, 1.0)
+    larger = where(flat, torch.sqrt(0.5 + 0.5 * dd.abs() / rs), 1.0)
+    other = m01 / (2.0 * rs * larger)
+    right = dd >= 0
+    cs, sn = where(right, larger, other), where(right, other, larger)
+    lo = (cs * wx - sn * ux, cs * wy - sn * uy, cs * wz - sn * uz)  # eigenvector of mm − ρ
+    hi = (cs * ux + sn * wx, cs * uy + sn * wy, cs * uz + sn * wz)  # … of mm + ρ
+    v = (vx, vy, vz)
+    # ascending: (lo, hi, v) where the isolated eigenvalue is the largest, else (v, lo, hi); max and
+    # min only settle rounding where it ties with its neighbour
+    l0, l1 = mm - rho, mm + rho
+    lam = [where(top, l0, torch.minimum(iso, l0)), where(top, l1, l0), where(top, torch.maximum(iso, l1), l1)]
+    cols = [[where(top, lo[i], v[i]) for i in range(3)], [where(top, hi[i], lo[i]) for i in range(3)],
+            [where(top, v[i], hi[i]) for i in range(3)]]
+    lam = (q + p * torch.stack(lam)) * scale  # (3, ...): stacked on a new first axis, the fast copy
+    U = torch.stack([cols[j][i] for i in range(3) for j in range(3)])  # (9, ...): U_ij row-major
+    return lam.movedim(0, -1), U.movedim(0, -1).reshape(*H.shape[:-2], 3, 3)
+
+
 class _CartanExp(torch.autograd.Function):
     @staticmethod
     def forward(ctx, H, L):
-        lam, U = symmetric_eigh(H)
+        # 3×3 in closed form where a gradient is taken (training: 9,600 matrices a btz3d step, 72 →
+        # 60 ms a step); LAPACK where none is (validation, probes, planning): the validator's
+        # marginal surface fits move with 10⁻¹⁵ changes of G (commit 7b69827), so a checkpoint's
+        # reading does not depend on the solver
+        lam, U = symmetric_eigh(H, closed_form_3x3=ctx.needs_input_grad[0])
         s = lam.abs().amax(dim=-1)
         if L is None:
             c = torch.ones_like(s)
