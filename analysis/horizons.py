@@ -69,6 +69,7 @@ CONVERGED = 0.5  # 90th percentile of the scaled residual on a converged surface
 CONVERGED_MAX = 1.5  # … and its largest value (a few grid-aligned outliers allowed; a chart singular on the
                      # horizon or a spurious surface exceeds it)
 RESOLVED = 0.5  # largest h·|∂g|/|g| on a resolved surface (the metric changes by less than half per cell)
+STALL, STALL_WINDOW = 1e-3, 3  # a fit whose |r|² fell by < 0.1% over its last 3 accepted steps has stalled
 SAME = 1.0  # surfaces closer than this many grid spacings (median radius and centre) are one
 
 
@@ -205,7 +206,7 @@ def root_displacement(geom: SliceGeometry, check: StarSurface, a: np.ndarray, eq
 
 
 def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float, iterations: int = 40,
-                        tol: float = 1e-10) -> np.ndarray | None:
+                        tol: float = 1e-10, stall: float = STALL, window: int = STALL_WINDOW) -> np.ndarray | None:
     """Minimise |r(a)|² (r: pointwise residuals on the surface) by Levenberg–Marquardt with the
     local-structure Jacobian of ``StarSurface.jacobian``; None if it breaks down.
 
@@ -213,9 +214,13 @@ def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float,
     Nielsen's rule), so a search that cannot improve reaches λ = 10⁸ in a few trials rather than
     the ~25 that a fixed factor takes from λ = 10⁻⁹.  It also stops as soon as the damped step is
     below the convergence tolerance (|δa| ≤ tol·|a|): a smaller step would end it as converged
-    if accepted, so the trials that would follow change a by less than tol."""
+    if accepted, so the trials that would follow change a by less than tol.  And it stops a fit
+    that has stalled: |r|² fell by less than ``stall`` (a fraction) over the last ``window``
+    accepted steps.  A fit that converges to a root falls by orders of magnitude a step; one that
+    crawls along a valley of |r|² ≫ 0 (no root there) would otherwise take all its iterations."""
     r = residual(surf.points(a))
     cost, lam = float(r @ r), 1e-3
+    costs = [cost]
     for _ in range(iterations):
         J = surf.jacobian(residual, a, r, step)
         A, g = J.T @ J, J.T @ r
@@ -235,6 +240,9 @@ def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float,
                 cost = c_new
                 break
             lam, nu = lam * nu, 2.0 * nu
+        costs.append(cost)
+        if len(costs) > window and costs[-1 - window] - cost <= stall * costs[-1 - window]:
+            break
         if not improved or done or cost < 1e-24:
             break
     return a if np.all(np.isfinite(a)) else None
