@@ -124,13 +124,15 @@ def free_paths(scene: Scene, rm: Roadmap, n: int, segments: int, rng: np.random.
         s, g = s[keep], g[keep]
         if not len(s):
             continue
-        # the pairs in draw order, a chunk at a time (a chunk of a few more pairs than still needed):
-        # shortest paths only from the sources a chunk uses, its reachable pairs' resampled paths
-        # checked in one batch, the first collision-free ones kept
+        # the pairs in draw order, a chunk at a time (as many pairs as paths still needed): shortest
+        # paths only from the sources a chunk uses, its reachable pairs' resampled paths checked in
+        # one batch, the first collision-free ones kept.  Every pair is considered in draw order
+        # until n are kept, whatever the chunk size, so the chunks only set how many shortest-path
+        # trees are grown that no kept path needs (none once a chunk's paths are all free)
         start = 0
         while start < len(s) and len(got) < n:
             need = n - len(got)
-            stop = min(len(s), start + need + 8)
+            stop = min(len(s), start + need)
             cs, cg = s[start:stop], g[start:stop]
             start = stop
             us, inv = np.unique(cs, return_inverse=True)
