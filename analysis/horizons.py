@@ -61,8 +61,8 @@ import numpy as np
 
 from analysis.expansions import expansions, expansions_3p1, null_condition
 from analysis import structure
-from analysis.slicing import SliceGeometry, inverse
-from analysis.surfaces import StarSurface, centroid, directions, induced_area, radius_stats
+from analysis.slicing import PointGeometry, SliceGeometry, inverse
+from analysis.surfaces import StarSurface, SurfacePoints, centroid, directions, induced_area, radius_stats
 
 ACCEPT = 3.0  # largest scaled residual (in grid spacings of radial displacement) of an accepted surface
 CONVERGED = 0.5  # 90th percentile of the scaled residual on a converged surface …
@@ -87,15 +87,41 @@ class FinderOptions:
 
 # ---------------------------------------------------------------- the equations
 
+def _stacked(sps: list[SurfacePoints]) -> SurfacePoints:
+    """Surfaces sampled at the same points, their arrays stacked along the points' axis."""
+    return SurfacePoints(*(np.concatenate([getattr(s, f) for s in sps]) for f in ("n", "h", "y", "dF", "ddF")))
+
+
+def _tiled(a: np.ndarray, copies: int) -> np.ndarray:
+    return np.concatenate([a] * copies)
+
+
 def _theta(geom: SliceGeometry, which: int):
     """θ_out (which = 0) or θ_in (1): the 3+1 expansions where the slice is spacelike on the whole
-    surface, the covariant ones otherwise (null slices)."""
+    surface, the covariant ones otherwise (null slices).  ``eq.same_points(sps)`` is the equation
+    on several surfaces through the same points (a Jacobian's ∇h and ∇∇h columns): one geometry,
+    one stacked evaluation, the same values as ``eq`` on each."""
     def eq(sp):
         pg = geom.at(sp.y)
         out, inn, valid = expansions_3p1(pg, sp)
         if not valid.all():
             out, inn, valid = expansions(pg, sp)
         return (out, inn)[which], valid
+
+    def same_points(sps):
+        pg = geom.at(sps[0].y)
+        C, P = len(sps), len(sps[0].h)
+        stacked = PointGeometry(*(_tiled(x, C) for x in (pg.g, pg.ginv, pg.dg, pg.christoffel)))
+        out, inn, valid = expansions_3p1(stacked, _stacked(sps))
+        res = []
+        for c, sp in enumerate(sps):
+            o, i, v = out[c * P:(c + 1) * P], inn[c * P:(c + 1) * P], valid[c * P:(c + 1) * P]
+            if not v.all():
+                o, i, v = expansions(pg, sp)
+            res.append(((o, i)[which], v))
+        return res
+
+    eq.same_points = same_points
     return eq
 
 
@@ -103,6 +129,13 @@ def _null(geom: SliceGeometry):
     def eq(sp):
         phi, _, valid = null_condition(geom.inverse_at(sp.y), sp.dF)
         return phi, valid
+
+    def same_points(sps):
+        P = len(sps[0].h)
+        phi, _, valid = null_condition(_tiled(geom.inverse_at(sps[0].y), len(sps)), _stacked(sps).dF)
+        return [(phi[c * P:(c + 1) * P], valid[c * P:(c + 1) * P]) for c in range(len(sps))]
+
+    eq.same_points = same_points
     return eq
 
 
@@ -150,15 +183,23 @@ def solve_surface(geom: SliceGeometry, centre: np.ndarray, eq, rho0: float, slop
     surf = StarSurface(centre, D, opts.degree, directions(D, opts.directions))
     big = 10.0
 
-    def residual(sp):
-        if not (sp.h > 0.5 * h).all():
-            return np.full(len(sp.h), big)
-        v, valid = eq(sp)
+    def scaled(v, valid, sp):
         r = v / scale
         r[~valid | ~geom.inside(sp.y)] = big
         return np.clip(r, -big, big)
 
-    a = levenberg_marquardt(surf, residual, surf.basis.sphere(rho0), step=1e-6 * max(rho0, h))
+    def residual(sp):
+        if not (sp.h > 0.5 * h).all():
+            return np.full(len(sp.h), big)
+        return scaled(*eq(sp), sp)
+
+    def same_points(sps):  # surfaces through the same points: one evaluation of the equation
+        if not (sps[0].h > 0.5 * h).all():
+            return [np.full(len(sp.h), big) for sp in sps]
+        return [scaled(v, valid, sp) for (v, valid), sp in zip(eq.same_points(sps), sps)]
+
+    a = levenberg_marquardt(surf, residual, surf.basis.sphere(rho0), step=1e-6 * max(rho0, h),
+                            same_points=same_points if hasattr(eq, "same_points") else None)
     if a is None:
         return None
     check = StarSurface(centre, D, opts.degree, directions(D, 2 * opts.directions + 1))
@@ -206,7 +247,8 @@ def root_displacement(geom: SliceGeometry, check: StarSurface, a: np.ndarray, eq
 
 
 def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float, iterations: int = 40,
-                        tol: float = 1e-10, stall: float = STALL, window: int = STALL_WINDOW) -> np.ndarray | None:
+                        tol: float = 1e-10, stall: float = STALL, window: int = STALL_WINDOW,
+                        same_points=None) -> np.ndarray | None:
     """Minimise |r(a)|² (r: pointwise residuals on the surface) by Levenberg–Marquardt with the
     local-structure Jacobian of ``StarSurface.jacobian``; None if it breaks down.
 
@@ -217,12 +259,14 @@ def levenberg_marquardt(surf: StarSurface, residual, a: np.ndarray, step: float,
     if accepted, so the trials that would follow change a by less than tol.  And it stops a fit
     that has stalled: |r|² fell by less than ``stall`` (a fraction) over the last ``window``
     accepted steps.  A fit that converges to a root falls by orders of magnitude a step; one that
-    crawls along a valley of |r|² ≫ 0 (no root there) would otherwise take all its iterations."""
+    crawls along a valley of |r|² ≫ 0 (no root there) would otherwise take all its iterations.
+    ``same_points`` (optional): the residuals of several surfaces through the same points at once,
+    for the Jacobian's columns that keep the points (``StarSurface.jacobian``)."""
     r = residual(surf.points(a))
     cost, lam = float(r @ r), 1e-3
     costs = [cost]
     for _ in range(iterations):
-        J = surf.jacobian(residual, a, r, step)
+        J = surf.jacobian(residual, a, r, step, same_points)
         A, g = J.T @ J, J.T @ r
         improved, nu = False, 4.0
         while lam < 1e8:

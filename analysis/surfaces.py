@@ -168,20 +168,28 @@ class StarSurface:
         ddF = 0.5 * (ddF + np.swapaxes(ddF, -1, -2))
         return SurfacePoints(n, h, self.centre + h[:, None] * n, dF, ddF)
 
-    def jacobian(self, residual, a: np.ndarray, r0: np.ndarray, step: float) -> np.ndarray:
+    def jacobian(self, residual, a: np.ndarray, r0: np.ndarray, step: float, same_points=None) -> np.ndarray:
         """∂r_k/∂a_m (P, m) of a pointwise residual r(points) by finite differences in the local
-        values (h, ∇h, ∇∇h) at each point — 1 + D + D(D+1)/2 evaluations instead of m."""
+        values (h, ∇h, ∇∇h) at each point — 1 + D + D(D+1)/2 evaluations instead of m.  Only the
+        h column moves the points; ``same_points(list of SurfacePoints) → list of r``, where given,
+        evaluates the ∇h and ∇∇h columns at once (the same values as ``residual`` on each)."""
         h, g, H = self.local(a)
         J = np.zeros((len(h), len(a)))
         J += ((residual(self.points_from(h + step, g, H)) - r0) / step)[:, None] * self._b
+        shifts, weights = [], []
         for j in range(self.D):
             e = np.zeros(self.D)
             e[j] = step
-            J += ((residual(self.points_from(h, g + e, H)) - r0) / step)[:, None] * self._db[:, :, j]
+            shifts.append(self.points_from(h, g + e, H))
+            weights.append(self._db[:, :, j])
             for k in range(j, self.D):
                 E = np.zeros((self.D, self.D))
                 E[j, k] = E[k, j] = step
-                J += ((residual(self.points_from(h, g, H + E)) - r0) / step)[:, None] * self._ddb[:, :, j, k]
+                shifts.append(self.points_from(h, g, H + E))
+                weights.append(self._ddb[:, :, j, k])
+        rs = same_points(shifts) if same_points is not None else [residual(sp) for sp in shifts]
+        for r, w in zip(rs, weights):
+            J += ((r - r0) / step)[:, None] * w
         return J
 
 
