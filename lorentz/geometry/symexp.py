@@ -230,7 +230,8 @@ def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None):
     """E = exp(c·H) for symmetric H: (..., n, n); L: (...) or None (no clamp).
 
     Returns (E: (..., n, n), μ: (..., n) eigenvalues of H̃ ascending, s: (...) = ‖H‖).
-    n = 2 in closed form (``_cartan_exp_2x2``); other n from one eigendecomposition.
+    n = 2 in closed form (``_cartan_exp_2x2``); other n from one eigendecomposition: for n = 3 the
+    closed-form one (``_eigh_3x3``) where a gradient to H is taken, LAPACK's otherwise.
     """
     if H.shape[-1] != H.shape[-2]:
         raise ValueError(f"H must be square, got shape {tuple(H.shape)}")
