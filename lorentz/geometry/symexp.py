@@ -67,7 +67,7 @@ def _eigh_3x3(H: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     H is first divided by its largest entry (no overflow or underflow in the squares).  With
     q = tr H/3, B = (H − qI)/p and p = ‖H − qI‖_F/√6, B's eigenvalues are 2cos(φ + 2πk/3) with
     φ = acos(det B/2)/3 (Smith 1961).  The largest (det B ≥ 0, φ ≤ π/6) or else the smallest is
-    *isolated*: at least 1.5 from the other two in B's units.  Its eigenvector v, the largest
+    *isolated*: at least √3 from the other two in B's units.  Its eigenvector v, the largest
     cross product of two rows of B − βI, is well conditioned by that gap, and its eigenvalue is the
     Rayleigh quotient vᵀBv; the other two solve the 2×2 problem on the plane ⟂ v (basis u, w with
     u from the axis v leans on least), so that repeated eigenvalues need no special case and U is
