@@ -22,7 +22,7 @@ import numpy as np
 from lorentz.viz.colours import LINTHRESH
 from lorentz.viz.figures import (PANELS, figure as _figure, history_figure, history_series,  # noqa: F401
                                   plane_extent as _plane_extent, plane_figure, profiles_figure,
-                                  symlog_axis as _symlog_axis)
+                                  symlog_axis as _symlog_axis, log_scale as _log_scale)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -110,7 +110,7 @@ def invariants_figure(r: np.ndarray, ricci, kretschmann, fits: list[tuple[str, l
             v = vals[k - 1]
             if v is not None:
                 ax.plot(r, np.array([np.nan if x is None else x for x in v], dtype=float), ls="--", label=f"{label} fit")
-        ax.set_yscale("symlog", linthresh=1.0)
+        _log_scale(ax, "symlog", linthresh=1.0)
         ax.set_xlabel("spatial radius r")
         ax.set_title(name, fontsize=9)
         ax.grid(True, alpha=0.3)

@@ -49,3 +49,24 @@ def test_png_file_is_embedded(tmp_path):
     assert 'alt="f.png"' in tag
     src = re.search(r'src="([^"]+)"', tag).group(1)
     np.testing.assert_array_equal(png_rgb(src), png_rgb(path))
+
+
+def test_log_axes_label_their_ticks_in_plain_text():
+    """``log_scale`` keeps matplotlib's choice of labelled ticks but writes them without mathtext:
+    every label of a log and of a symlog axis is ``power_label`` of its tick (no "$"), and
+    power_label writes 10⁻³, −10⁴, 2×10³, 0 and 0.25 as such."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from lorentz.viz.figures import figure, log_scale, power_label
+
+    assert [power_label(x) for x in (0.0, 1.0, 1e-3, -1e4, 2e3, 0.25)] == ["0", "10⁰", "10⁻³", "−10⁴", "2×10³", "0.25"]
+    for kind, ys, kw in (("log", [1e-3, 1e4], {}), ("symlog", [-1e3, 1e5], {"linthresh": 0.05})):
+        fig = figure()
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
+        ax.plot([0, 1], ys)
+        log_scale(ax, kind, **kw)
+        fig.canvas.draw()
+        labels = [(t.get_text(), t.get_position()[1]) for t in ax.get_yticklabels() if t.get_text()]
+        assert len(labels) >= 3, kind
+        assert all(text == power_label(y) and "$" not in text for text, y in labels), labels

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from lorentz.viz.figures import log_scale
 from lorentz.viz.html import E, img, write_page
 
 LEVEL = 0.95
@@ -158,7 +159,7 @@ def _separation_figures(cs: list[dict], keys: list[str]) -> list[str]:
             ax.set_xticks(range(len(order)), order)
         vals = [v for c in cs for v in c["stats"].get("separation", {}).get("values", [])]
         if vals and min(vals) > 0 and max(vals) / min(vals) > 10:
-            ax.set_yscale("log")
+            log_scale(ax, "log")
         ax.set_xlabel(key), ax.set_ylabel("separation (held-out)")
         if len(series) > 1:
             ax.legend(fontsize=7)
@@ -185,7 +186,7 @@ def _profile_figure(cs: list[dict]) -> list[str]:
             if len(r) and len(r) == len(g):
                 ax.plot(r, g, lw=1, label=f"seed {ln['seed']}")
         ax.axhline(0, color="k", lw=0.5)
-        ax.set_yscale("symlog", linthresh=0.1)
+        log_scale(ax, "symlog", linthresh=0.1)
         ax.set_title(_label(c["point"]), fontsize=8)
         ax.tick_params(labelsize=7)
         if i == 0:

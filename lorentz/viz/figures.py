@@ -31,8 +31,42 @@ def figure(**kwargs) -> Figure:
     return Figure(**kwargs)
 
 
+_SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+def power_label(x: float) -> str:
+    """A tick value as plain text with a Unicode power of ten: 0, 10⁻², −10⁴, 2×10³; other
+    mantissas as %.3g (10⁻⁵ as 1e-05 would read worse)."""
+    if x == 0 or not math.isfinite(x):
+        return "0" if x == 0 else str(x)
+    sign = "−" if x < 0 else ""
+    e = math.floor(math.log10(abs(x)) + 1e-9)
+    m = abs(x) / 10.0**e
+    if abs(m - round(m)) > 1e-6:
+        return f"{x:.3g}"
+    power = "10" + str(e).translate(_SUPERSCRIPTS)
+    return sign + (power if round(m) == 1 else f"{round(m)}×{power}")
+
+
+def log_scale(ax, kind: str = "log", **kwargs) -> None:
+    """``ax.set_yscale(kind, …)`` ("log" or "symlog") with matplotlib's choice of labelled ticks
+    written by ``power_label``.  Its own labels are mathtext ($10^{-2}$), and parsing them
+    (pyparsing) took about 0.5 s of a validator page's 3 s."""
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    class PowerLabels(LogFormatterSciNotation):
+        def __call__(self, x, pos=None):
+            return super().__call__(x, pos) and power_label(x)
+
+    ax.set_yscale(kind, **kwargs)
+    for formatter, setter in ((ax.yaxis.get_major_formatter(), ax.yaxis.set_major_formatter),
+                              (ax.yaxis.get_minor_formatter(), ax.yaxis.set_minor_formatter)):
+        if type(formatter) is LogFormatterSciNotation:
+            setter(PowerLabels(labelOnlyBase=formatter.labelOnlyBase, minor_thresholds=formatter.minor_thresholds))
+
+
 def symlog_axis(ax, values: np.ndarray) -> None:
-    ax.set_yscale("symlog", linthresh=LINTHRESH)
+    log_scale(ax, "symlog", linthresh=LINTHRESH)
     ax.axhline(0.0, color="black", lw=0.8)
     ax.grid(True, which="major", alpha=0.3)
 
@@ -112,7 +146,7 @@ def history_figure(history: list[dict]) -> Figure | None:
             sparse = np.isnan(val).any()  # e.g. horizon_r: only where a horizon exists
             ax.plot(ep, val, lw=0 if sparse else 1.2, marker="." if sparse else None, ms=3, label=k)
         if scale == "log" and all(np.nanmin(series[k][1]) > 0 for k in keys):
-            ax.set_yscale("log")
+            log_scale(ax, "log")
         elif scale == "symlog":
             symlog_axis(ax, series[keys[0]][1])
         ax.set_xlim(first, last)

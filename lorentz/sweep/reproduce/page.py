@@ -21,6 +21,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from lorentz.sweep.report import BOOTSTRAP, LEVEL, bootstrap_interval
+from lorentz.viz.figures import log_scale
 from lorentz.viz.html import E, img, write_page
 from lorentz.train.files import strict_json, write_text_atomic
 from lorentz.train.regime import load_object
@@ -156,7 +157,7 @@ def table_figure(table: dict) -> str:
         ax.scatter(*zip(*px), marker="x", color="C3", label="paper", zorder=3)
         ax.legend(fontsize=7)
     if spec.get("log"):
-        ax.set_yscale("log")
+        log_scale(ax, "log")
     ax.set_xticks(range(len(labels)), labels, rotation=60 if len(labels) > 8 else 0, ha="right" if len(labels) > 8
                   else "center", fontsize=7)
     ax.set_ylabel(name)
