@@ -22,7 +22,7 @@ import numpy as np
 from lorentz.viz.colours import LINTHRESH
 from lorentz.viz.figures import (PANELS, figure as _figure, history_figure, history_series,  # noqa: F401
                                   plane_extent as _plane_extent, plane_figure, profiles_figure,
-                                  symlog_axis as _symlog_axis, log_scale as _log_scale)
+                                  log_scale as _log_scale)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

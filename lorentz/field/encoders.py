@@ -202,8 +202,9 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
 def _takes_grid_sample(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> bool:
     """Whether ``_grid_sample`` serves a 2- or 3-axis call: without a point gradient, in 2D always
     and in 3D where no gradient reaches the feature map (3D training keeps the CSR product, within
-    15% of grid_sample's forward and backward in every run measured); with a point gradient (planning's refinement: ∂G/∂x) where none reaches the
-    feature map and no point lies on a face of the box.  On a face (a coordinate exactly lo or hi)
+    15% of grid_sample's forward and backward in every run measured); with a point gradient
+    (planning's refinement: ∂G/∂x) where none reaches the feature map and no point lies on a face
+    of the box.  On a face (a coordinate exactly lo or hi)
     grid_sample's border clamp stops the gradient that the gathers pass in full, one-sided; inside
     and outside the box the two agree to rounding (``tests/test_interpolation.py``)."""
     fmap_grad = fmap.requires_grad and torch.is_grad_enabled()

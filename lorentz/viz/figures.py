@@ -37,8 +37,10 @@ _SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 def power_label(x: float) -> str:
     """A tick value as plain text with a Unicode power of ten: 0, 10⁻², −10⁴, 2×10³; other
     mantissas as %.3g (10⁻⁵ as 1e-05 would read worse)."""
-    if x == 0 or not math.isfinite(x):
-        return "0" if x == 0 else str(x)
+    if x == 0:
+        return "0"
+    if not math.isfinite(x):
+        return str(x)
     sign = "−" if x < 0 else ""
     e = math.floor(math.log10(abs(x)) + 1e-9)
     m = abs(x) / 10.0**e
@@ -65,7 +67,7 @@ def log_scale(ax, kind: str = "log", **kwargs) -> None:
             setter(PowerLabels(labelOnlyBase=formatter.labelOnlyBase, minor_thresholds=formatter.minor_thresholds))
 
 
-def symlog_axis(ax, values: np.ndarray) -> None:
+def symlog_axis(ax) -> None:
     log_scale(ax, "symlog", linthresh=LINTHRESH)
     ax.axhline(0.0, color="black", lw=0.8)
     ax.grid(True, which="major", alpha=0.3)
@@ -89,7 +91,7 @@ def profiles_figure(r: np.ndarray, g_tt: np.ndarray, times: np.ndarray, over_tim
         ax.axvline(h, color="crimson", ls=":", lw=1.2)
     if horizons:
         ax.plot([], [], color="crimson", ls=":", label="horizon " + ", ".join(f"{h:.3f}" for h in horizons))
-    symlog_axis(ax, g_tt)
+    symlog_axis(ax)
     ax.set_xlabel("spatial radius r")
     ax.set_ylabel("G_tt (symmetric log)")
     ax.set_title(title)
@@ -148,7 +150,7 @@ def history_figure(history: list[dict]) -> Figure | None:
         if scale == "log" and all(np.nanmin(series[k][1]) > 0 for k in keys):
             log_scale(ax, "log")
         elif scale == "symlog":
-            symlog_axis(ax, series[keys[0]][1])
+            symlog_axis(ax)
         ax.set_xlim(first, last)
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("epoch", fontsize=8)
