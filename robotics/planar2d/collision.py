@@ -29,12 +29,16 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """dist(p, [a, b]) for broadcastable p, a, b: (..., 2) → (...)."""
-    ab = b - a
-    den = np.einsum("...i,...i->...", ab, ab)
-    t = np.einsum("...i,...i->...", p - a, ab) / np.where(den > 0, den, 1.0)
+    """dist(p, [a, b]) for broadcastable p, a, b: (..., 2) → (...).  Written on the two
+    coordinates (no einsum, no norm): the suite's occupancy tables call it on 10⁴–10⁵ segments
+    per obstacle, where numpy's per-call overhead on the (..., 2) reductions was half its time."""
+    px, py, ax, ay = p[..., 0], p[..., 1], a[..., 0], a[..., 1]
+    abx, aby = b[..., 0] - ax, b[..., 1] - ay
+    den = abx * abx + aby * aby
+    t = ((px - ax) * abx + (py - ay) * aby) / np.where(den > 0, den, 1.0)
     t = np.clip(np.where(den > 0, t, 0.0), 0.0, 1.0)
-    return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+    dx, dy = px - (ax + t * abx), py - (ay + t * aby)
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def segments_meet(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
