@@ -137,6 +137,23 @@ def test_suite_command_writes_json_table_and_figures(ckpt, tmp_path, capsys):
     assert "Pass rate (%)" in printed and "paper" in printed
 
 
+def test_suite_in_worker_processes_gives_the_rows_of_one_process(ckpt, tmp_path):
+    """--workers 2: the cases run in two spawned processes and come back in level and index order,
+    every row's value (timings apart) and the figure the same as in one process."""
+    res = {}
+    for w in (1, 2):
+        out = tmp_path / f"w{w}"
+        assert main(["suite", str(ckpt), "--out", str(out), "--levels", "L1,L4", "--counts", "2,2",
+                     "--test-paths", "10,20", "--quiet", "--workers", str(w)]) == 0
+        res[w] = json.loads((out / "suite.json").read_text())
+        assert res[w]["workers"] == w
+    timing = lambda k: k.endswith(("_ms", "_seconds"))
+    strip = lambda rows: [{k: v for k, v in r.items() if not timing(k)} for r in rows]
+    assert [(r["level"], r["index"]) for r in res[2]["rows"]] == [("L1", 0), ("L1", 1), ("L4", 0), ("L4", 1)]
+    assert strip(res[2]["rows"]) == strip(res[1]["rows"])
+    assert (tmp_path / "w1" / "fig2.png").read_bytes() == (tmp_path / "w2" / "fig2.png").read_bytes()
+
+
 def test_aggregate_closed_form():
     rows = [{"level": "A", "pass": True, "separation": 1.0}, {"level": "A", "pass": False, "separation": 3.0},
             {"level": "A", "pass": True, "separation": 5.0}, {"level": "B", "pass": True, "separation": 2.0}]

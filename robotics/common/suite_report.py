@@ -110,9 +110,9 @@ def _progress(spec: SuiteSpec, out: Path, quiet: bool, total: int):
 
 
 def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: bool = False,
-                 train_seconds: float | None = None, command: str | None = None) -> dict:
-    """Run ``spec``'s suite with the field in ``ckpt``; write the outputs into ``out``; return
-    suite.json's dict."""
+                 train_seconds: float | None = None, command: str | None = None, workers: int = 1) -> dict:
+    """Run ``spec``'s suite with the field in ``ckpt`` (in ``workers`` processes if more than one,
+    ``robotics.common.suite_workers``); write the outputs into ``out``; return suite.json's dict."""
     from robotics.common.suites import aggregate, run_suite
 
     out = Path(out)
@@ -124,7 +124,13 @@ def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: 
     show, close = _progress(spec, out, quiet, sum(lv.count for lv in levels))
     t0 = time.perf_counter()
     try:
-        rows = run_suite(levels, ev.case, ev, show)
+        if workers > 1:
+            from robotics.common.suite_workers import evaluate_in_workers
+
+            rows, plans = evaluate_in_workers(spec.evaluator, spec.regime, ckpt, opts, levels, workers, show)
+            ev.plans.update(plans)
+        else:
+            rows = run_suite(levels, ev.case, ev, show)
     finally:
         close()
     seconds = {"suite": time.perf_counter() - t0}
@@ -134,7 +140,7 @@ def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: 
     result = {"format": spec.format, "version": 1, "checkpoint": str(Path(ckpt)), "epoch": int(data["epoch"]),
               "train_scene": cfg.scene, "options": dataclasses.asdict(opts),
               "levels": [dataclasses.asdict(lv) for lv in levels], "table": aggregate(rows, levels, stats),
-              "paper": spec.paper, "rows": rows, "seconds": seconds, "figures": []}
+              "paper": spec.paper, "rows": rows, "seconds": seconds, "workers": workers, "figures": []}
     if figures and rows:
         written, extra = spec.figures(ev, rows, out)
         result["figures"] = [p.name for p in written]
@@ -169,7 +175,9 @@ def add_suite_arguments(p, spec: SuiteSpec, out: bool = True) -> None:
     spec.add_arguments(p)
     p.add_argument("--no-figures", action="store_true", help="do not draw the figure panels")
     if out:
-        p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads (default 1)")
+        p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads (default 1; per worker)")
+        p.add_argument("--workers", type=positive_int, default=1,
+                       help="evaluate the cases in this many processes (default 1); the rows are the same")
         p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
@@ -205,7 +213,7 @@ def add_reproduce_command(p, spec: SuiteSpec, host) -> None:
 def _suite(spec: SuiteSpec, args) -> int:
     out = Path(args.out)
     result = suite_report(spec, args.ckpt, out, suite_options(spec, args), figures=not args.no_figures,
-                          quiet=args.quiet, command=args.command_line)
+                          quiet=args.quiet, command=args.command_line, workers=args.workers)
     spec.print_result(result, out, None)
     return 0
 

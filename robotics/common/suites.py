@@ -77,21 +77,28 @@ def aggregate(rows: list[dict], levels: Iterable[Level], stats: Iterable[Stat] =
     return cols
 
 
+def suite_row(level: Level, index: int, make_case: Callable[[Level, int], Any],
+              evaluate: Callable[[Any], dict]) -> dict:
+    """The row of one case: level, index, the evaluation's keys, and case_seconds (drawing and
+    evaluating it)."""
+    t0 = time.perf_counter()
+    case = make_case(level, index)
+    row = {"level": level.name, "index": index, **evaluate(case)}
+    row["case_seconds"] = time.perf_counter() - t0
+    return row
+
+
 def run_suite(levels: Iterable[Level], make_case: Callable[[Level, int], Any], evaluate: Callable[[Any], dict],
               progress: Callable[[int, int, dict], None] | None = None) -> list[dict]:
-    """Evaluate every case of every level; each row gets level, index and seconds."""
+    """Evaluate every case of every level, in order (``suite_row`` each)."""
     levels = list(levels)
     total = sum(lv.count for lv in levels)
     rows: list[dict] = []
     for lv in levels:
         for i in range(lv.count):
-            t0 = time.perf_counter()
-            case = make_case(lv, i)
-            row = {"level": lv.name, "index": i, **evaluate(case)}
-            row["case_seconds"] = time.perf_counter() - t0
-            rows.append(row)
+            rows.append(suite_row(lv, i, make_case, evaluate))
             if progress is not None:
-                progress(len(rows), total, row)
+                progress(len(rows), total, rows[-1])
     return rows
 
 

@@ -45,14 +45,19 @@ def segments_meet(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) ->
     """Closed segments [a, b] and [c, d] share a point: broadcastable (..., 2) → bool (...)."""
     o1, o2 = _cross(b - a, c - a), _cross(b - a, d - a)
     o3, o4 = _cross(d - c, a - c), _cross(d - c, b - c)
-    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+    meet = (o1 * o2 < 0) & (o3 * o4 < 0)  # proper crossings
 
     def on(p, q, r):  # r on [p, q], given collinear
         return ((np.minimum(p[..., 0], q[..., 0]) <= r[..., 0]) & (r[..., 0] <= np.maximum(p[..., 0], q[..., 0]))
                 & (np.minimum(p[..., 1], q[..., 1]) <= r[..., 1]) & (r[..., 1] <= np.maximum(p[..., 1], q[..., 1])))
 
-    touch = ((o1 == 0) & on(a, b, c)) | ((o2 == 0) & on(a, b, d)) | ((o3 == 0) & on(c, d, a)) | ((o4 == 0) & on(c, d, b))
-    return proper | touch
+    # touching: an endpoint of one on the other, examined only where it is collinear (o = 0, rare)
+    for o, (p, q, r) in ((o1, (a, b, c)), (o2, (a, b, d)), (o3, (c, d, a)), (o4, (c, d, b))):
+        zero = o == 0
+        if zero.any():
+            P, Q, R = (np.broadcast_to(v, zero.shape + (2,))[zero] for v in (p, q, r))
+            meet[zero] |= on(P, Q, R)
+    return meet
 
 
 def segment_segment_distance(a, b, c, d) -> np.ndarray:
