@@ -11,7 +11,8 @@ paper's settings; about 2 minutes), in a temporary directory.
   oracle query    exact occupancy table + shortest path on the same queries (the baseline that
                   knows the obstacles)
   suite           ``python -m robotics suite CKPT`` (90 scenes, refinement on, no figures), wall
-                  time and pass rates
+                  time and pass rates, in one process and with ``--workers 2`` (this machine's two
+                  cores; the rows are checked to be the same)
 Targets (issue 14): learned query ≤ 100 ms median, suite ≤ 30 s with the pass rate it had.
 """
 
@@ -69,9 +70,10 @@ def query_times(ckpt: Path, scenes: int) -> dict:
     return {k: statistics.median(v) for k, v in parts.items()}
 
 
-def suite(ckpt: Path) -> dict:
+def suite(ckpt: Path, workers: int = 1) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "robotics", "suite", str(ckpt), "--out", tmp, "--no-figures", "--quiet"]
+        cmd = [sys.executable, "-m", "robotics", "suite", str(ckpt), "--out", tmp, "--no-figures", "--quiet",
+               "--workers", str(workers)]
         t0 = time.perf_counter()
         res = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "OMP_NUM_THREADS": "1"})
         wall = time.perf_counter() - t0
@@ -79,7 +81,9 @@ def suite(ckpt: Path) -> dict:
             raise SystemExit(f"suite failed: {(res.stderr.strip().splitlines() or ['?'])[-1]}")
         result = json.loads((Path(tmp) / "suite.json").read_text())
     table = result["table"]
+    rows = [{k: v for k, v in r.items() if not k.endswith(("_ms", "_seconds"))} for r in result["rows"]]
     return {"wall_seconds": wall, "suite_seconds": result["seconds"]["suite"], "scenes": len(result["rows"]),
+            "workers": workers, "rows": rows,
             "pass_rate": table["All"]["Pass rate (%)"], "pass_refined": table["All"]["Pass after refinement (%)"]}
 
 
@@ -96,7 +100,11 @@ def main() -> None:
         ckpt = Path(args.ckpt) if args.ckpt else train_checkpoint(Path(tmp) / "p2d")
         trained = None if args.ckpt else time.perf_counter() - t0
         q = query_times(ckpt, args.scenes)
-        s = None if args.no_suite else suite(ckpt)
+        s = s2 = None
+        if not args.no_suite:
+            s, s2 = suite(ckpt, 1), suite(ckpt, 2)
+            if s2.pop("rows") != s.pop("rows"):
+                raise SystemExit("the suite's rows differ between one process and two workers")
     print(f"planar2d, median of {args.scenes} L5 queries, one torch thread" +
           (f" (field trained here in {trained:.0f} s)" if trained else ""))
     for k in ("raster", "encoder", "costs", "search"):
@@ -105,13 +113,16 @@ def main() -> None:
           f"{q['oracle']:.1f} ms; target ≤ {QUERY_TARGET_MS:g} ms: {'met' if q['learned'] <= QUERY_TARGET_MS else 'not met'}")
     ok = q["learned"] <= QUERY_TARGET_MS
     if s is not None:
-        print(f"suite             {s['suite_seconds']:8.1f} s    {s['scenes']} scenes ({s['wall_seconds']:.1f} s with "
-              f"start-up), pass {s['pass_rate']:.0f}%, after refinement {s['pass_refined']:.0f}%; target ≤ "
-              f"{SUITE_TARGET_S:g} s: {'met' if s['suite_seconds'] <= SUITE_TARGET_S else 'not met'}")
-        ok = ok and s["suite_seconds"] <= SUITE_TARGET_S
+        print(f"suite, 1 process  {s['suite_seconds']:8.1f} s    {s['scenes']} scenes ({s['wall_seconds']:.1f} s with "
+              f"start-up), pass {s['pass_rate']:.0f}%, after refinement {s['pass_refined']:.0f}%")
+        print(f"suite, 2 workers  {s2['suite_seconds']:8.1f} s    {s['suite_seconds'] / s2['suite_seconds']:.2f}× faster, "
+              f"the same rows; target ≤ {SUITE_TARGET_S:g} s: "
+              f"{'met' if s2['suite_seconds'] <= SUITE_TARGET_S else 'not met'} (one process: "
+              f"{'met' if s['suite_seconds'] <= SUITE_TARGET_S else 'not met'})")
+        ok = ok and s2["suite_seconds"] <= SUITE_TARGET_S
     if args.json:
-        Path(args.json).write_text(json.dumps({"query_ms": q, "suite": s, "train_seconds": trained, "met": ok},
-                                              indent=2, allow_nan=False))
+        Path(args.json).write_text(json.dumps({"query_ms": q, "suite": s, "suite_workers": s2, "train_seconds": trained,
+                                               "met": ok}, indent=2, allow_nan=False))
 
 
 if __name__ == "__main__":

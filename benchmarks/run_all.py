@@ -86,8 +86,12 @@ def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | str | 
                  f"{q['learned'] / q['oracle']:.2f}× the oracle planner ({q['oracle']:.1f} ms)", "≤ 100 ms",
                  q["learned"] <= 100.0)]
         if s:
-            rows.append(("2D suite, 90 scenes (refinement on)", f"{s['suite_seconds']:.1f} s",
-                         f"pass {s['pass_rate']:.0f}%, after refinement {s['pass_refined']:.0f}%", "≤ 30 s",
+            w = r.get("suite_workers") or s
+            rows.append(("2D suite, 90 scenes (refinement on), --workers 2", f"{w['suite_seconds']:.1f} s",
+                         f"pass {w['pass_rate']:.0f}%, after refinement {w['pass_refined']:.0f}%; the same rows as "
+                         f"one process", "≤ 30 s", w["suite_seconds"] <= 30.0))
+            rows.append(("  in one process", f"{s['suite_seconds']:.1f} s",
+                         f"{s['suite_seconds'] / w['suite_seconds']:.2f}× the two workers'", "≤ 30 s",
                          s["suite_seconds"] <= 30.0))
         return rows
     return []
