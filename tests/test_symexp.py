@@ -191,6 +191,10 @@ def test_the_closed_form_3x3_eigendecomposition_is_lapacks(dtype, tol):
     Hb[:, 0, 1:] = Hb[:, 1:, 0] = 0.0
     _, Ub = _eigh_3x3(Hb)
     assert ((Ub[:, 0, :] != 0).sum(-1) == 1).all() and ((Ub[:, 1:, :] != 0).sum(-2) != 3).all()
+    # H = qI (the common H = t_0·I, and H = 0): λ = q and U = I exactly, as LAPACK gives them
+    q = torch.tensor([0.0, 0.3, -2.5, 1e-300], dtype=dtype)
+    lam_i, U_i = _eigh_3x3(q[:, None, None] * torch.eye(3, dtype=dtype))
+    assert torch.equal(lam_i, q[:, None].expand(-1, 3)) and torch.equal(U_i, torch.eye(3, dtype=dtype).expand(4, 3, 3))
 
 
 def test_the_3x3_cartan_exp_takes_the_closed_form_only_under_a_gradient():

@@ -71,7 +71,8 @@ def _eigh_3x3(H: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     cross product of two rows of B − βI, is well conditioned by that gap, and its eigenvalue is the
     Rayleigh quotient vᵀBv; the other two solve the 2×2 problem on the plane ⟂ v (basis u, w with
     u from the axis v leans on least), so that repeated eigenvalues need no special case and U is
-    orthonormal by construction.  Errors of order ε‖H‖ as LAPACK's (``tests/test_symexp.py``)."""
+    orthonormal by construction; H = qI gives U = I exactly.  Errors of order ε‖H‖ as LAPACK's
+    (``tests/test_symexp.py``)."""
     where = torch.where
     scale = H.abs().amax(dim=(-1, -2))
     scale = where(scale > 0, scale, 1.0)
@@ -139,7 +140,13 @@ def _eigh_3x3(H: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
             [where(top, v[i], hi[i]) for i in range(3)]]
     lam = (q + p * torch.stack(lam)) * scale  # (3, ...): stacked on a new first axis, the fast copy
     U = torch.stack([cols[j][i] for i in range(3) for j in range(3)])  # (9, ...): U_ij row-major
-    return lam.movedim(0, -1), U.movedim(0, -1).reshape(*H.shape[:-2], 3, 3)
+    lam, U = lam.movedim(0, -1), U.movedim(0, -1).reshape(*H.shape[:-2], 3, 3)
+    # H = qI (p = 0; the common H = t_0·I): λ = H₀₀ three times and U = I exactly, as LAPACK gives
+    # them, where the cross products above would leave U orthonormal only to rounding
+    iso_H = (p == 0).unsqueeze(-1)
+    lam = where(iso_H, H[..., :1, 0].expand_as(lam), lam)
+    U = where(iso_H.unsqueeze(-1), torch.eye(3, dtype=H.dtype, device=H.device), U)
+    return lam, U
 
 
 class _CartanExp(torch.autograd.Function):
@@ -148,7 +155,9 @@ class _CartanExp(torch.autograd.Function):
         # 3×3 in closed form where a gradient is taken (training: 9,600 matrices a btz3d step, 72 →
         # 60 ms a step); LAPACK where none is (validation, probes, planning): the validator's
         # marginal surface fits move with 10⁻¹⁵ changes of G (commit 7b69827), so a checkpoint's
-        # reading does not depend on the solver
+        # reading does not depend on the solver.  (Without a gradient the closed form is also slower
+        # below ~500 matrices, the horizon finder's calls: 1.02 against 0.81 ms at 448, 0.92 against
+        # 0.23 at 64; 0.67× LAPACK's time at 9,600, 0.31× at 10⁵.)
         lam, U = symmetric_eigh(H, closed_form_3x3=ctx.needs_input_grad[0])
         s = lam.abs().amax(dim=-1)
         if L is None:
