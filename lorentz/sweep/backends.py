@@ -17,24 +17,9 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import signal
-import sys
 from multiprocessing.connection import wait as wait_ready
 
-
-def die_with_parent() -> None:
-    """Ask Linux to SIGKILL this process when its parent dies (no-op elsewhere); exit at once when
-    the parent is already gone."""
-    import os
-
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() == 1:
-        os._exit(1)
+from lorentz.train.workers import die_with_parent
 
 
 def _worker(conn) -> None:

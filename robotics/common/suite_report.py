@@ -127,7 +127,7 @@ def suite_report(spec: SuiteSpec, ckpt, out, opts, figures: bool = True, quiet: 
         if workers > 1:
             from robotics.common.suite_workers import evaluate_in_workers
 
-            rows, plans = evaluate_in_workers(spec.evaluator, spec.regime, ckpt, opts, levels, workers, show)
+            rows, plans = evaluate_in_workers(spec.evaluator, ckpt, opts, levels, workers, show)
             ev.plans.update(plans)
         else:
             rows = run_suite(levels, ev.case, ev, show)

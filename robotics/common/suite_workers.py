@@ -17,18 +17,18 @@ from typing import Any, Callable
 _EVALUATOR: Any = None  # this worker's evaluator
 
 
-def _start(evaluator: Callable, regime: str, ckpt: str, opts, threads: int) -> None:
+def _start(evaluator: Callable, ckpt: str, opts, threads: int) -> None:
     global _EVALUATOR
-    from lorentz.sweep.backends import die_with_parent
+    from lorentz.train.workers import die_with_parent
 
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     import torch
 
     torch.set_num_threads(threads)
-    from robotics.common.suite_report import load_regime_field
+    from lorentz.train.checkpoint import load_field
 
-    field, cfg, _ = load_regime_field(ckpt, regime)
+    field, cfg, _ = load_field(ckpt)  # the parent has read it and checked its regime
     _EVALUATOR = evaluator(field, cfg, opts)
 
 
@@ -39,7 +39,7 @@ def _case(level, index: int) -> tuple[dict, dict | None]:
     return row, _EVALUATOR.plans.pop((level.name, index), None)
 
 
-def evaluate_in_workers(evaluator: Callable, regime: str, ckpt, opts, levels: list, workers: int,
+def evaluate_in_workers(evaluator: Callable, ckpt, opts, levels: list, workers: int,
                         progress: Callable[[int, int, dict], None] | None = None) -> tuple[list[dict], dict]:
     """(rows in level and index order, {(level, index): plans}) of every case of ``levels``, in
     ``workers`` processes; a worker's error is raised here, a worker that dies is a RuntimeError."""
@@ -56,7 +56,7 @@ def evaluate_in_workers(evaluator: Callable, regime: str, ckpt, opts, levels: li
         return [], plans
     pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn"),
                                initializer=_start,
-                               initargs=(evaluator, regime, str(ckpt), opts, torch.get_num_threads()))
+                               initargs=(evaluator, str(ckpt), opts, torch.get_num_threads()))
     try:
         pending = {pool.submit(_case, lv, i): k for k, (lv, i) in enumerate(tasks)}
         for done, fut in enumerate(as_completed(pending), 1):
