@@ -92,6 +92,25 @@ def test_segment_distance_exact_against_dense_sampling():
         assert np.array_equal(segments_within(sc, a, b, 0.05), exact <= 0.05)  # prefiltered = exact
 
 
+def test_segments_meet_touching_cases_and_broadcasting():
+    """Closed segments meet where they cross, where an endpoint lies on the other (collinear
+    touching, examined only where the orientation is exactly 0) and not where collinear ones are
+    apart; a broadcast call equals the call on the materialised arrays."""
+    from robotics.planar2d.collision import segments_meet
+
+    P = lambda *xy: np.array(xy, dtype=float)
+    a, b = P([0, 0], [0, 0], [0, 0], [0, 0], [0, 0]), P([1, 0], [1, 0], [1, 0], [1, 1], [1, 0])
+    c, d = P([0.5, -1], [1, 0], [2, 0], [1, 0], [0.5, 0]), P([0.5, 1], [2, 1], [3, 0], [2, 0], [0.7, 0])
+    assert segments_meet(a, b, c, d).tolist() == [True, True, False, False, True]
+    rng = np.random.default_rng(4)
+    g = lambda *s: rng.integers(-2, 3, s + (2,)).astype(float) / 2  # on a grid: many exact zeros
+    a, b, c, d = g(7, 1, 1), g(7, 1, 1), g(1, 5, 1), g(1, 1, 4)  # o1 = o(a, b, c) lacks d's axis
+    full = [np.broadcast_to(v, (7, 5, 4, 2)) for v in (a, b, c, d)]
+    got = segments_meet(a, b, c, d)
+    assert got.shape == (7, 5, 4) and 0 < got.sum() < got.size
+    assert np.array_equal(got, segments_meet(*full))
+
+
 def test_path_collision_thin_wall_between_samples_and_dense_check():
     wall = Scene((Rectangle((-0.01, -1.0), (0.01, 1.0)),))
     path = np.array([[-0.5, 0.0], [0.5, 0.0]])  # no vertex anywhere near the wall

@@ -53,7 +53,7 @@ def segments_meet(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) ->
 
     # touching: an endpoint of one on the other, examined only where it is collinear (o = 0, rare)
     for o, (p, q, r) in ((o1, (a, b, c)), (o2, (a, b, d)), (o3, (c, d, a)), (o4, (c, d, b))):
-        zero = o == 0
+        zero = np.broadcast_to(o == 0, meet.shape)
         if zero.any():
             P, Q, R = (np.broadcast_to(v, zero.shape + (2,))[zero] for v in (p, q, r))
             meet[zero] |= on(P, Q, R)
