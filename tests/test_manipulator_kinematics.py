@@ -77,13 +77,22 @@ def test_readout_points_lie_on_links():
     np.testing.assert_allclose(pts[:, -1].numpy(), o[:, 6].numpy(), atol=ATOL64)  # flange tip
     mid = link_points(o, (0.5,), (2,))[:, 0]
     np.testing.assert_allclose(mid.numpy(), (0.5 * (o[:, 2] + o[:, 3])).numpy(), atol=ATOL64)
+    # arm_dense: the upper arm and forearm at every eighth, the elbow (upper arm, f = 1) the 8th point
+    from robotics.manipulator6d.regime import DENSE_READOUT_LINKS
+
+    dense = arm_points(q, DENSE_READOUT_LINKS)
+    assert dense.shape == (10, 19, 3)
+    np.testing.assert_allclose(dense[:, 7].numpy(), o[:, 2].numpy(), atol=ATOL64)
+    np.testing.assert_allclose(dense[:, -1].numpy(), o[:, 6].numpy(), atol=ATOL64)
+    gaps = (dense[:, 1:8] - dense[:, :7]).norm(dim=-1)  # equal steps of 0.8/8 along the upper arm
+    np.testing.assert_allclose(gaps.numpy(), 0.1, atol=1e-12)
 
 
 def test_the_elementwise_chain_is_the_matrix_product():
     """chain_origins (rotation columns carried elementwise) against origins (4×4 products): float64 to
     1e-14, float32 to 1e-5, any batch shape, differentiable (gradcheck); the readout points by one
     weight product against link_points link by link, to float64 rounding."""
-    from robotics.manipulator6d.regime import READOUT_LINKS
+    from robotics.manipulator6d.regime import DENSE_READOUT_LINKS, READOUT_LINKS
 
     q = random_q(64, 5)
     np.testing.assert_allclose(PAPER_ARM.chain_origins(q).numpy(), PAPER_ARM.origins(q).numpy(), rtol=0, atol=1e-14)
@@ -93,8 +102,9 @@ def test_the_elementwise_chain_is_the_matrix_product():
     qg = random_q(3, 6).requires_grad_(True)
     assert torch.autograd.gradcheck(PAPER_ARM.chain_origins, (qg,), eps=1e-6, atol=1e-7)
     o = PAPER_ARM.origins(q)
-    ref = torch.cat([link_points(o, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)
-    np.testing.assert_allclose(arm_points(q).numpy(), ref.numpy(), rtol=0, atol=1e-14)
+    for links in (READOUT_LINKS, DENSE_READOUT_LINKS):
+        ref = torch.cat([link_points(o, fr, (k,)) for k, fr in links], dim=-2)
+        np.testing.assert_allclose(arm_points(q, links).numpy(), ref.numpy(), rtol=0, atol=1e-14)
     with pytest.raises(ValueError):
         PAPER_ARM.chain_origins(q[:, :5])
 
@@ -112,3 +122,26 @@ def test_voxel_grid_occupancy():
     vol = v.sum() * h**3
     exact = sum(4 / 3 * math.pi * r**3 for r in sc.radii)
     assert abs(vol - exact) / exact < 0.05
+
+
+def test_the_dense_arm_readout_reads_the_workspace_at_its_19_points():
+    """``field.readout=arm_dense``: the MLP reads 19 points' features (the upper arm and forearm at
+    every eighth), exactly the feature map interpolated at ``arm_points(q, DENSE_READOUT_LINKS)``."""
+    from lorentz.field.encoders import multilinear_interpolate
+    from lorentz.train.config import apply_overrides
+    from robotics.manipulator6d.regime import DENSE_READOUT_LINKS, make_field, manipulator6d
+
+    cfg = apply_overrides(manipulator6d(), ["field.readout=arm_dense", "field.grid_shape=8,8,8", "cnn_hidden=4",
+                                            "feature_dim=4", "mlp_hidden=8"])
+    torch.manual_seed(0)
+    field = make_field(cfg)
+    assert field.head[0].in_features == 19 * (4 + 3) + field.readout.pe.out_dim
+    q = random_q(5, 7)
+    with torch.no_grad():
+        fmap = field.encode()
+        feats = field.readout(fmap, q)
+        pts = arm_points(q.to(torch.float64), DENSE_READOUT_LINKS).to(fmap.dtype)
+        expected = multilinear_interpolate(fmap, pts, *cfg.field.box)
+    torch.testing.assert_close(feats[:, :19 * 4].reshape(5, 19, 4), expected, rtol=0, atol=0)
+    assert not torch.equal(feats[:, :11 * 4].reshape(5, 11, 4), multilinear_interpolate(fmap, arm_points(q).float(),
+                                                                                         *cfg.field.box))

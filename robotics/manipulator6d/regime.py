@@ -19,8 +19,11 @@ tells the MLP *which* link is close, and the points and the positional encoding 
 it how the joints move those links (the pull-back direction), which is what the off-diagonal
 coefficients need.  A readout at q itself (a 6D grid) could not transfer to new scenes, since
 the scene lives in 3D.  FK is exact and differentiable, so ∂G/∂q exists for the geodesic
-refinement.  The readout ``pullback`` (``robotics.manipulator6d.pullback``) instead makes G(q) the
-pull-back Σ_k J_kᵀ g(p_k) J_k + ε·I of a workspace metric g built in 3D at those points.
+refinement.  The readout ``arm_dense`` is the same with P = 19 points: the upper arm and forearm read at
+every eighth of their length (their points 0.1 and 0.09 m apart instead of 0.2 and 0.175, against the CNN's
+receptive field of ±3 voxels = ±0.14 m), where most failing suite paths collide.  The readout
+``pullback`` (``robotics.manipulator6d.pullback``) instead makes G(q) the pull-back
+Σ_k J_kᵀ g(p_k) J_k + ε·I of a workspace metric g built in 3D at the ``arm`` points.
 
 Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``robotics.manipulator6d.paths``),
 cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect paths are
@@ -66,28 +69,30 @@ from robotics.manipulator6d.scene import (VOXELS, WORKSPACE_BOX, SphereScene, le
 
 # (link, fraction) of the readout points; link k runs from frame origin o_k to o_{k+1}
 READOUT_LINKS = ((1, (0.25, 0.5, 0.75, 1.0)), (2, (0.25, 0.5, 0.75, 1.0)), (3, (0.5, 1.0)), (5, (1.0,)))
+EIGHTHS = tuple(k / 8 for k in range(1, 9))
+DENSE_READOUT_LINKS = ((1, EIGHTHS), (2, EIGHTHS), (3, (0.5, 1.0)), (5, (1.0,)))  # ``arm_dense``
 
 
 @functools.lru_cache(maxsize=None)
-def _link_weights(frames: int) -> torch.Tensor:
+def _link_weights(frames: int, links: tuple = READOUT_LINKS) -> torch.Tensor:
     """W: (P, frames) with p_i = Σ_k W_ik o_k, ``link_points`` applied to each frame's unit origin
     (one 1-D coordinate per frame): (1 − f) at o_k and f at o_{k+1} for the point o_k + f (o_{k+1} − o_k)."""
     unit = torch.eye(frames, dtype=torch.float64).unsqueeze(-1)  # (frames, frames, 1): batch j, frame k
-    cols = torch.cat([link_points(unit, fr, (k,)) for k, fr in READOUT_LINKS], dim=-2)  # (frames, P, 1)
+    cols = torch.cat([link_points(unit, fr, (k,)) for k, fr in links], dim=-2)  # (frames, P, 1)
     return cols[..., 0].T.contiguous()
 
 
-def _on_links(origins: torch.Tensor) -> torch.Tensor:
+def _on_links(origins: torch.Tensor, links: tuple = READOUT_LINKS) -> torch.Tensor:
     """The readout points' combination of frame origins (..., dof+1, 3) → (..., P, 3), one product with
     ``_link_weights`` (``link_points`` link by link, to rounding); linear, so it also takes the origins'
     derivatives to the points'."""
-    W = _link_weights(origins.shape[-2]).to(dtype=origins.dtype, device=origins.device)
+    W = _link_weights(origins.shape[-2], links).to(dtype=origins.dtype, device=origins.device)
     return torch.einsum("pk,...kc->...pc", W, origins)
 
 
-def arm_points(q: torch.Tensor) -> torch.Tensor:
+def arm_points(q: torch.Tensor, links: tuple = READOUT_LINKS) -> torch.Tensor:
     """The readout points (..., P, 3) of configurations q (..., 6), in q's dtype."""
-    return _on_links(PAPER_ARM.chain_origins(q))
+    return _on_links(PAPER_ARM.chain_origins(q), links)
 
 
 def arm_point_jacobians(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -102,18 +107,20 @@ READOUT_POINTS = sum(len(fr) for _, fr in READOUT_LINKS)
 
 
 class ArmReadout(nn.Module):
-    """features(q) = [f(p_i(q))]_i ⊕ [p_i(q)/box]_i ⊕ PE(q/π); see the module docstring."""
+    """features(q) = [f(p_i(q))]_i ⊕ [p_i(q)/box]_i ⊕ PE(q/π) at the points ``links`` places; see the
+    module docstring."""
 
-    def __init__(self, cfg: FieldConfig):
+    def __init__(self, cfg: FieldConfig, links: tuple = READOUT_LINKS):
         super().__init__()
         if cfg.n != PAPER_ARM.dof or len(cfg.grid_shape) != 3:
             raise ValueError("the arm readout needs n = 6 and a 3-axis workspace grid")
         self.lo, self.hi = cfg.box
+        self.links = links
         self.pe = FourierEncoding(cfg.n, cfg.pe_frequencies)
-        self.out_dim = READOUT_POINTS * (cfg.feature_dim + 3) + self.pe.out_dim
+        self.out_dim = sum(len(fr) for _, fr in links) * (cfg.feature_dim + 3) + self.pe.out_dim
 
     def forward(self, fmap: torch.Tensor, q: torch.Tensor) -> torch.Tensor:
-        pts = arm_points(q.to(torch.float64)).to(fmap.dtype)  # (..., P, 3)
+        pts = arm_points(q.to(torch.float64), self.links).to(fmap.dtype)  # (..., P, 3)
         feats = multilinear_interpolate(fmap, pts, self.lo, self.hi)  # (..., P, C)
         scale = max(abs(self.lo), abs(self.hi))
         return torch.cat([feats.flatten(-2), (pts / scale).flatten(-2), self.pe((q / math.pi).to(fmap.dtype))],
@@ -122,6 +129,7 @@ class ArmReadout(nn.Module):
 
 PULLBACK = "pullback"
 register_readout("arm", ArmReadout)
+register_readout("arm_dense", functools.partial(ArmReadout, links=DENSE_READOUT_LINKS))
 register_readout(PULLBACK, PullbackReadout)  # its field is PullbackField (make_field), not MetricField
 
 
@@ -206,8 +214,9 @@ class Manipulator6DRun:
         f = self.field
         if f.n != 6 or f.signature != "riemannian" or len(f.grid_shape) != 3 or f.grid_channels != 1:
             raise ValueError("manipulator6d needs n=6, signature=riemannian, a 3-axis grid and 1 channel")
-        if f.readout not in ("arm", PULLBACK):
-            raise ValueError("manipulator6d reads the workspace through the arm: readout must be 'arm' or 'pullback'")
+        if f.readout not in ("arm", "arm_dense", PULLBACK):
+            raise ValueError("manipulator6d reads the workspace through the arm: readout must be 'arm', 'arm_dense' "
+                             "or 'pullback'")
         if self.scenes < 1:
             raise ValueError("scenes must be >= 1 (1: the run's scene alone, the paper)")
         per = self.paths.n_pos // self.scenes, self.paths.n_neg // self.scenes
