@@ -147,3 +147,49 @@ def test_resumed_mining_run_equals_the_uninterrupted_one(pools, tmp_path):
     assert all(torch.equal(w1[k], w3[k]) for k in w1)
     assert [h["loss"] for h in s1.history] == [h["loss"] for h in s3.history]
     assert torch.equal(read_checkpoint(c1)["task"]["mined"], read_checkpoint(c3)["task"]["mined"])
+
+
+def test_scene_counts_take_the_scenes_in_turn():
+    from robotics.manipulator6d.mining import scene_counts
+
+    assert scene_counts(0, 5, 1) == [5] and scene_counts(7, 5, 1) == [5]
+    assert scene_counts(0, 3, 4) == [1, 1, 1, 0] and scene_counts(1, 3, 4) == [1, 1, 0, 1]
+    # over S rounds every scene gets Q queries
+    assert [sum(c) for c in zip(*(scene_counts(r, 3, 4) for r in range(4)))] == [3, 3, 3, 3]
+
+
+def test_mining_on_several_scenes_keeps_each_path_with_its_scene(tmp_path):
+    """scenes = 2: a round plans queries of both scenes; every mined path collides in its own scene,
+    is a query of that scene's positives, and joins that scene's batches only; the scene index rides
+    in the task state and a state without it is read as the first scene's."""
+    cfg = apply_overrides(manipulator6d(), SMALL + ["scenes=2", "epochs=1", "mine_every=1", "mine_queries=6",
+                                                    "mine_refine=false", f"pool_dir={tmp_path}"])
+    task = Manipulator6DTask(cfg)
+    field = build_field(cfg).eval()
+    with torch.no_grad():
+        for epoch in (1, 2, 3):
+            task.on_epoch(epoch, field)
+    scenes = task.mined_scene
+    assert len(scenes) == len(task.mined) and set(scenes.tolist()) == {0, 1}
+    for k in (0, 1):
+        chk = ArmCollision(task.scenes[k])
+        pos = task.pools[k][0]
+        ends = torch.cat([pos[:, 0], pos[:, -1]])
+        for p in task.mined[scenes == k]:
+            assert not chk.dense_free(p)
+            assert bool(torch.isclose(p[0], ends, rtol=0, atol=1e-12).all(-1).any())
+            assert bool(torch.isclose(p[-1], ends, rtol=0, atol=1e-12).all(-1).any())
+    for seed in range(6):  # a batch of scene k holds scene k's mined paths and pool negatives only
+        _, neg, grid = task.batch(torch.Generator().manual_seed(seed))
+        k = next(i for i, (_, _, g) in enumerate(task.pools) if g is grid)
+        own = torch.cat([task.pools[k][1], task.mined[scenes == k]])
+        assert all(bool((row == own).all(-1).all(-1).any()) for row in neg)
+        assert any(bool((row == task.mined[scenes == k]).all(-1).all(-1).any()) for row in neg)
+    state = task.state_dict()
+    fresh = Manipulator6DTask(cfg)
+    fresh.load_state_dict(state)
+    assert torch.equal(fresh.mined, task.mined) and torch.equal(fresh.mined_scene, scenes)
+    fresh.load_state_dict({"mined": task.mined})
+    assert (fresh.mined_scene == 0).all()
+    with pytest.raises(ValueError, match="mined_scene"):
+        fresh.load_state_dict({"mined": task.mined, "mined_scene": torch.full((len(scenes),), 2)})

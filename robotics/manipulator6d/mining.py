@@ -7,6 +7,10 @@ candidates alone), checks each planned path at joint steps ≤ 0.01 rad (``ArmCo
 the suite's pass test) and keeps the colliding ones as negatives, resampled to the pools'
 K+1 points: exactly the paths the metric prices cheapest although they collide.
 
+With several training scenes (``scenes`` > 1) each round spreads its queries over them in turn
+(``scene_counts``): query j of round r belongs to scene (r·Q + j) mod S, so every scene is mined
+alike over the run, and a mined path joins the batches of its own scene only.
+
 The queries are the training scene's own: the (start, goal) of training positives (RRTConnect
 solved them, so a collision-free path is known to exist, as for the suite's certified queries)
 whose straight joint segment collides at joint steps ≤ 0.01 rad, as the suite's queries do.
@@ -32,11 +36,14 @@ from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
 MINING_STREAM = 15  # third entry of the queries' seed sequence: apart from every other stream of the run
 
 
-def mining_queries(checker: ArmCollision, positives: torch.Tensor, seed: int, epoch: int, count: int) -> np.ndarray:
+def mining_queries(checker: ArmCollision, positives: torch.Tensor, seed: int, epoch: int, count: int,
+                   scene: int = 0) -> np.ndarray:
     """Up to ``count`` queries (Q, 2, 6) = (start, goal) of training positives (P, K+1, 6), in the
-    order of a permutation drawn from (seed, epoch), keeping those whose straight joint segment
-    collides (dense check); fewer than ``count`` only when fewer positives have one."""
-    rng = np.random.default_rng([int(seed), int(epoch), MINING_STREAM])
+    order of a permutation drawn from (seed, epoch) (training scene ``scene`` > 0: from (seed, epoch,
+    scene)), keeping those whose straight joint segment collides (dense check); fewer than ``count``
+    only when fewer positives have one."""
+    key = [int(seed), int(epoch), MINING_STREAM] + ([int(scene)] if scene else [])
+    rng = np.random.default_rng(key)
     ends = torch.stack([positives[:, 0], positives[:, -1]], dim=1).to(torch.float64)  # (P, 2, 6)
     out: list[np.ndarray] = []
     for i in rng.permutation(len(ends)):
@@ -45,6 +52,16 @@ def mining_queries(checker: ArmCollision, positives: torch.Tensor, seed: int, ep
             if len(out) == count:
                 break
     return np.stack(out) if out else np.zeros((0, 2, 6))
+
+
+def scene_counts(round_index: int, queries: int, scenes: int) -> list[int]:
+    """Queries of each of ``scenes`` training scenes in mining round ``round_index`` (Q = ``queries``
+    in all): query j goes to scene (round_index·Q + j) mod S, so the rounds take the scenes in turn.
+    One scene: [Q]."""
+    counts = [0] * scenes
+    for j in range(queries):
+        counts[(round_index * queries + j) % scenes] += 1
+    return counts
 
 
 @dataclass

@@ -59,7 +59,7 @@ from lorentz.train.loop import PooledTask, TrainConfig, draw_from_pools
 
 from robotics.common.pools import PoolConfig
 from robotics.manipulator6d.collision import ArmCollision
-from robotics.manipulator6d.mining import mine_failures, mining_queries
+from robotics.manipulator6d.mining import mine_failures, mining_queries, scene_counts
 from robotics.manipulator6d.plan import PlanConfig
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
@@ -350,8 +350,10 @@ class Manipulator6DTask(PooledTask):
         self.pool_info = infos[0] if cfg.scenes == 1 else {"scenes": infos}
         self.eval_pos, self.eval_neg, self.eval_info = build_pools(cfg, "eval", pc.eval_pos, pc.eval_neg)
         self.batch_sizes = (pc.batch_pos, pc.batch_neg)
-        # the planner's failures (paths.mine_every > 0): (M, K+1, 6), the newest mine_max, oldest first
+        # the planner's failures (paths.mine_every > 0): (M, K+1, 6), the newest mine_max, oldest first,
+        # and the training scene each belongs to, (M,) int64
         self.mined = torch.zeros((0, pc.points, 6), dtype=torch.float64)
+        self.mined_scene = torch.zeros(0, dtype=torch.int64)
 
     @property
     def mining(self) -> bool:
@@ -362,62 +364,87 @@ class Manipulator6DTask(PooledTask):
         Without mined negatives, the paper's draw (``PooledTask.batch``), generator use included.
         With them: mine_share = s > 0 takes m = min(round(s·batch_neg), M) negatives from the M
         mined and batch_neg − m from the pool; s = 0 draws from the pool and the mined together.
-        With several training scenes: (pos, neg, grid) of one scene, drawn uniformly by ``gen``
-        (mined negatives, of the first scene, join its batches only)."""
+        With several training scenes: (pos, neg, grid) of one scene, drawn uniformly by ``gen``, with
+        the negatives mined on that scene."""
         if len(self.pools) > 1:
             k = int(torch.randint(len(self.pools), (1,), generator=gen))
-            if k > 0 or not len(self.mined):
-                pos, neg, grid = self.pools[k]
+            pos, neg, grid = self.pools[k]
+            mined = self.mined[self.mined_scene == k]
+            if not len(mined):
                 return (*draw_from_pools(pos, neg, *self.batch_sizes, gen), grid)
-            return (*self._with_mined(gen), self.grid)
+            return (*self._with_mined(pos, neg, mined, gen), grid)
         if not len(self.mined):
             return super().batch(gen)
-        return self._with_mined(gen)
+        return self._with_mined(self.pool_pos, self.pool_neg, self.mined, gen)
 
-    def _with_mined(self, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+    def _with_mined(self, pos: torch.Tensor, neg: torch.Tensor, mined: torch.Tensor,
+                    gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
         n_pos, n_neg = self.batch_sizes
         share = self.cfg.paths.mine_share
         if share == 0:
-            return draw_from_pools(self.pool_pos, torch.cat([self.pool_neg, self.mined]), n_pos, n_neg, gen)
-        m = min(round(share * n_neg), len(self.mined))
-        pos, neg = draw_from_pools(self.pool_pos, self.pool_neg, n_pos, n_neg - m, gen)
-        mined = self.mined[torch.randperm(len(self.mined), generator=gen)[:m]]
-        return pos, torch.cat([neg, mined])
+            return draw_from_pools(pos, torch.cat([neg, mined]), n_pos, n_neg, gen)
+        m = min(round(share * n_neg), len(mined))
+        pos, neg = draw_from_pools(pos, neg, n_pos, n_neg - m, gen)
+        return pos, torch.cat([neg, mined[torch.randperm(len(mined), generator=gen)[:m]]])
 
     def on_epoch(self, epoch: int, field) -> dict[str, float] | None:
         """Every mine_every epochs (the loop calls this after each epoch's step): plan mine_queries
-        training-scene queries with ``field`` (``robotics.manipulator6d.mining``), add the colliding
-        plans to ``mined`` (keeping the newest mine_max) and return the round's metrics; else None."""
+        training-scene queries with ``field`` (``robotics.manipulator6d.mining``; several scenes: spread
+        over them, ``scene_counts``), add the colliding plans to ``mined`` (keeping the newest mine_max)
+        and return the round's metrics; else None."""
         pc = self.cfg.paths
         if not self.mining or epoch % pc.mine_every:
             return None
-        checker = ArmCollision(self.scene_obj)
         dev = next(field.parameters()).device
-        fmap = field.encode(self.grid.to(dev))
+        counts = scene_counts(epoch // pc.mine_every - 1, pc.mine_queries, len(self.pools))
+        params = [p for p in field.parameters() if p.requires_grad]
+        for p in params:  # refinement differentiates the path only: no graph through the weights
+            p.requires_grad_(False)
+        rounds = []
+        try:
+            for k, count in enumerate(counts):
+                if count:
+                    rounds.append((k, self._mine_scene(field, dev, k, epoch, count)))
+        finally:
+            for p in params:
+                p.requires_grad_(True)
+        found = [r.paths for _, r in rounds]
+        scene = [torch.full((len(r.paths),), k, dtype=torch.int64) for k, r in rounds]
+        self.mined = torch.cat([self.mined, *found])[-pc.mine_max:]
+        self.mined_scene = torch.cat([self.mined_scene, *scene])[-pc.mine_max:]
+        queries, failed = sum(r.queries for _, r in rounds), sum(r.failed for _, r in rounds)
+        return {"mine_fail_rate": failed / max(1, queries), "mined": float(sum(len(p) for p in found)),
+                "mine_seconds": sum(r.seconds for _, r in rounds), "mined_total": float(len(self.mined))}
+
+    def _mine_scene(self, field, dev: torch.device, k: int, epoch: int, count: int):
+        """One scene's share of a mining round: ``count`` of its queries planned with ``field``."""
+        pc = self.cfg.paths
+        pos, _, grid = self.pools[k]
+        checker = ArmCollision(self.scenes[k])
+        fmap = field.encode(grid.to(dev))
 
         def metric(x: torch.Tensor) -> torch.Tensor:
             return field(x.to(dev), fmap).to("cpu", torch.float64)
 
-        queries = mining_queries(checker, self.pool_pos, self.cfg.train.seed, epoch, pc.mine_queries)
-        params = [p for p in field.parameters() if p.requires_grad]
-        for p in params:  # refinement differentiates the path only: no graph through the weights
-            p.requires_grad_(False)
-        try:
-            found = mine_failures(metric, checker, queries, pc.points, PlanConfig(refine=pc.mine_refine))
-        finally:
-            for p in params:
-                p.requires_grad_(True)
-        self.mined = torch.cat([self.mined, found.paths])[-pc.mine_max:]
-        return {**found.metrics(), "mined_total": float(len(self.mined))}
+        queries = mining_queries(checker, pos, self.cfg.train.seed, epoch, count, scene=k)
+        return mine_failures(metric, checker, queries, pc.points, PlanConfig(refine=pc.mine_refine))
 
     def state_dict(self) -> dict | None:
-        """What mining changed, for the checkpoint: {"mined": (M, K+1, 6) float64}; None without mining."""
-        return {"mined": self.mined.clone()} if self.mining else None
+        """What mining changed, for the checkpoint: {"mined": (M, K+1, 6) float64, "mined_scene": (M,)
+        int64, the training scene of each}; None without mining."""
+        return {"mined": self.mined.clone(), "mined_scene": self.mined_scene.clone()} if self.mining else None
 
     def load_state_dict(self, state: dict) -> None:
-        """Restore ``state_dict()``'s mined negatives (a resumed run)."""
+        """Restore ``state_dict()``'s mined negatives (a resumed run; a state without "mined_scene",
+        written before mining spread over scenes, has them all on the first)."""
         mined = state.get("mined")
         shape = tuple(self.mined.shape[1:])
         if not isinstance(mined, torch.Tensor) or mined.dim() != 3 or tuple(mined.shape[1:]) != shape:
             raise ValueError(f"the task state's mined negatives must be a (M, {shape[0]}, {shape[1]}) tensor")
+        scene = state.get("mined_scene", torch.zeros(len(mined), dtype=torch.int64))
+        if (not isinstance(scene, torch.Tensor) or tuple(scene.shape) != (len(mined),)
+                or (len(scene) and not 0 <= int(scene.min()) <= int(scene.max()) < len(self.pools))):
+            raise ValueError(f"the task state's mined_scene must be a ({len(mined)},) tensor of training "
+                             f"scene indices below {len(self.pools)}")
         self.mined = mined.to(torch.float64).clone()
+        self.mined_scene = scene.to(torch.int64).clone()
