@@ -161,6 +161,42 @@ def test_three_leg_candidates_bend_only_at_their_two_via_points():
     assert len(best) == 1 and best[0][2] == "straight" and best[0][0] == pytest.approx(c2[0], rel=1e-12)
 
 
+def test_screened_via_pricing_prices_the_coarse_cheapest_exactly_and_sees_fewer_points():
+    """via_screen_pieces = s: every candidate priced with s pieces a leg, the screen_keep cheapest
+    there priced as without screening (the same costs to 1e-12), the rest +inf; the field sees
+    (count + 1)·2·s + keep·2·pieces points; keep ≥ count + 1 is no screening at all."""
+    from robotics.manipulator6d.plan import via_candidates, via_search
+
+    seen = []
+
+    def bump(x):  # a smooth non-constant metric: (1 + 20 exp(−|x − c|²)) I
+        seen.append(int(np.prod(x.shape[:-1])))
+        c = torch.tensor([0.5, 0.0, 0.0, 0.0, 0.0, 0.0], dtype=x.dtype)
+        w = 1 + 20 * torch.exp(-(x - c).square().sum(-1))
+        return w[..., None, None] * torch.eye(6, dtype=x.dtype)
+
+    start, goal = np.array([-2.0, -1.0, 0.5, 2.0, 0.0, 0.3]), np.array([2.0, 1.5, -0.5, -2.0, 1.0, 0.0])
+    full_paths, full = via_candidates(bump, start, goal, 40, 8, seed=3)
+    seen.clear()
+    paths, costs = via_candidates(bump, start, goal, 40, 8, seed=3, screen_pieces=2, screen_keep=6)
+    assert sum(seen) == 41 * 2 * 2 + 6 * 2 * 8
+    np.testing.assert_array_equal(paths, full_paths)
+    kept = np.isfinite(costs)
+    assert kept.sum() == 6
+    np.testing.assert_allclose(costs[kept], full[kept], rtol=1e-12)
+    _, coarse = via_candidates(bump, start, goal, 40, 2, seed=3)
+    assert set(np.flatnonzero(kept)) == set(np.argsort(coarse, kind="stable")[:6])
+    _, same = via_candidates(bump, start, goal, 40, 8, seed=3, screen_pieces=2, screen_keep=41)
+    np.testing.assert_array_equal(same, full)
+    # on this smooth field the screened search picks the candidate full pricing picks
+    cfg = dict(search="via", via=40, via_pieces=8, via_seed=3)
+    best = via_search(bump, start, goal, PlanConfig(**cfg))[0]
+    screened = via_search(bump, start, goal, PlanConfig(**cfg, via_screen_pieces=2, via_screen_keep=6))[0]
+    assert screened[0] == best[0] and np.array_equal(screened[1], best[1])
+    with pytest.raises(ValueError, match="via_screen"):
+        PlanConfig(via_screen_pieces=-1)
+
+
 def test_powered_metric_raises_the_eigenvalues_and_keeps_the_eigenvectors():
     """G^p of a random SPD field: V diag(λ^p) Vᵀ of G's eigendecomposition (float64, 1e-9
     relative); p = 1 is the metric itself; a plan under p = 2 prices its path under G²."""

@@ -96,6 +96,8 @@ class PlanConfig:
     via_pieces: int = 8  # pieces per leg when a candidate is priced
     via_legs: int = 2  # candidates of 2 … via_legs legs (via of each); 2: one via point, the default
     via_refine: int = 1  # cheapest candidates kept (each is refined)
+    via_screen_pieces: int = 0  # > 0: first price every candidate with this many pieces a leg (see via_candidates)
+    via_screen_keep: int = 32  # candidates the screening keeps for pricing with via_pieces
     via_seed: int = 0
     refine: bool = True
     segments: int = 128
@@ -115,6 +117,8 @@ class PlanConfig:
                              f"not {self.search!r}")
         if self.via < 0 or self.via_pieces < 1 or self.via_refine < 1 or self.via_legs < 2:
             raise ValueError("via >= 0, via_pieces >= 1, via_refine >= 1, via_legs >= 2")
+        if self.via_screen_pieces < 0 or self.via_screen_keep < 1:
+            raise ValueError("via_screen_pieces >= 0 (0: no screening) and via_screen_keep >= 1")
         if self.heuristic not in ("floor", "local"):
             raise ValueError("heuristic must be 'floor' or 'local'")
         if self.heuristic_weight < 0:
@@ -185,7 +189,8 @@ class ExpansionLimit(Exception):
 
 
 def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, pieces: int, seed: int,
-                   limit: float = LIMIT, legs: int = 2) -> tuple[np.ndarray, np.ndarray]:
+                   limit: float = LIMIT, legs: int = 2, screen_pieces: int = 0,
+                   screen_keep: int = 32) -> tuple[np.ndarray, np.ndarray]:
     """The straight segment and ``count`` polylines of ``legs`` legs, start → v_1 → … → v_{legs−1}
     → goal, priced in one call.
 
@@ -194,6 +199,12 @@ def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, piec
     clipped into the box; the straight segment is v_j = p_j.  Each leg is cut into ``pieces`` equal
     parts and costed by the midpoint rule, so a candidate's cost is the metric length of its
     (legs·pieces)-segment polyline.  Two legs draw exactly as before this option existed.
+
+    Screening (``screen_pieces`` = s > 0, fewer than ``pieces``): every candidate is first priced
+    with s pieces a leg, and only the ``screen_keep`` cheapest there are priced with ``pieces``; the
+    others get cost +inf.  The field then sees (count + 1)·legs·s + keep·legs·pieces points instead
+    of (count + 1)·legs·pieces (s = 4, keep = 32 of 513 at 8 pieces: 0.56×); the choice differs
+    only where the coarse pricing ranks the finely cheapest candidate below ``screen_keep``.
     Returns paths (count + 1, legs·pieces + 1, 6) and costs (count + 1,) float64."""
     rng = np.random.default_rng(seed)
     j = np.arange(1, legs)[:, None]
@@ -202,10 +213,22 @@ def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, piec
     v = np.concatenate([on_line[None], rng.uniform(-limit, limit, (n_u, legs - 1, 6)),
                         np.clip(on_line + rng.normal(0.0, 1.0, (count - n_u, legs - 1, 6)), -limit, limit)])
     ends = np.concatenate([np.broadcast_to(start, (len(v), 1, 6)), v, np.broadcast_to(goal, (len(v), 1, 6))], axis=1)
-    paths = np.concatenate([straight_paths(ends[:, 0], ends[:, 1], pieces + 1)]
-                           + [straight_paths(ends[:, j], ends[:, j + 1], pieces + 1)[:, 1:] for j in range(1, legs)],
-                           axis=1)
-    return paths, polyline_costs(metric, torch.from_numpy(paths)).numpy()
+    paths = _leg_polylines(ends, pieces)
+    if not 0 < screen_pieces < pieces or screen_keep >= len(paths):
+        return paths, polyline_costs(metric, torch.from_numpy(paths)).numpy()
+    coarse = polyline_costs(metric, torch.from_numpy(_leg_polylines(ends, screen_pieces))).numpy()
+    keep = np.argsort(coarse, kind="stable")[:screen_keep]
+    costs = np.full(len(paths), np.inf)
+    costs[keep] = polyline_costs(metric, torch.from_numpy(paths[keep])).numpy()
+    return paths, costs
+
+
+def _leg_polylines(ends: np.ndarray, pieces: int) -> np.ndarray:
+    """Polylines (P, legs·pieces + 1, 6) through the vertices ``ends`` (P, legs + 1, 6), each leg cut
+    into ``pieces`` equal parts."""
+    return np.concatenate([straight_paths(ends[:, 0], ends[:, 1], pieces + 1)]
+                          + [straight_paths(ends[:, j], ends[:, j + 1], pieces + 1)[:, 1:]
+                             for j in range(1, ends.shape[1] - 1)], axis=1)
 
 
 def via_search(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig) -> list[tuple[float, np.ndarray, str]]:
@@ -214,7 +237,8 @@ def via_search(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig) -> 
     out = []
     for legs in range(2, cfg.via_legs + 1):
         seed = cfg.via_seed if legs == 2 else [cfg.via_seed, legs]
-        paths, costs = via_candidates(metric, start, goal, cfg.via, cfg.via_pieces, seed, legs=legs)
+        paths, costs = via_candidates(metric, start, goal, cfg.via, cfg.via_pieces, seed, legs=legs,
+                                      screen_pieces=cfg.via_screen_pieces, screen_keep=cfg.via_screen_keep)
         first = 0 if legs == 2 else 1  # the straight segment is priced with the two-leg ones
         for k in np.argsort(costs[first:], kind="stable")[:cfg.via_refine] + first:
             out.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
