@@ -97,7 +97,7 @@ class PlanConfig:
     via_legs: int = 2  # candidates of 2 … via_legs legs (via of each); 2: one via point, the default
     via_refine: int = 1  # cheapest candidates kept (each is refined)
     via_screen_pieces: int = 0  # > 0: first price every candidate with this many pieces a leg (see via_candidates)
-    via_screen_keep: int = 32  # candidates the screening keeps for pricing with via_pieces
+    via_screen_keep: int = 64  # candidates the screening keeps for pricing with via_pieces
     via_seed: int = 0
     refine: bool = True
     segments: int = 128
@@ -190,7 +190,7 @@ class ExpansionLimit(Exception):
 
 def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, pieces: int, seed: int,
                    limit: float = LIMIT, legs: int = 2, screen_pieces: int = 0,
-                   screen_keep: int = 32) -> tuple[np.ndarray, np.ndarray]:
+                   screen_keep: int = 64) -> tuple[np.ndarray, np.ndarray]:
     """The straight segment and ``count`` polylines of ``legs`` legs, start → v_1 → … → v_{legs−1}
     → goal, priced in one call.
 
