@@ -98,3 +98,32 @@ def test_perturbed_negatives_option_is_checked_and_leaves_the_pool_key():
     assert pool_payload(cfg, "train", 10, 10) == pool_payload(manipulator6d(), "train", 10, 10)
     with pytest.raises(ValueError, match="perturbed_negatives"):
         apply_overrides(manipulator6d(), ["paths.perturbed_negatives=1.5"])
+
+
+def test_tight_positives_come_from_a_pool_without_the_clearance(tmp_path):
+    """paths.tight_positives = 0.5 with clearance 0.05: the first half of the positives are the
+    clearance pool's own (bit for bit), the last half come from the "tight" pool, planned without
+    the clearance (free under the dense check, some closer than 0.05 to a sphere), with
+    a seed and cache key of their own; 0 (the default) leaves the positives as they were."""
+    pytest.importorskip("ompl")
+    from robotics.manipulator6d.regime import Manipulator6DTask
+
+    small = ["batch_pos=4", "batch_neg=8", "n_pos=12", "n_neg=16", "eval_pos=4", "eval_neg=8", "plan_checks=20000",
+             "simplify_checks=2000", "hard_fraction=0.5", "clearance=0.05", f"pool_dir={tmp_path}"]
+    base = Manipulator6DTask(apply_overrides(manipulator6d(), small))
+    mixed_cfg = apply_overrides(manipulator6d(), small + ["tight_positives=0.5"])
+    mixed = Manipulator6DTask(mixed_cfg)
+    assert torch.equal(mixed.pool_pos[:6], base.pool_pos[:6]) and torch.equal(mixed.pool_neg, base.pool_neg)
+    tight = mixed.pool_pos[6:]
+    assert not any(bool((row == base.pool_pos).all(-1).all(-1).any()) for row in tight)
+    chk = ArmCollision(t1())
+    assert all(chk.dense_free(p) for p in tight)
+    # the moving links keep the clearance (less the 0.02 OMPL's edge checks allow, above) on every
+    # clearance positive, and come closer on some tight one (here 0.001 from a sphere)
+    assert all(chk.inflated(0.03).dense_free(p) for p in base.pool_pos)
+    assert not all(chk.inflated(0.03).dense_free(p) for p in tight)
+    p_tight = pool_payload(mixed_cfg, "tight", 6, 0)
+    assert "clearance" not in p_tight and p_tight["seed"] != pool_payload(mixed_cfg, "train", 6, 0)["seed"]
+    assert mixed.pool_info["tight_positives"] == 6
+    with pytest.raises(ValueError, match="tight_positives"):
+        apply_overrides(manipulator6d(), ["paths.tight_positives=1.5"])

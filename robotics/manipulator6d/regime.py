@@ -160,6 +160,11 @@ class ArmPathConfig(PoolConfig):
     # clearance), so they keep at least this distance from every sphere; 0 = the paper
     # (robotics.manipulator6d.paths docstring)
     clearance: float = setting(0.0, "positives keep at least this distance from every sphere (0: the paper)")
+    # with clearance > 0, this share of each scene's positives is planned without it (ends anywhere free,
+    # the paper's kind), from a pool of its own ("tight"), so that passages narrower than the clearance
+    # appear among the positives
+    tight_positives: float = setting(0.0, "with clearance > 0: share of the positives planned without it "
+                                          "(0: all keep the clearance)")
     # share of the training negatives replaced by positives bent until they collide
     # (robotics.manipulator6d.paths.perturbed_negatives, displacement scale perturb_sigma rad); 0 = the paper
     perturbed_negatives: float = setting(0.0, "share of the negatives replaced by positives bent until they "
@@ -189,6 +194,8 @@ class ArmPathConfig(PoolConfig):
             raise ValueError("plan_checks and simplify_checks must be >= 0")
         if not 0.0 <= self.clearance < 1.0:
             raise ValueError("clearance must be in [0, 1)")
+        if not 0.0 <= self.tight_positives <= 1.0:
+            raise ValueError("tight_positives must be in [0, 1]")
         if not 0.0 <= self.perturbed_negatives <= 1.0 or self.perturb_sigma <= 0:
             raise ValueError("perturbed_negatives must be in [0, 1] and perturb_sigma > 0")
         if self.mine_every < 0:
@@ -284,13 +291,14 @@ def make_field(cfg: Manipulator6DRun) -> MetricField | PullbackField:
 def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, scene: SphereScene | None = None,
                  index: int = 0) -> dict:
     """Everything that determines a pool, hashed into its cache key (``robotics.manipulator6d.paths.cache_key``):
-    of the run's scene, or of training scene ``index`` (``scene``; its seed offset by the index)."""
+    of the run's scene, or of training scene ``index`` (``scene``; its seed offset by the index).
+    A "tight" pool (``tight_positives``) has a seed of its own and no clearance."""
     pc = cfg.paths
-    seed = pc.seed(which) + 1_000_003 * index
+    seed = (pc.seed("train") + 3 if which == "tight" else pc.seed(which)) + 1_000_003 * index
     payload = {"scene": (scene or run_scene(cfg)).to_dict(), "which": which, "n_pos": n_pos, "n_neg": n_neg,
                "points": pc.points, "hard_fraction": pc.hard_fraction, "plan_seconds": pc.plan_seconds,
                "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}
-    if pc.clearance > 0:  # only then, so the paper's pools (clearance 0) keep their cache key
+    if pc.clearance > 0 and which != "tight":  # only then, so the paper's pools (clearance 0) keep their key
         payload["clearance"] = pc.clearance
     if pc.plan_checks > 0:  # work budgets: the time budgets do not enter the pool
         del payload["plan_seconds"], payload["simplify_seconds"]
@@ -301,22 +309,24 @@ def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, scen
 def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, scene: SphereScene | None = None,
                 index: int = 0):
     """(positives (n_pos, K+1, 6), negatives (n_neg, K+1, 6), info) of the run's scene (or of training
-    scene ``index``, ``scene``), cached."""
+    scene ``index``, ``scene``), cached.  ``which``: "train", "eval", or "tight" (positives planned
+    without the clearance, for ``tight_positives``; n_neg = 0)."""
     pc = cfg.paths
     checker = ArmCollision(scene or run_scene(cfg))
     payload = pool_payload(cfg, which, n_pos, n_neg, scene, index)
     seed = payload["seed"]
+    clearance = payload.get("clearance", 0.0)
 
     def build():
         import time
 
         rng = np.random.default_rng(seed)
         t0 = time.perf_counter()
-        neg = colliding_lines(checker, rng, n_neg, pc.points)
+        neg = colliding_lines(checker, rng, n_neg, pc.points) if n_neg else np.zeros((0, pc.points, 6))
         t_neg = time.perf_counter() - t0
         pos, st = rrt_positives_fresh(checker, rng, n_pos, points=pc.points, hard_fraction=pc.hard_fraction,
                                       plan_seconds=pc.plan_seconds, simplify_seconds=pc.simplify_seconds,
-                                      seed=seed % (2**31), clearance=pc.clearance, plan_checks=pc.plan_checks,
+                                      seed=seed % (2**31), clearance=clearance, plan_checks=pc.plan_checks,
                                       simplify_checks=pc.simplify_checks)
         return {"pos": pos, "neg": neg}, {"neg_seconds": t_neg, "pos_seconds": st.seconds,
                                           "pos_queries": st.queries, "pos_unsolved": st.unsolved}
@@ -338,6 +348,11 @@ class Manipulator6DTask(PooledTask):
         for k, (scene, n_pos, n_neg) in enumerate(zip(self.scenes, scene_shares(pc.n_pos, cfg.scenes),
                                                       scene_shares(pc.n_neg, cfg.scenes))):
             pos, neg, info = build_pools(cfg, "train", n_pos, n_neg, scene, k)
+            t = round(pc.tight_positives * n_pos) if pc.clearance > 0 else 0
+            if t:  # the last t positives from the scene's tight pool (planned without the clearance)
+                tight, _, tinfo = build_pools(cfg, "tight", t, 0, scene, k)
+                pos = torch.cat([pos[:n_pos - t], tight])
+                info = {**info, "tight_positives": t, "tight_pos_seconds": tinfo.get("pos_seconds")}
             m = round(pc.perturbed_negatives * n_neg)
             if m:  # made from the (cached) positives on every start: seeded, cheap, not cached
                 rng = np.random.default_rng([pc.pool_seed, 3] if k == 0 else [pc.pool_seed, 3, k])
