@@ -28,7 +28,9 @@ receptive field of ±3 voxels = ±0.14 m), where most failing suite paths collid
 Task: pools of 4 800 RRTConnect paths and 14 400 colliding straight lines (``robotics.manipulator6d.paths``),
 cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect paths are
 planned for moving links inflated by c, so they keep a distance ≥ c from the spheres (negatives and
-labels unchanged; c = 0, the default, is the paper); with ``paths.perturbed_negatives`` = f > 0 a
+labels unchanged; c = 0, the default, is the paper), and with ``paths.tight_positives`` = t > 0 a share t
+of each scene's positives instead comes from a pool planned without the clearance (narrow passages
+included); with ``paths.perturbed_negatives`` = f > 0 a
 share f of the training negatives are positives bent until they collide (``robotics.manipulator6d.paths``; the
 held-out pools stay as in the paper, so ``separation`` compares across runs); with
 ``paths.mine_every`` = k > 0 the planner's own colliding plans on training-scene queries are added
