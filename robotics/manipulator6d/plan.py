@@ -12,6 +12,10 @@ joint grid (below) the learned metric's cheap regions lure A* into expanding tho
 (the expansion limit on most suite queries), while one batched field call prices all 513 whole
 paths.
 
+Screening (``via_screen_pieces`` = s > 0, an option): every candidate is first priced with s pieces a
+leg and only the ``via_screen_keep`` = 64 cheapest there with ``via_pieces``; with s = 4 the field sees
+0.62× the points, and on the suite's 91 queries the planner took 0.58–0.60× the time with the same passes.
+
 Lattice search (search 'lattice').  The same grid, tabulated whole: G at every node in
 chunked field calls (8⁶ = 262 144 nodes when the start is off the symmetric grid, up to
 9⁶), edge weights by the node-averaged rule sqrt(δᵀ ½(G_p + G_q) δ), and scipy's Dijkstra
@@ -203,7 +207,7 @@ def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, piec
     Screening (``screen_pieces`` = s > 0, fewer than ``pieces``): every candidate is first priced
     with s pieces a leg, and only the ``screen_keep`` cheapest there are priced with ``pieces``; the
     others get cost +inf.  The field then sees (count + 1)·legs·s + keep·legs·pieces points instead
-    of (count + 1)·legs·pieces (s = 4, keep = 32 of 513 at 8 pieces: 0.56×); the choice differs
+    of (count + 1)·legs·pieces (s = 4, keep = 64 of 513 at 8 pieces: 0.62×); the choice differs
     only where the coarse pricing ranks the finely cheapest candidate below ``screen_keep``.
     Returns paths (count + 1, legs·pieces + 1, 6) and costs (count + 1,) float64."""
     rng = np.random.default_rng(seed)
@@ -241,7 +245,8 @@ def via_search(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig) -> 
                                       screen_pieces=cfg.via_screen_pieces, screen_keep=cfg.via_screen_keep)
         first = 0 if legs == 2 else 1  # the straight segment is priced with the two-leg ones
         for k in np.argsort(costs[first:], kind="stable")[:cfg.via_refine] + first:
-            out.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
+            if np.isfinite(costs[k]):  # not a candidate the screening dropped (via_refine > via_screen_keep)
+                out.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
     return sorted(out, key=lambda c: c[0])[:cfg.via_refine]
 
 
