@@ -193,6 +193,8 @@ def test_screened_via_pricing_prices_the_coarse_cheapest_exactly_and_sees_fewer_
     best = via_search(bump, start, goal, PlanConfig(**cfg))[0]
     screened = via_search(bump, start, goal, PlanConfig(**cfg, via_screen_pieces=2, via_screen_keep=6))[0]
     assert screened[0] == best[0] and np.array_equal(screened[1], best[1])
+    kept = via_search(bump, start, goal, PlanConfig(**cfg, via_screen_pieces=2, via_screen_keep=3, via_refine=5))
+    assert len(kept) == 3 and all(np.isfinite(c) for c, *_ in kept)  # never a candidate the screening dropped
     with pytest.raises(ValueError, match="via_screen"):
         PlanConfig(via_screen_pieces=-1)
 
