@@ -127,3 +127,30 @@ def test_tight_positives_come_from_a_pool_without_the_clearance(tmp_path):
     assert mixed.pool_info["tight_positives"] == 6
     with pytest.raises(ValueError, match="tight_positives"):
         apply_overrides(manipulator6d(), ["paths.tight_positives=1.5"])
+
+
+def test_clearance_fallback_plans_for_the_true_arm_only_where_the_clearance_cannot_be_kept():
+    """clearance_fallback: ends drawn free for the true arm; a query whose ends are closer than the
+    clearance, or that the inflated search cannot solve, is planned for the true arm (counted in
+    ``fallback``); every positive is free, some come closer than the clearance, and the option
+    enters the cache key only when set."""
+    pytest.importorskip("ompl")
+    from robotics.manipulator6d.paths import rrt_positives_fresh
+
+    chk = ArmCollision(t1())
+    # in a fresh process, as pools are built: OMPL seeds its generator once per process, so the pool
+    # (and how many queries fall back) is a function of the seeds alone
+    pos, st = rrt_positives_fresh(chk, np.random.default_rng(5), 12, points=20, hard_fraction=0.5, seed=3,
+                                  clearance=0.05, plan_checks=20_000, simplify_checks=2_000,
+                                  clearance_fallback=True)
+    assert pos.shape == (12, 20, 6) and 1 <= st.fallback <= 12  # 3 of 12 with these seeds
+    assert all(chk.dense_free(torch.from_numpy(p)) for p in pos)
+    near = [not chk.inflated(0.03).dense_free(torch.from_numpy(p)) for p in pos]
+    assert 1 <= sum(near) <= st.fallback  # only a fallback positive may come that close (0.02: OMPL's edges)
+    paper = manipulator6d()
+    on = apply_overrides(paper, ["paths.clearance=0.05", "paths.clearance_fallback=true"])
+    off = apply_overrides(paper, ["paths.clearance=0.05"])
+    assert pool_payload(on, "train", 48, 96)["clearance_fallback"] is True
+    assert "clearance_fallback" not in pool_payload(off, "train", 48, 96)
+    assert "clearance_fallback" not in pool_payload(apply_overrides(paper, ["paths.clearance_fallback=true"]),
+                                                    "train", 48, 96)  # no clearance: nothing to fall back from

@@ -21,7 +21,10 @@ it sits 0.04 from a sphere): their endpoints are drawn collision-free for the in
 RRTConnect checks states and motions against it, so every positive keeps each moving link ≥ c from
 every sphere at joint steps ≤ 0.01 rad.  Which queries are "hard" (straight segment colliding)
 is still decided by the true arm, and negatives and labels are untouched.  c = 0 is the
-paper's construction.
+paper's construction.  With ``clearance_fallback`` the clearance is kept where the query allows it:
+endpoints are drawn free for the true arm, and a query whose ends come closer than c, or that the
+inflated arm's RRTConnect does not solve within its budget, is planned for the true arm instead (so
+narrow passages appear among the positives, and only there).
 
 Pools are cached as ``.npz`` (no pickles) under a directory, keyed by a hash of everything
 that determines them; the generation times go into a ``.json`` beside the arrays.
@@ -149,6 +152,7 @@ class PositiveStats:
     queries: int = 0
     unsolved: int = 0
     seconds: float = 0.0
+    fallback: int = 0  # positives planned for the true arm (clearance_fallback)
 
 
 RUNAWAY_SECONDS = 60.0  # the wall-time cap of a work-bounded query: never reached unless a check hangs
@@ -157,9 +161,10 @@ RUNAWAY_SECONDS = 60.0  # the wall-time cap of a work-bounded query: never reach
 def rrt_positives(checker: ArmCollision, rng: np.random.Generator, count: int, points: int = 20,
                   hard_fraction: float = 0.5, plan_seconds: float = 0.5, simplify_seconds: float = 0.2,
                   seed: int = 0, progress=None, clearance: float = 0.0, plan_checks: int = 0,
-                  simplify_checks: int = 0) -> tuple[np.ndarray, PositiveStats]:
+                  simplify_checks: int = 0, clearance_fallback: bool = False) -> tuple[np.ndarray, PositiveStats]:
     """count RRTConnect + simplification paths (count, points, 6) and the planning statistics;
-    with clearance > 0 planned for the arm with links inflated by it (module docstring).
+    with clearance > 0 planned for the arm with links inflated by it (module docstring), and with
+    ``clearance_fallback`` for the true arm where the query's ends or the inflated search do not allow it.
     plan_checks > 0: each query may spend that many collision checks, and the simplification
     simplify_checks (reproducible); else plan_seconds and simplify_seconds of wall time.
     progress(done, count) after each path; None: a tqdm bar (shown on a terminal only)."""
@@ -180,20 +185,28 @@ def rrt_positives(checker: ArmCollision, rng: np.random.Generator, count: int, p
     if clearance < 0:
         raise ValueError("clearance must be >= 0")
     plan_checker = checker.inflated(clearance) if clearance > 0 else checker
+    fallback = clearance_fallback and clearance > 0
+    draw = checker if fallback else plan_checker
     planner = RRTConnectPlanner(plan_checker, seed=seed)
+    plain = RRTConnectPlanner(checker, seed=seed) if fallback else None
     st = PositiveStats()
     out: list[np.ndarray] = []
     t0 = time.perf_counter()
     while len(out) < count:
         want_hard = rng.random() < hard_fraction
-        a, b = random_free(plan_checker, rng, 64), random_free(plan_checker, rng, 64)
+        a, b = random_free(draw, rng, 64), random_free(draw, rng, 64)
         lab = checker.label(torch.from_numpy(np.stack([a, b], axis=1))).numpy()
         idx = np.nonzero(lab == want_hard)[0]
         if len(idx) == 0:
             continue
         i = int(idx[0])
         st.queries += 1
-        res = planner.plan(a[i], b[i], **budget)
+        res = None
+        if not fallback or not bool(plan_checker.collides(torch.from_numpy(np.stack([a[i], b[i]]))).any()):
+            res = planner.plan(a[i], b[i], **budget)
+        if fallback and (res is None or not res.solved):
+            res = plain.plan(a[i], b[i], **budget)
+            st.fallback += int(res.solved)
         if not res.solved:
             st.unsolved += 1
             continue

@@ -30,7 +30,8 @@ cached under ``paths.pool_dir``; with ``paths.clearance`` = c > 0 the RRTConnect
 planned for moving links inflated by c, so they keep a distance ≥ c from the spheres (negatives and
 labels unchanged; c = 0, the default, is the paper), and with ``paths.tight_positives`` = t > 0 a share t
 of each scene's positives instead comes from a pool planned without the clearance (narrow passages
-included); with ``paths.perturbed_negatives`` = f > 0 a
+included), and with ``paths.clearance_fallback`` the clearance is dropped only for the queries that
+cannot keep it (``robotics.manipulator6d.paths``); with ``paths.perturbed_negatives`` = f > 0 a
 share f of the training negatives are positives bent until they collide (``robotics.manipulator6d.paths``; the
 held-out pools stay as in the paper, so ``separation`` compares across runs); with
 ``paths.mine_every`` = k > 0 the planner's own colliding plans on training-scene queries are added
@@ -167,6 +168,9 @@ class ArmPathConfig(PoolConfig):
     # appear among the positives
     tight_positives: float = setting(0.0, "with clearance > 0: share of the positives planned without it "
                                           "(0: all keep the clearance)")
+    clearance_fallback: bool = setting(False, "with clearance > 0: draw query ends free for the true arm and plan "
+                                              "a query without the clearance where its ends or the inflated "
+                                              "search do not allow it (false: every positive keeps it)")
     # share of the training negatives replaced by positives bent until they collide
     # (robotics.manipulator6d.paths.perturbed_negatives, displacement scale perturb_sigma rad); 0 = the paper
     perturbed_negatives: float = setting(0.0, "share of the negatives replaced by positives bent until they "
@@ -302,6 +306,8 @@ def pool_payload(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, scen
                "simplify_seconds": pc.simplify_seconds, "seed": seed, "version": 1}
     if pc.clearance > 0 and which != "tight":  # only then, so the paper's pools (clearance 0) keep their key
         payload["clearance"] = pc.clearance
+        if pc.clearance_fallback:
+            payload["clearance_fallback"] = True
     if pc.plan_checks > 0:  # work budgets: the time budgets do not enter the pool
         del payload["plan_seconds"], payload["simplify_seconds"]
         payload["plan_checks"], payload["simplify_checks"] = pc.plan_checks, pc.simplify_checks
@@ -329,9 +335,13 @@ def build_pools(cfg: Manipulator6DRun, which: str, n_pos: int, n_neg: int, scene
         pos, st = rrt_positives_fresh(checker, rng, n_pos, points=pc.points, hard_fraction=pc.hard_fraction,
                                       plan_seconds=pc.plan_seconds, simplify_seconds=pc.simplify_seconds,
                                       seed=seed % (2**31), clearance=clearance, plan_checks=pc.plan_checks,
-                                      simplify_checks=pc.simplify_checks)
-        return {"pos": pos, "neg": neg}, {"neg_seconds": t_neg, "pos_seconds": st.seconds,
-                                          "pos_queries": st.queries, "pos_unsolved": st.unsolved}
+                                      simplify_checks=pc.simplify_checks,
+                                      clearance_fallback=bool(payload.get("clearance_fallback")))
+        info = {"neg_seconds": t_neg, "pos_seconds": st.seconds, "pos_queries": st.queries,
+                "pos_unsolved": st.unsolved}
+        if payload.get("clearance_fallback"):
+            info["pos_fallback"] = st.fallback
+        return {"pos": pos, "neg": neg}, info
 
     name = f"pools-{which}" if index == 0 else f"pools-{which}-scene{index}"
     arrays, info = cached_arrays(pc.pool_dir, name, payload, build)
