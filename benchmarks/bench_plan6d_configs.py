@@ -33,7 +33,8 @@ from lorentz.train.config import apply_overrides  # noqa: E402
 from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
 from robotics.manipulator6d.plan import PlanConfig, plan_joint_path  # noqa: E402
 from robotics.manipulator6d.reproduce import load_manipulator_field  # noqa: E402
-from robotics.manipulator6d.scene import scene_from_dict, voxelize  # noqa: E402
+from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
+from robotics.manipulator6d.suite import Evaluator6D, SuiteOptions6D  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -54,18 +55,17 @@ def main(argv=None) -> int:
     cfgs = {"A": apply_overrides(PlanConfig(), args.a), "B": apply_overrides(PlanConfig(), args.b)}
     out = {k: {"pass": [], "field": [], "search": [], "refine": [], "total": [], "points": []} for k in cfgs}
     encode = []
-    shape, box = field.cfg.grid_shape[0], field.cfg.box
+    evaluator = Evaluator6D(field, SuiteOptions6D())  # the suite's scene encoding
     for i, row in enumerate(rows):
         scene = scene_from_dict(row["scene"])
         checker = ArmCollision(scene)
         t0 = time.perf_counter()
-        with torch.no_grad():
-            fmap = field.encode(voxelize(scene, shape, box))
+        metric, _ = evaluator.metric_of(scene)
         encode.append(time.perf_counter() - t0)
         start, goal = np.asarray(row["start"]), np.asarray(row["goal"])
         for key in ("AB" if i % 2 == 0 else "BA"):
             with torch.no_grad():
-                plan = plan_joint_path(lambda x: field(x, fmap), start, goal, cfgs[key])
+                plan = plan_joint_path(metric, start, goal, cfgs[key])
             o = out[key]
             o["pass"].append(plan.points is not None and checker.dense_free(torch.from_numpy(plan.points)))
             for part in ("field", "search", "refine", "total"):

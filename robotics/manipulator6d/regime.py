@@ -62,7 +62,7 @@ from lorentz.train.loop import PooledTask, TrainConfig, draw_from_pools
 
 from robotics.common.pools import PoolConfig
 from robotics.manipulator6d.collision import ArmCollision
-from robotics.manipulator6d.mining import mine_failures, mining_queries, scene_counts
+from robotics.manipulator6d.mining import MiningRound, mine_failures, mining_queries, scene_counts
 from robotics.manipulator6d.plan import PlanConfig
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
@@ -439,9 +439,9 @@ class Manipulator6DTask(PooledTask):
         scene = [torch.full((len(r.paths),), k, dtype=torch.int64) for k, r in rounds]
         self.mined = torch.cat([self.mined, *found])[-pc.mine_max:]
         self.mined_scene = torch.cat([self.mined_scene, *scene])[-pc.mine_max:]
-        queries, failed = sum(r.queries for _, r in rounds), sum(r.failed for _, r in rounds)
-        return {"mine_fail_rate": failed / max(1, queries), "mined": float(sum(len(p) for p in found)),
-                "mine_seconds": sum(r.seconds for _, r in rounds), "mined_total": float(len(self.mined))}
+        whole = MiningRound(torch.cat([self.mined[:0], *found]), sum(r.queries for _, r in rounds),
+                            sum(r.failed for _, r in rounds), sum(r.seconds for _, r in rounds))
+        return {**whole.metrics(), "mined_total": float(len(self.mined))}
 
     def _mine_scene(self, field, dev: torch.device, k: int, epoch: int, count: int):
         """One scene's share of a mining round: ``count`` of its queries planned with ``field``."""
