@@ -39,7 +39,7 @@ from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
 from robotics.manipulator6d.paths import random_free  # noqa: E402
 from robotics.manipulator6d.plan import PlanConfig, neighbour_offsets, plan_joint_path, query_grid  # noqa: E402
 from robotics.manipulator6d.reproduce import load_manipulator_field  # noqa: E402
-from robotics.manipulator6d.scene import t1, voxelize  # noqa: E402
+from robotics.manipulator6d.scene import scene_grid, t1  # noqa: E402
 
 
 def queries(checker: ArmCollision, n: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -79,7 +79,7 @@ def main(argv=None) -> int:
         return 2
     scene = t1()
     with torch.no_grad():
-        fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
+        fmap = field.encode(scene_grid(scene, cfg.field))
     metric = lambda x: field(x, fmap)  # noqa: E731
     base = PlanConfig(search="astar", refine=False, max_expansions=args.max_expansions, batch=1)
     confs = {"A* batch 1": base, f"A* batch {args.batch}": PlanConfig(search="astar", refine=False,

@@ -124,6 +124,36 @@ def test_voxel_grid_occupancy():
     assert abs(vol - exact) / exact < 0.05
 
 
+def test_voxel_grid_signed_distance_channel():
+    """Two channels: the occupancy unchanged (bit for bit) and the signed distance to the nearest
+    sphere surface over DISTANCE_SCALE, clipped to [−1, 1]; a node at distance δ from a single sphere
+    reads δ/0.25 exactly (float32), and the field's CNN reads both channels."""
+    from robotics.manipulator6d.scene import DISTANCE_SCALE, Sphere, SphereScene, scene_grid
+    from robotics.manipulator6d.regime import make_field, manipulator6d
+    from lorentz.train.config import apply_overrides
+
+    sc = t1()
+    one, two = voxelize(sc), voxelize(sc, channels=2)
+    assert two.shape == (2, 32, 32, 32) and torch.equal(two[0], one[0])
+    ax = grid_axis()
+    X = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), -1)
+    d = np.min([np.linalg.norm(X - c, axis=-1) - r for c, r in zip(sc.centers, sc.radii)], axis=0)
+    np.testing.assert_allclose(two[1].numpy(), np.clip(d / DISTANCE_SCALE, -1, 1), rtol=0, atol=2e-7)
+    assert two[1].min() == -1.0 or d.min() > -DISTANCE_SCALE
+    # one sphere at the origin, r = 0.3: a node's reading is its distance to the centre less 0.3
+    g = voxelize(SphereScene((Sphere((0.0, 0.0, 0.0), 0.3),)), channels=2)[1].numpy()
+    i, k = int(np.argmin(np.abs(ax))), int(np.argmin(np.abs(ax - 0.45)))
+    assert abs(g[k, i, i] - (math.sqrt(ax[k] ** 2 + 2 * ax[i] ** 2) - 0.3) / DISTANCE_SCALE) <= 1e-6
+    assert g[0, 0, 0] == 1.0 and g[i, i, i] == -1.0  # a corner is far outside, the centre deep inside
+    with pytest.raises(ValueError):
+        voxelize(sc, channels=3)
+    cfg = apply_overrides(manipulator6d(), ["field.grid_channels=2"])
+    field = make_field(cfg)
+    assert field.encode(scene_grid(sc, cfg.field)).shape[0] == cfg.field.feature_dim
+    with pytest.raises(ValueError):
+        apply_overrides(manipulator6d(), ["field.grid_channels=3"])
+
+
 def test_the_dense_arm_readout_reads_the_workspace_at_its_19_points():
     """``field.readout=arm_dense``: the MLP reads 19 points' features (the upper arm and forearm at
     every eighth), exactly the feature map interpolated at ``arm_points(q, DENSE_READOUT_LINKS)``."""

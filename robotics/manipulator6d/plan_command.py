@@ -67,7 +67,7 @@ def plan6d(args) -> int:
     from robotics.common.suite_report import load_regime_field
     from robotics.manipulator6d.collision import ArmCollision, joint_path_length
     from robotics.manipulator6d.plan import plan_joint_path
-    from robotics.manipulator6d.scene import resolve_scene, voxelize
+    from robotics.manipulator6d.scene import resolve_scene, scene_grid
 
     start, goal = joints(args.start, "--start"), joints(args.goal, "--goal")
     scene = resolve_scene(args.scene)
@@ -78,7 +78,7 @@ def plan6d(args) -> int:
                              f"{float(checker.clearance(torch.from_numpy(q))):.4g})")
     field, cfg, _ = load_regime_field(args.ckpt, "manipulator6d")
     with torch.no_grad():
-        fmap = field.encode(voxelize(scene, cfg.field.grid_shape[0], cfg.field.box))
+        fmap = field.encode(scene_grid(scene, cfg.field))
         plan = plan_joint_path(lambda x: field(x, fmap), start, goal,
                                plan_config(args, nodes=args.nodes, neighbours=args.neighbours,
                                            refine=not args.no_refine))

@@ -68,7 +68,7 @@ from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturb
 from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
 from robotics.manipulator6d.pullback import PullbackField, PullbackReadout
 from robotics.manipulator6d.scene import (VOXELS, WORKSPACE_BOX, SphereScene, level_scene, resolve_scene,
-                                          scene_from_dict, voxelize)
+                                          scene_from_dict, scene_grid)
 
 # (link, fraction) of the readout points; link k runs from frame origin o_k to o_{k+1}
 READOUT_LINKS = ((1, (0.25, 0.5, 0.75, 1.0)), (2, (0.25, 0.5, 0.75, 1.0)), (3, (0.5, 1.0)), (5, (1.0,)))
@@ -225,8 +225,9 @@ class Manipulator6DRun:
 
     def __post_init__(self):
         f = self.field
-        if f.n != 6 or f.signature != "riemannian" or len(f.grid_shape) != 3 or f.grid_channels != 1:
-            raise ValueError("manipulator6d needs n=6, signature=riemannian, a 3-axis grid and 1 channel")
+        if f.n != 6 or f.signature != "riemannian" or len(f.grid_shape) != 3 or f.grid_channels not in (1, 2):
+            raise ValueError("manipulator6d needs n=6, signature=riemannian, a 3-axis grid and 1 channel (occupancy, "
+                             "the paper) or 2 (occupancy and signed distance)")
         if f.readout not in ("arm", "arm_dense", PULLBACK):
             raise ValueError("manipulator6d reads the workspace through the arm: readout must be 'arm', 'arm_dense' "
                              "or 'pullback'")
@@ -277,12 +278,6 @@ def scene_spec(text: str) -> str:
         return text
     sc = resolve_scene(text)
     return json.dumps(sc.to_dict(), separators=(",", ":"))
-
-
-def scene_grid(scene: SphereScene, cfg: FieldConfig) -> torch.Tensor:
-    if len(set(cfg.grid_shape)) != 1:
-        raise ValueError("manipulator6d voxelizes to a cube")
-    return voxelize(scene, cfg.grid_shape[0], cfg.box)
 
 
 def make_field(cfg: Manipulator6DRun) -> MetricField | PullbackField:

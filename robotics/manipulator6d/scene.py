@@ -13,7 +13,13 @@ Its value is the anti-aliased occupancy of the union of spheres,
     v = clip((r − |x − c|)/h + 1/2, 0, 1)   maximised over spheres,  h = (hi − lo)/(N − 1),
 
 which is 1 inside, 0 outside and ramps across one voxel at the surface (a sphere smaller than
-a voxel still leaves a trace).  Shape (1, N, N, N), float32.
+a voxel still leaves a trace).  Shape (1, N, N, N), float32.  With two channels (the option
+``field.grid_channels=2``) the second is the signed distance to the spheres' surfaces,
+
+    s = clip(min_i (|x − c_i| − r_i) / DISTANCE_SCALE, −1, 1),   DISTANCE_SCALE = 0.25 (≈ 5 voxels),
+
+exact at every node within 0.25 of a surface: the clearance a link point has, to a fraction of a
+voxel, where the occupancy says only "inside, outside, or within half a voxel of the surface".
 """
 
 from __future__ import annotations
@@ -35,6 +41,7 @@ VOXELS = 32
 LINK_RADIUS = 0.08
 BASE_SEGMENT = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.5))
 RADIUS_RANGE = (0.08, 0.18)
+DISTANCE_SCALE = 0.25
 
 
 @dataclass(frozen=True)
@@ -134,16 +141,31 @@ def grid_axis(n: int = VOXELS, box: tuple[float, float] = WORKSPACE_BOX) -> np.n
     return np.linspace(box[0], box[1], n)
 
 
-def voxelize(scene: SphereScene, n: int = VOXELS, box: tuple[float, float] = WORKSPACE_BOX) -> torch.Tensor:
-    """Anti-aliased occupancy (1, n, n, n) float32 of the scene's spheres (see module doc)."""
+def voxelize(scene: SphereScene, n: int = VOXELS, box: tuple[float, float] = WORKSPACE_BOX,
+             channels: int = 1) -> torch.Tensor:
+    """The scene on the voxel grid (channels, n, n, n) float32: its anti-aliased occupancy, and with
+    ``channels`` = 2 its clipped signed distance (see the module doc)."""
+    if channels not in (1, 2):
+        raise ValueError(f"a scene grid has 1 channel (occupancy) or 2 (occupancy, signed distance), not {channels}")
     ax = grid_axis(n, box)
     h = (box[1] - box[0]) / (n - 1)
     X = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), axis=-1)  # (n, n, n, 3)
     v = np.zeros((n, n, n))
+    s = np.full((n, n, n), np.inf)  # signed distance to the union's surface (exact outside it)
     for c, r in zip(scene.centers, scene.radii):
         d = np.linalg.norm(X - c, axis=-1)
         v = np.maximum(v, np.clip((r - d) / h + 0.5, 0.0, 1.0))
-    return torch.from_numpy(v).float().unsqueeze(0)
+        s = np.minimum(s, d - r)
+    out = [v] if channels == 1 else [v, np.clip(s / DISTANCE_SCALE, -1.0, 1.0)]
+    return torch.from_numpy(np.stack(out)).float()
+
+
+def scene_grid(scene: SphereScene, cfg) -> torch.Tensor:
+    """The grid a field with FieldConfig ``cfg`` reads for ``scene``: ``voxelize`` at its cube and
+    channels (training, the suite, ``plan6d`` and the benchmarks all encode a scene through this)."""
+    if len(set(cfg.grid_shape)) != 1:
+        raise ValueError("manipulator6d voxelizes to a cube")
+    return voxelize(scene, cfg.grid_shape[0], cfg.box, cfg.grid_channels)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -57,7 +57,7 @@ from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
 from robotics.common.planning import polyline_cost
 from robotics.common.suites import Level, Stat, TABLE1, level_seed, select_levels
 from robotics.manipulator6d import suite_defaults as defaults
-from robotics.manipulator6d.scene import SphereScene, level_scene, voxelize
+from robotics.manipulator6d.scene import SphereScene, level_scene, scene_grid
 
 CERTIFY_CAP_SECONDS = 600.0  # only stops a runaway search when certifying by checks
 
@@ -152,7 +152,7 @@ class Evaluator6D:
     def metric_of(self, scene: SphereScene):
         cfg = self.field.cfg
         with torch.no_grad():
-            fmap = self.field.encode(voxelize(scene, cfg.grid_shape[0], cfg.box))
+            fmap = self.field.encode(scene_grid(scene, cfg))
         return (lambda x: self.field(x, fmap)), fmap
 
     def test_paths(self, case: Case6D, checker: ArmCollision) -> tuple[torch.Tensor, torch.Tensor]:
