@@ -45,6 +45,31 @@ def test_clearance_and_collision_match_point_sampling_of_links():
     assert torch.equal(ArmCollision(SphereScene(())).collides(q), torch.zeros(300, dtype=torch.bool))
 
 
+@pytest.mark.parametrize("margin", [0.0, 0.05])
+def test_the_numpy_checker_is_the_torch_one(margin):
+    """``clearance_numpy`` (RRTConnect's callbacks) against ``clearance``: two implementations of the
+    same capsule–sphere distance, equal to 1e-13 on one state, a short motion and a batch, with
+    the base link and a zero-length link (o4 = o5) among the segments; the same collisions; inf in
+    an empty scene.  And ``chain_origins_numpy`` is ``origins`` to 1e-13."""
+    from robotics.manipulator6d.scene import level_scene
+
+    g = np.random.default_rng(2)
+    for scene in (t1(), level_scene("L5", np.random.default_rng(3))):
+        chk = ArmCollision(scene).inflated(margin)
+        for shape in ((6,), (9, 6), (400, 6), (3, 5, 6)):
+            q = g.uniform(-math.pi, math.pi, shape)
+            ref = chk.clearance(torch.from_numpy(q)).numpy()
+            got = chk.clearance_numpy(q)
+            assert got.shape == ref.shape and np.abs(got - ref).max() <= 1e-13
+            assert np.array_equal(chk.collides_numpy(q), chk.collides(torch.from_numpy(q)).numpy()) or \
+                np.abs(ref).min() < 1e-13  # a decision can differ only at a clearance of rounding size
+            np.testing.assert_allclose(PAPER_ARM.chain_origins_numpy(q), PAPER_ARM.origins(torch.from_numpy(q)).numpy(),
+                                       rtol=0, atol=1e-13)
+    assert np.isinf(ArmCollision(SphereScene(())).clearance_numpy(np.zeros((4, 6)))).all()
+    with pytest.raises(ValueError):
+        PAPER_ARM.chain_origins_numpy(np.zeros(5))
+
+
 def test_labels_and_dense_check():
     chk = ArmCollision(t1())
     rng = np.random.default_rng(2)

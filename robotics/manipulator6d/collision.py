@@ -47,6 +47,15 @@ def segment_point_distance(p0: torch.Tensor, p1: torch.Tensor, c: torch.Tensor) 
     return (c - closest).norm(dim=-1)
 
 
+def segment_point_distance_numpy(p0: np.ndarray, p1: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``segment_point_distance`` in numpy (float64): p0, p1 (..., 3), c (S, 3) → (..., S)."""
+    d = p1 - p0
+    dd = (d * d).sum(-1, keepdims=True)
+    w = c - p0[..., None, :]
+    t = np.clip(np.where(dd > 0, (w * d[..., None, :]).sum(-1) / np.where(dd > 0, dd, 1.0), 0.0), 0.0, 1.0)
+    return np.linalg.norm(w - t[..., None] * d[..., None, :], axis=-1)
+
+
 def densify(path: torch.Tensor, max_step: float = DENSE_STEP) -> torch.Tensor:
     """The polyline (K+1, n) with every segment split so that max_j |Δq_j| ≤ max_step."""
     pieces = [path[:1]]
@@ -74,6 +83,8 @@ class ArmCollision:
                                         for k in range(arm.dof)], dtype=torch.float64)
         self.centers = torch.from_numpy(scene.centers)  # (S, 3)
         self.radii = torch.from_numpy(scene.radii)  # (S,)
+        self._centers_np, self._radii_np = scene.centers, scene.radii
+        self._link_radii_np = self.link_radii.numpy()
 
     def inflated(self, margin: float) -> "ArmCollision":
         """The same scene and arm with the moving links' radius ρ + margin (the fixed base link,
@@ -97,6 +108,23 @@ class ArmCollision:
     def collides(self, q: torch.Tensor) -> torch.Tensor:
         """(...) bool."""
         return self.clearance(q) < 0
+
+    def clearance_numpy(self, q: np.ndarray) -> np.ndarray:
+        """``clearance`` in numpy, equal to rounding: q (..., 6) → (...) float64.  RRTConnect's
+        callbacks (``robotics.manipulator6d.ompl``) check one state or one short motion at a time;
+        there this takes 0.38× torch's time on one state and 0.39× on 8, 0.58× on 64
+        (``benchmarks/bench_kinematics.py``, an L5 scene); the certification of a suite query
+        0.46×.  Larger batches (labels, the dense check) keep ``clearance``."""
+        q = np.asarray(q, dtype=np.float64)
+        if len(self._radii_np) == 0:
+            return np.full(q.shape[:-1], math.inf)
+        o = self.arm.chain_origins_numpy(q)
+        dist = segment_point_distance_numpy(o[..., :-1, :], o[..., 1:, :], self._centers_np)
+        return (dist - self._radii_np - self._link_radii_np[:, None]).reshape(*q.shape[:-1], -1).min(-1)
+
+    def collides_numpy(self, q: np.ndarray) -> np.ndarray:
+        """(...) bool, as ``collides``."""
+        return self.clearance_numpy(q) < 0
 
     def label(self, paths: torch.Tensor, points: int = LABEL_POINTS) -> torch.Tensor:
         """Training label: does the path collide at one of its ``points`` arc-length samples?

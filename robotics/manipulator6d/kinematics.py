@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 
 DH_D = (0.5, 0.0, 0.0, 0.3, 0.0, 0.15)
@@ -96,6 +97,32 @@ class DHArm:
             x, y, z = u, ca * w + sa * z, ca * z - sa * w
             out.append(p)
         return torch.stack(out, dim=-2)
+
+    def chain_origins_numpy(self, q: np.ndarray) -> np.ndarray:
+        """The frame origins of ``origins`` in numpy: q (..., dof) float64 → (..., dof+1, 3), equal
+        to rounding.  The recursion of ``chain_origins`` with the frame's rows (x, y, z) as one
+        matrix R, so that a joint is one 3×3 product: R' = K_i R with
+
+            K_i = [[cθ, sθ, 0], [−cα sθ, cα cθ, sα], [sα sθ, −sα cθ, cα]],   p' = p + d z + a x'.
+
+        For the collision checks that RRTConnect makes one state (or one short motion) at a time,
+        where torch's per-operation overhead is most of the time."""
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape[-1] != self.dof:
+            raise ValueError(f"configurations must have {self.dof} joint angles, got shape {q.shape}")
+        c, s = np.cos(q), np.sin(q)
+        ca, sa = np.cos(self.alpha), np.sin(self.alpha)
+        K = np.stack([c, s, np.zeros_like(c), -ca * s, ca * c, np.broadcast_to(sa, c.shape),
+                      sa * s, -sa * c, np.broadcast_to(ca, c.shape)], axis=-1).reshape(*q.shape, 3, 3)
+        R = np.eye(3)
+        p = np.zeros(q.shape[:-1] + (3,))
+        out = [p]
+        for i, (d, a) in enumerate(zip(self.d, self.a)):
+            z = R[..., 2, :]
+            R = K[..., i, :, :] @ R
+            p = p + d * z + a * R[..., 0, :] if a else p + d * z
+            out.append(p)
+        return np.stack(out, axis=-2)
 
     def origin_jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(origins (..., dof+1, 3), ∂o_m/∂q_i (..., dof+1, 3, dof)) for revolute joints: joint i

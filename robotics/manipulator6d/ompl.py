@@ -78,7 +78,7 @@ class RRTConnectPlanner:
                 m = max(1, math.ceil(float(np.abs(b - a).max()) / step))
                 t = np.arange(1, m + 1, dtype=np.float64)[:, None] / m
                 count[0] += m
-                return not bool(checker.collides(torch.from_numpy(a + t * (b - a))).any())
+                return not bool(checker.collides_numpy(a + t * (b - a)).any())
 
         self._mv = DenseMotionValidator(si)
         si.setMotionValidator(self._mv)
@@ -96,7 +96,7 @@ class RRTConnectPlanner:
 
     def _state_valid(self, s) -> bool:
         self._count[0] += 1
-        return not bool(self.checker.collides(torch.tensor(s[0:self.n], dtype=torch.float64)))
+        return not bool(self.checker.collides_numpy(np.array(s[0:self.n])))
 
     def _state(self, q: np.ndarray):
         s = self.space.allocState()
