@@ -66,6 +66,17 @@ def test_the_numpy_checker_is_the_torch_one(margin):
             np.testing.assert_allclose(PAPER_ARM.chain_origins_numpy(q), PAPER_ARM.origins(torch.from_numpy(q)).numpy(),
                                        rtol=0, atol=1e-13)
     assert np.isinf(ArmCollision(SphereScene(())).clearance_numpy(np.zeros((4, 6)))).all()
+    # a process pool pickles the checker with torch's reductions, which move a tensor's storage to shared
+    # memory and free the old one: the numpy copies must not be views of it (they were, and RRTConnect
+    # planned through spheres in the pool workers)
+
+    from multiprocessing.reduction import ForkingPickler
+
+    chk = ArmCollision(t1()).inflated(margin)
+    ForkingPickler.loads(ForkingPickler.dumps(chk))
+    junk = [torch.full((64,), 7.0, dtype=torch.float64) for _ in range(200)]  # reuse of freed memory
+    q = g.uniform(-math.pi, math.pi, (300, 6))
+    assert np.abs(chk.clearance_numpy(q) - chk.clearance(torch.from_numpy(q)).numpy()).max() <= 1e-13 and junk
     with pytest.raises(ValueError):
         PAPER_ARM.chain_origins_numpy(np.zeros(5))
 

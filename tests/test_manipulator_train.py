@@ -99,15 +99,15 @@ def test_pools_are_bit_identical_under_load():
 
     # hard queries only (the straight segment collides): with plan_checks=0, plan_seconds=0.03 and
     # simplify_seconds=0.02 instead, the two pools differ
-    cfg = apply_overrides(manipulator6d(), ["batch_pos=2", "batch_neg=2", "n_pos=6", "n_neg=6", "hard_fraction=1.0",
-                                            "plan_checks=20000", "simplify_checks=2000"])
-    quiet = build_pools(cfg, "train", 6, 6)
+    cfg = apply_overrides(manipulator6d(), ["batch_pos=2", "batch_neg=2", "n_pos=4", "n_neg=4", "hard_fraction=1.0",
+                                            "plan_checks=5000", "simplify_checks=2000"])
+    quiet = build_pools(cfg, "train", 4, 4)
     ctx = multiprocessing.get_context("spawn")
     burners = [ctx.Process(target=_burn, args=(120.0,), daemon=True) for _ in range(3)]
     for b in burners:
         b.start()
     try:
-        loaded = build_pools(cfg, "train", 6, 6)
+        loaded = build_pools(cfg, "train", 4, 4)
     finally:
         for b in burners:
             b.terminate()

@@ -42,7 +42,7 @@ TINY = {
                        "--set", "n_neg=48", "--set", "eval_pos=12", "--set", "eval_neg=24", "--set", "epochs=2",
                        "--set", "plan_seconds=0.2", "--set", "simplify_seconds=0.02"],
                       [sys.executable, "-m", "robotics", "suite6d", "{ckpt}", "--out", "{out}/suite", "--levels", "L0",
-                       "--counts", "1", "--test-paths", "10", "--no-figures"]),
+                       "--counts", "1", "--test-paths", "10", "--no-figures", "--certify-checks", "20000"]),
 }
 
 

@@ -83,8 +83,10 @@ class ArmCollision:
                                         for k in range(arm.dof)], dtype=torch.float64)
         self.centers = torch.from_numpy(scene.centers)  # (S, 3)
         self.radii = torch.from_numpy(scene.radii)  # (S,)
-        self._centers_np, self._radii_np = scene.centers, scene.radii
-        self._link_radii_np = self.link_radii.numpy()
+        # numpy copies for ``clearance_numpy``: its own memory, not a view of the tensors, whose
+        # storage moves to shared memory (and the old one is freed) when a process pool pickles them
+        self._centers_np, self._radii_np = scene.centers.copy(), scene.radii.copy()
+        self._link_radii_np = self.link_radii.numpy().copy()
 
     def inflated(self, margin: float) -> "ArmCollision":
         """The same scene and arm with the moving links' radius ρ + margin (the fixed base link,
