@@ -19,7 +19,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import torch
 
 from robotics.manipulator6d.collision import DENSE_STEP, ArmCollision
 
