@@ -222,3 +222,45 @@ def test_powered_metric_raises_the_eigenvalues_and_keeps_the_eigenvectors():
     for bad in (0, 1.5, True):
         with pytest.raises(ValueError, match="metric_power"):
             PlanConfig(metric_power=bad)
+
+
+def test_several_refined_starts_never_end_dearer_and_screening_refines_one_in_full():
+    """via_refine = k refines the k cheapest candidates, so its final path costs at most the k = 1
+    plan's (that candidate and its refinement are among the options, computed identically);
+    refine_screen = s refines every start on the coarse levels (s/2, s segments) and only the
+    coarse-cheapest in full, so the field sees fewer points than with k full refinements."""
+    from robotics.manipulator6d.plan import refinement_starts, via_search
+    from robotics.common.planning import refine_geodesic
+
+    seen = []
+
+    def bumps(x):  # two smooth bumps between start and goal, so that the candidates differ
+        seen.append(int(np.prod(x.shape[:-1])))
+        c1 = torch.tensor([0.3, 0.2, 0.0, 0.0, 0.0, 0.0], dtype=x.dtype)
+        c2 = torch.tensor([-0.3, -0.2, 0.4, 0.0, 0.0, 0.0], dtype=x.dtype)
+        w = 1 + 30 * torch.exp(-2 * (x - c1).square().sum(-1)) + 30 * torch.exp(-2 * (x - c2).square().sum(-1))
+        return w[..., None, None] * torch.eye(6, dtype=x.dtype)
+
+    start, goal = np.array([-2.0, -1.0, 0.5, 1.0, 0.0, 0.3]), np.array([2.0, 1.5, -0.5, -1.0, 0.5, 0.0])
+    base = dict(search="via", via=32, via_pieces=4, segments=32, iterations=10, via_seed=1)
+    one = plan_joint_path(bumps, start, goal, PlanConfig(**base))
+    seen.clear()
+    four = plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4))
+    full_points = sum(seen)
+    assert four.cost <= one.cost + 1e-12
+    seen.clear()
+    screened = plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4, refine_screen=8))
+    assert sum(seen) < full_points
+    assert screened.cost <= min(c for c, *_ in via_search(bumps, start, goal, PlanConfig(**base, via_refine=4)))
+    # the one full refinement starts from the candidate whose coarse refinement is the cheapest
+    cfg = PlanConfig(**base, via_refine=4, refine_screen=8)
+    cands = via_search(bumps, start, goal, cfg)
+    with torch.enable_grad():
+        coarse = [refine_geodesic(bumps, p, -math.pi, math.pi, segments=8, iterations=10, levels=2).cost
+                  for _, p, _ in cands]
+    (chosen,) = refinement_starts(bumps, cands, cfg)
+    assert chosen[1] is cands[int(np.argmin(coarse))][1]
+    assert len(refinement_starts(bumps, cands, PlanConfig(**base, via_refine=4))) == 4
+    for bad in (-1, 1, 32):
+        with pytest.raises(ValueError, match="refine_screen"):
+            PlanConfig(**base, refine_screen=bad)

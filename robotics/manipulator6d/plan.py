@@ -48,6 +48,16 @@ energy K Σ δᵢᵀ G(mᵢ) δᵢ is minimised over the interior points by L-BF
 coarse to fine, ``iterations`` per level), using the full G and ∂G/∂q through the forward
 kinematics; a refined path is a candidate only if its metric length is lower than its
 initial path's.
+
+Several starts (``via_refine`` = k > 1).  The metric length of an unrefined polyline ranks
+candidates poorly: refinement lowers some by half and others hardly, so the k cheapest
+candidates are all refined and the least final length wins.  On the suite's failures under the
+24-scene hinge checkpoints, refining RRTConnect's own free path under the learned metric gave a
+free path cheaper than the planner's colliding one on 4 of 6 (seed 0): those failures were the
+search's, not the metric's.  Screened starts (``refine_screen`` = s > 0, with k > 1): each of the
+k is refined on the two coarse levels only (s/2 and s segments) and only the cheapest there is
+refined in full, from its coarse path; with s = 32 the k coarse refinements see (16 + 32)/240 of
+the points of full ones.
 """
 
 from __future__ import annotations
@@ -104,6 +114,7 @@ class PlanConfig:
     via_screen_keep: int = 64  # candidates the screening keeps for pricing with via_pieces
     via_seed: int = 0
     refine: bool = True
+    refine_screen: int = 0  # > 0 with via_refine > 1: refine each start on 2 levels up to this many segments first
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
     metric_power: int = 1  # price paths under G^p (p = 1: the learned metric itself; see ``powered_metric``)
@@ -129,6 +140,8 @@ class PlanConfig:
             raise ValueError("heuristic_weight must be >= 0")
         if not isinstance(self.metric_power, int) or isinstance(self.metric_power, bool) or self.metric_power < 1:
             raise ValueError(f"metric_power must be an integer >= 1, not {self.metric_power!r}")
+        if self.refine_screen < 0 or (self.refine_screen and not 2 <= self.refine_screen < self.segments):
+            raise ValueError("refine_screen must be 0 (off) or in [2, segments)")
         if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1 or self.batch < 1:
             raise ValueError("segments >= 2, iterations >= 1, max_expansions >= 1, batch >= 1")
 
@@ -310,6 +323,20 @@ def powered_metric(metric, p: int):
     return lambda x: torch.linalg.matrix_power(metric(x), p)
 
 
+def refinement_starts(metric, cands: list[tuple[float, np.ndarray, str]], cfg: PlanConfig):
+    """What the full refinement starts from, as (cost, points, source, start points): every candidate
+    itself, or with ``refine_screen`` = s > 0 and several candidates only the one whose refinement on
+    the two coarse levels (s/2, s segments) is the cheapest, starting from that coarse path (module doc)."""
+    if not cfg.refine_screen or len(cands) < 2:
+        return [(c0, p0, src, p0) for c0, p0, src in cands]
+    with torch.enable_grad():
+        coarse = [refine_geodesic(metric, p0, -LIMIT, LIMIT, segments=cfg.refine_screen, iterations=cfg.iterations,
+                                  levels=2) for _, p0, _ in cands]
+    k = min(range(len(cands)), key=lambda i: coarse[i].cost)
+    c0, p0, src = cands[k]
+    return [(c0, p0, src, coarse[k].points)]
+
+
 def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
     """Initial paths under ``metric`` (x (..., 6) → G (..., 6, 6)), then refinement; the path of
     least metric length wins.  search 'astar': the grid A* path; 'via': the ``via_refine``
@@ -346,9 +373,9 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
     if cfg.refine:
         t1 = time.perf_counter()
         f0 = tm.seconds
-        for c0, p0, src in cands:
+        for c0, p0, src, start_pts in refinement_starts(tm, cands, cfg):
             with torch.enable_grad():
-                ref = refine_geodesic(tm, p0, -LIMIT, LIMIT, segments=cfg.segments, iterations=cfg.iterations)
+                ref = refine_geodesic(tm, start_pts, -LIMIT, LIMIT, segments=cfg.segments, iterations=cfg.iterations)
             if ref.cost < min(ref.initial_cost, c0):
                 options.append((ref.cost, ref.points, c0, p0, True, src))
         t_ref = time.perf_counter() - t1
