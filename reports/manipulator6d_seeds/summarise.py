@@ -4,7 +4,9 @@
     python reports/manipulator6d_seeds/summarise.py NAME=SWEEP_DIR [NAME=SWEEP_DIR ...] > OUT.md
 
 Each SWEEP_DIR is a ``python -m lorentz sweep manipulator6d`` directory (its results.jsonl: one line per
-training seed, each with the full suite on the 91 certified queries).  Prints, per variant, one row of
+training seed, each with the full suite on the 91 certified queries), or a directory of suites alone, one
+SWEEP_DIR/s<seed>/suite/suite.json a training seed (``python -m robotics suite6d`` run again on a sweep's
+checkpoints with other planner settings, e.g. ``reports/manipulator6d_refine/rows_run.sh``).  Prints, per variant, one row of
 the all-levels figures — pass rate, strong separation, median separation, initial-path pass, learned /
 RRTConnect length and the planner's median time per query (scene encoding apart) — as the mean over the
 seeds with its 95% bootstrap interval of the mean (``lorentz.sweep.report.bootstrap_interval``, the
@@ -32,6 +34,10 @@ ROW = ("Pass rate (%)", "Strong sep (≥2×, %)", "Median sep (×)", "Initial pa
 
 
 def lines_of(directory: Path) -> list[dict]:
+    if not (directory / "results.jsonl").exists():  # suites alone: DIR/s<seed>/suite/suite.json
+        return sorted(({"tag": p.parent.parent.name, "seed": int(p.parent.parent.name[1:]), "status": "done",
+                        "evaluation": {"suite": {"table": json.loads(p.read_text())["table"]}}}
+                       for p in directory.glob("s[0-9]*/suite/suite.json")), key=lambda ln: ln["seed"])
     return sorted((ln for ln in read_results(directory) if ln.get("status") == "done"), key=lambda ln: ln["seed"])
 
 
