@@ -93,11 +93,35 @@ def test_bent_negatives_collide_keep_their_ends_and_stay_near_a_positive():
     assert np.array_equal(bent, again)
 
 
+def test_grazing_negatives_are_shallow_and_the_label_clearance_is_the_least_over_the_label_points():
+    """max_depth = 0.02: every bent negative's deepest label sample is 0–0.02 inside a sphere (its label
+    clearance in [−0.02, 0)), where the unrestricted ones reach deeper; the label clearance of a straight
+    path is the least ``clearance`` over its 20 equally spaced points, and the label its sign."""
+    from robotics.manipulator6d.paths import free_lines, perturbed_negatives
+
+    chk = ArmCollision(t1())
+    free = free_lines(chk, np.random.default_rng(0), 16, 20)
+    shallow = perturbed_negatives(chk, free, np.random.default_rng(2), 30, sigma=0.3, max_depth=0.02)
+    clr = chk.label_clearance(torch.from_numpy(shallow))
+    assert shallow.shape == (30, 20, 6) and bool(((clr < 0) & (clr >= -0.02)).all())
+    deep = chk.label_clearance(torch.from_numpy(perturbed_negatives(chk, free, np.random.default_rng(2), 30)))
+    assert float(deep.min()) < -0.02
+    ends = torch.from_numpy(np.random.default_rng(3).uniform(-np.pi, np.pi, (50, 2, 6)))
+    t = torch.linspace(0, 1, 20, dtype=torch.float64)[None, :, None]
+    direct = chk.clearance(ends[:, :1] + t * (ends[:, 1:] - ends[:, :1])).amin(-1)
+    assert torch.equal(chk.label_clearance(ends), direct)
+    assert torch.equal(chk.label(ends), direct < 0) and 0 < int((direct < 0).sum()) < 50
+
+
 def test_perturbed_negatives_option_is_checked_and_leaves_the_pool_key():
     cfg = apply_overrides(manipulator6d(), ["paths.perturbed_negatives=0.25"])
     assert pool_payload(cfg, "train", 10, 10) == pool_payload(manipulator6d(), "train", 10, 10)
     with pytest.raises(ValueError, match="perturbed_negatives"):
         apply_overrides(manipulator6d(), ["paths.perturbed_negatives=1.5"])
+    graze = apply_overrides(manipulator6d(), ["paths.perturbed_negatives=0.25", "paths.graze_depth=0.02"])
+    assert pool_payload(graze, "train", 10, 10) == pool_payload(manipulator6d(), "train", 10, 10)
+    with pytest.raises(ValueError, match="graze_depth"):
+        apply_overrides(manipulator6d(), ["paths.graze_depth=-0.1"])
 
 
 def test_tight_positives_come_from_a_pool_without_the_clearance(tmp_path):

@@ -131,13 +131,18 @@ class ArmCollision:
     def label(self, paths: torch.Tensor, points: int = LABEL_POINTS) -> torch.Tensor:
         """Training label: does the path collide at one of its ``points`` arc-length samples?
         paths (P, K+1, 6) → (P,) bool (a straight path (P, 2, 6) is sampled on its segment)."""
+        return self.label_clearance(paths, points) < 0
+
+    def label_clearance(self, paths: torch.Tensor, points: int = LABEL_POINTS) -> torch.Tensor:
+        """The least clearance over the ``label``'s ``points`` samples of each path: (P, K+1, 6) → (P,)
+        float64 (negative exactly where ``label`` says the path collides; −value is its deepest sample)."""
         paths = torch.as_tensor(paths, dtype=torch.float64)
         if paths.shape[1] == 2:
             t = torch.linspace(0.0, 1.0, points, dtype=torch.float64)
             pts = paths[:, :1] + t[None, :, None] * (paths[:, 1:] - paths[:, :1])
         else:
             pts = torch.stack([resample_polyline(p, points) for p in paths])
-        return self.collides(pts).any(-1)
+        return self.clearance(pts).amin(-1)
 
     def min_clearance(self, path: torch.Tensor, max_step: float = DENSE_STEP, chunk: int = 20_000) -> float:
         """The least clearance along a path (K+1, 6) at joint steps ≤ max_step (negative exactly

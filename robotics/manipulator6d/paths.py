@@ -82,12 +82,17 @@ def colliding_lines(checker: ArmCollision, rng: np.random.Generator, count: int,
 
 
 def perturbed_negatives(checker: ArmCollision, positives: np.ndarray, rng: np.random.Generator, count: int,
-                        sigma: float = 0.3, modes: int = 3, limit: float = math.pi) -> np.ndarray:
+                        sigma: float = 0.3, modes: int = 3, limit: float = math.pi,
+                        max_depth: float = math.inf) -> np.ndarray:
     """count colliding paths (count, K+1, 6) made by bending collision-free ones: a positive p(t)
     (t = i/K) plus the smooth displacement d(t) = Σ_{k=1..modes} a_k sin(kπt), a_k ~ N(0, σ²/k²)
     per joint (ends fixed), clipped into [−limit, limit]⁶; kept when its label (the 20-point
     check) collides.  They run beside a free path and touch an obstacle: negatives close to
-    the positives, where straight lines between random configurations rarely go."""
+    the positives, where straight lines between random configurations rarely go.
+
+    ``max_depth`` = d < inf keeps only the shallow ones: those whose deepest label sample is at most d
+    inside a sphere (clearance in [−d, 0)), paths that graze an obstacle.  inf (the default) keeps
+    every colliding one, drawing exactly as before the option existed."""
     positives = np.asarray(positives, dtype=np.float64)
     K = positives.shape[1] - 1
     t = np.arange(K + 1) / K
@@ -99,7 +104,8 @@ def perturbed_negatives(checker: ArmCollision, positives: np.ndarray, rng: np.ra
         base = positives[rng.integers(0, len(positives), 1024)]
         a = rng.normal(size=(len(base), modes, 6)) * scale[None, :, None]
         cand = np.clip(base + np.einsum("mk,pmj->pkj", basis, a), -limit, limit)
-        lab = checker.label(torch.from_numpy(cand)).numpy()
+        clr = checker.label_clearance(torch.from_numpy(cand)).numpy()
+        lab = (clr < 0) & (clr >= -max_depth)
         out.append(cand[lab])
         have += int(lab.sum())
         if have >= count:

@@ -33,7 +33,8 @@ of each scene's positives instead comes from a pool planned without the clearanc
 included), and with ``paths.clearance_fallback`` the clearance is dropped only for the queries that
 cannot keep it (``robotics.manipulator6d.paths``); with ``paths.perturbed_negatives`` = f > 0 a
 share f of the training negatives are positives bent until they collide (``robotics.manipulator6d.paths``; the
-held-out pools stay as in the paper, so ``separation`` compares across runs); with
+held-out pools stay as in the paper, so ``separation`` compares across runs), and with ``paths.graze_depth``
+= d > 0 only those whose deepest 20-point sample is at most d inside a sphere (paths that graze); with
 ``paths.mine_every`` = k > 0 the planner's own colliding plans on training-scene queries are added
 to the negatives every k epochs (``robotics.manipulator6d.mining``; 0, the default, is the paper);
 with ``scenes`` = S > 1 the run trains on S scenes, its own and S − 1 drawn as the suite draws its
@@ -176,6 +177,9 @@ class ArmPathConfig(PoolConfig):
     perturbed_negatives: float = setting(0.0, "share of the negatives replaced by positives bent until they "
                                               "collide (0: the paper)")
     perturb_sigma: float = setting(0.3, "displacement scale of those bent negatives, rad")
+    # > 0: only bent negatives that graze (deepest label sample at most this far inside a sphere)
+    graze_depth: float = setting(0.0, "with perturbed_negatives > 0: keep only bent negatives whose deepest "
+                                      "20-point sample is at most this far inside a sphere (0: any depth)")
     pool_dir: str = setting("", "cache directory for the pools (\"\": no cache); training with --scene sets OUT/pools")
     # the planner's own failures as negatives (robotics.manipulator6d.mining); 0 = off, the paper
     mine_every: int = setting(0, "every this many epochs, plan training-scene queries with the current metric and "
@@ -204,6 +208,8 @@ class ArmPathConfig(PoolConfig):
             raise ValueError("tight_positives must be in [0, 1]")
         if not 0.0 <= self.perturbed_negatives <= 1.0 or self.perturb_sigma <= 0:
             raise ValueError("perturbed_negatives must be in [0, 1] and perturb_sigma > 0")
+        if self.graze_depth < 0:
+            raise ValueError("graze_depth must be >= 0 (0: bent negatives of any depth)")
         if self.mine_every < 0:
             raise ValueError("mine_every must be >= 0 (0: no mining)")
         if self.mine_queries < 1 or self.mine_max < 1:
@@ -363,7 +369,8 @@ class Manipulator6DTask(PooledTask):
             m = round(pc.perturbed_negatives * n_neg)
             if m:  # made from the (cached) positives on every start: seeded, cheap, not cached
                 rng = np.random.default_rng([pc.pool_seed, 3] if k == 0 else [pc.pool_seed, 3, k])
-                bent = perturbed_negatives(ArmCollision(scene), pos.numpy(), rng, m, pc.perturb_sigma)
+                bent = perturbed_negatives(ArmCollision(scene), pos.numpy(), rng, m, pc.perturb_sigma,
+                                           max_depth=pc.graze_depth or math.inf)
                 neg = torch.cat([neg[:n_neg - m], torch.from_numpy(bent)])
                 info = {**info, "perturbed_negatives": m}
             self.pools.append((pos, neg, scene_grid(scene, cfg.field)))
