@@ -54,10 +54,13 @@ candidates poorly: refinement lowers some by half and others hardly, so the k ch
 candidates are all refined and the least final length wins.  On the suite's failures under the
 24-scene hinge checkpoints, refining RRTConnect's own free path under the learned metric gave a
 free path cheaper than the planner's colliding one on 4 of 6 (seed 0): those failures were the
-search's, not the metric's.  Screened starts (``refine_screen`` = s > 0, with k > 1): each of the
-k is refined on the two coarse levels only (s/2 and s segments) and only the cheapest there is
-refined in full, from its coarse path; with s = 32 the k coarse refinements see (16 + 32)/240 of
-the points of full ones.
+search's, not the metric's.  On a dev set (suite seed 1, 41 queries, two checkpoints) k = 1, 4, 8
+passed 77, 81 and 80 of 82; on the 91-query suite k = 4 passed 425 of 455 query runs against 418
+(five checkpoints), at about 3× the time (``reports/manipulator6d_refine/``).  Screened starts
+(``refine_screen`` = s > 0, with k > 1): each of the k is refined on the two coarse levels only
+(s/2 and s segments) and only the cheapest there is refined in full, from its coarse path; with
+s = 32 the k coarse refinements see (16 + 32)/240 of the points of full ones, but on the dev set
+the coarse ranking picked worse starts (78 of 82 with k = 4).
 """
 
 from __future__ import annotations
