@@ -63,7 +63,7 @@ def killed_then_rerun(out: Path, backend: str, workers: int, until) -> dict:
     if backend == "local":  # the rerun in this process (its workers are spawned anew)
         assert lorentz_main.main(sweep_args(out, backend, workers)) == 0
     else:
-        r = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)  # a hang guard: 240 s ran out under load
         assert r.returncode == 0, r.stderr[-2000:]
     return at_kill
 
