@@ -4,8 +4,7 @@
     python reports/manipulator6d_refine/failures.py [--segments 128] [--iterations 10] CKPT SUITE_DIR
 
 SUITE_DIR: a ``python -m robotics suite6d`` output (its ``rows.jsonl``) of the checkpoint CKPT.  For every
-failing query, RRTConnect's collision-free path (planned as the suite plans its baseline: same seed, 10 s,
-1 s of simplification) is refined under the learned metric exactly as the planner refines its own
+failing query, RRTConnect's collision-free path (the suite's own baseline, ``rrt_baseline``) is refined under the learned metric exactly as the planner refines its own
 candidates (``refine_geodesic``: the same segments and iterations), and its metric length and least
 clearance are set beside the planner's final path.  A free path of lower metric length than the
 planner's colliding one means the metric prices a free way cheaper and the search missed it (**search**);
@@ -29,11 +28,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from robotics.common.planning import polyline_cost, refine_geodesic  # noqa: E402
 from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
-from robotics.manipulator6d.ompl import RRTConnectPlanner  # noqa: E402
 from robotics.manipulator6d.plan import LIMIT  # noqa: E402
 from robotics.manipulator6d.reproduce import load_manipulator_field  # noqa: E402
 from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
-from robotics.manipulator6d.suite import Evaluator6D, SuiteOptions6D  # noqa: E402
+from robotics.manipulator6d.suite import Evaluator6D, SuiteOptions6D, rrt_baseline  # noqa: E402
 
 
 def classify(field, rows: list[dict], segments: int, iterations: int) -> list[dict]:
@@ -44,8 +42,7 @@ def classify(field, rows: list[dict], segments: int, iterations: int) -> list[di
             continue
         checker = ArmCollision(scene_from_dict(r["scene"]))
         metric, _ = ev.metric_of(checker.scene)
-        rrt = RRTConnectPlanner(checker, seed=(r["seed"] + 12345) % (2**31)).plan(
-            np.asarray(r["start"]), np.asarray(r["goal"]), 10.0, simplify_seconds=1.0)
+        rrt = rrt_baseline(checker, r["seed"], np.asarray(r["start"]), np.asarray(r["goal"]))
         if not rrt.solved:
             out.append({"query": f"{r['level']}#{r['index']}", "kind": "no RRTConnect path"})
             continue

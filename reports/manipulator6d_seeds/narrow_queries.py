@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
 from robotics.manipulator6d.ompl import RRTConnectPlanner  # noqa: E402
 from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
+from robotics.manipulator6d.suite import baseline_seed  # noqa: E402
 
 
 def suite_rows(path: str) -> list[list[dict]]:
@@ -68,7 +69,7 @@ def main(argv=None) -> int:
         ends = float(wide.clearance(torch.from_numpy(np.stack([start, goal]))).min())
         solved = False
         if ends >= 0:
-            res = RRTConnectPlanner(wide, seed=(row["seed"] + 12345) % (2**31)).plan(
+            res = RRTConnectPlanner(wide, seed=baseline_seed(row["seed"])).plan(
                 start, goal, 60.0, simplify_seconds=0.0, max_checks=args.checks, simplify_checks=0)
             solved = res.solved
         fails = sum(not rows[k]["pass"] for rows in runs)

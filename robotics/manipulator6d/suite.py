@@ -139,6 +139,20 @@ def make_case(level: Level, index: int, opts: SuiteOptions6D) -> Case6D:
     raise RuntimeError(f"could not draw a certified {level.name} query (seed {seed})")
 
 
+def baseline_seed(case_seed: int) -> int:
+    """The seed of a case's RRTConnect baseline, from the case's own seed."""
+    return (case_seed + 12345) % (2**31)
+
+
+def rrt_baseline(checker: ArmCollision, case_seed: int, start: np.ndarray, goal: np.ndarray,
+                 seconds: float = defaults.RRT_SECONDS):
+    """The suite's RRTConnect baseline of a case: seeded by ``baseline_seed``, ``seconds`` to plan and
+    1 s to simplify; the planner's result (``robotics.manipulator6d.ompl``)."""
+    from robotics.manipulator6d.ompl import RRTConnectPlanner
+
+    return RRTConnectPlanner(checker, seed=baseline_seed(case_seed)).plan(start, goal, seconds, simplify_seconds=1.0)
+
+
 class Evaluator6D:
     """Evaluates suite cases with one trained field; keeps the plans for the figures."""
 
@@ -164,8 +178,6 @@ class Evaluator6D:
         return lines[~lab], lines[lab]
 
     def __call__(self, case: Case6D) -> dict:
-        from robotics.manipulator6d.ompl import RRTConnectPlanner
-
         checker = ArmCollision(case.scene)
         t0 = time.perf_counter()
         metric, fmap = self.metric_of(case.scene)
@@ -203,8 +215,7 @@ class Evaluator6D:
         row["straight_length"] = float(np.linalg.norm(case.goal - case.start))
         with torch.no_grad():
             row["straight_cost"] = polyline_cost(metric, np.stack([case.start, case.goal]))
-        rrt = RRTConnectPlanner(checker, seed=(case.seed + 12345) % (2**31)).plan(
-            case.start, case.goal, self.opts.rrt_seconds, simplify_seconds=1.0)
+        rrt = rrt_baseline(checker, case.seed, case.start, case.goal, self.opts.rrt_seconds)
         row["rrt_pass"] = bool(rrt.solved and checker.dense_free(torch.from_numpy(rrt.path)))
         row["rrt_ms"] = 1e3 * rrt.solve_seconds
         row["rrt_total_ms"] = 1e3 * rrt.seconds
