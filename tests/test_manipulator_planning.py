@@ -261,6 +261,15 @@ def test_several_refined_starts_never_end_dearer_and_screening_refines_one_in_fu
     (chosen,) = refinement_starts(bumps, cands, cfg)
     assert chosen[1] is cands[int(np.argmin(coarse))][1]
     assert len(refinement_starts(bumps, cands, PlanConfig(**base, via_refine=4))) == 4
+    # refine_batched: the same four starts in one batched L-BFGS (its own line search, so near but not
+    # at the same paths), in about a quarter of the field calls
+    seen.clear()
+    plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4))
+    four_calls = len(seen)
+    seen.clear()
+    batched = plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4, refine_batched=True))
+    assert batched.refined and batched.cost == pytest.approx(four.cost, rel=1e-2)
+    assert len(seen) < 0.5 * four_calls
     for bad in (-1, 1, 32):
         with pytest.raises(ValueError, match="refine_screen"):
             PlanConfig(**base, refine_screen=bad)

@@ -457,11 +457,10 @@ def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, 
     t0 = time.perf_counter()
     lo_t = torch.as_tensor(lo, dtype=torch.float64)
     hi_t = torch.as_tensor(hi, dtype=torch.float64)
-    schedule = sorted({max(2, segments >> k) for k in range(levels)})
     initial = polyline_cost(metric, resample_polyline(points, segments + 1))
     current = np.asarray(points, dtype=np.float64)
     count = 0
-    for K in schedule:
+    for K in refinement_levels(segments, levels):
         P = torch.from_numpy(resample_polyline(current, K + 1))
         a, b = P[:1], P[-1:]
         inner = P[1:-1].clone().requires_grad_(True)
@@ -484,3 +483,50 @@ def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, 
         with torch.no_grad():
             current = full().numpy().copy()
     return Refinement(current, polyline_cost(metric, current), initial, count, time.perf_counter() - t0)
+
+
+def refinement_levels(segments: int, levels: int) -> list[int]:
+    """The coarse-to-fine segment counts segments/2^(levels−1), …, segments (at least 2)."""
+    return sorted({max(2, segments >> k) for k in range(levels)})
+
+
+def refine_geodesics(metric: Metric, paths: list[np.ndarray], lo: np.ndarray | float, hi: np.ndarray | float,
+                     segments: int = 128, iterations: int = 10, tol: float = 1e-12,
+                     levels: int = 4) -> list[Refinement]:
+    """``refine_geodesic`` (energy) of several polylines at once: the same coarse-to-fine levels and box
+    clamp, each path its own L-BFGS problem with its own memory and step length, all of them priced in one
+    field call per step (``robotics.common.lbfgs.batched_lbfgs``), so a call sees B·K midpoints where one
+    path at a time calls the field B times as often.  The line search is backtracking Armijo rather
+    than torch's strong Wolfe, so a path ends near but not exactly where ``refine_geodesic`` ends it.
+    paths: each (K_b+1, d) with its own ends; returns one Refinement per path (``seconds``: the whole
+    batch's, on each)."""
+    from robotics.common.lbfgs import batched_lbfgs
+
+    t0 = time.perf_counter()
+    lo_t = torch.as_tensor(lo, dtype=torch.float64)
+    hi_t = torch.as_tensor(hi, dtype=torch.float64)
+    initial = polyline_costs(metric, torch.from_numpy(np.stack([resample_polyline(p, segments + 1) for p in paths])))
+    current = [np.asarray(p, dtype=np.float64) for p in paths]
+    count = 0
+    for K in refinement_levels(segments, levels):
+        P = torch.from_numpy(np.stack([resample_polyline(c, K + 1) for c in current]))  # (B, K+1, d)
+        a, b, shape = P[:, :1], P[:, -1:], P[:, 1:-1].shape
+
+        def full(z: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+            inner = torch.maximum(torch.minimum(z.reshape(len(rows), *shape[1:]), hi_t), lo_t)
+            return torch.cat([a[rows], inner, b[rows]], dim=1)
+
+        def energy(z: torch.Tensor, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+            with torch.enable_grad():
+                z = z.detach().requires_grad_(True)
+                E = K * _segment_q(metric, full(z, rows)).sum(-1)
+                (grad,) = torch.autograd.grad(E.sum(), z)  # separable: row b's gradient is ∂E_b/∂z_b
+            return E.detach(), grad
+
+        res = batched_lbfgs(energy, P[:, 1:-1].reshape(len(P), -1), iterations=iterations, tol=tol)
+        count += res.evaluations
+        with torch.no_grad():
+            current = list(full(res.x, torch.arange(len(P))).numpy().copy())
+    final = polyline_costs(metric, torch.from_numpy(np.stack(current)))
+    seconds = time.perf_counter() - t0
+    return [Refinement(c, float(f), float(i), count, seconds) for c, f, i in zip(current, final, initial)]

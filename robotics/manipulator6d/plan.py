@@ -78,7 +78,7 @@ from lorentz.geometry.metric import MIN_EIGENVALUE
 
 from robotics.common.lattice import lattice_shortest_path
 from robotics.common.planning import (Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost,
-                                      polyline_costs, refine_geodesic)
+                                      polyline_costs, refine_geodesic, refine_geodesics)
 
 LIMIT = math.pi
 SEARCHES = ("via", "astar", "lattice")
@@ -118,6 +118,7 @@ class PlanConfig:
     via_seed: int = 0
     refine: bool = True
     refine_screen: int = 0  # > 0 with via_refine > 1: refine each start on 2 levels up to this many segments first
+    refine_batched: bool = False  # refine all starts at once (refine_geodesics: one field call per step for all)
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
     metric_power: int = 1  # price paths under G^p (p = 1: the learned metric itself; see ``powered_metric``)
@@ -332,12 +333,20 @@ def refinement_starts(metric, cands: list[tuple[float, np.ndarray, str]], cfg: P
     the two coarse levels (s/2, s segments) is the cheapest, starting from that coarse path (module doc)."""
     if not cfg.refine_screen or len(cands) < 2:
         return [(c0, p0, src, p0) for c0, p0, src in cands]
-    with torch.enable_grad():
-        coarse = [refine_geodesic(metric, p0, -LIMIT, LIMIT, segments=cfg.refine_screen, iterations=cfg.iterations,
-                                  levels=2) for _, p0, _ in cands]
+    coarse = refinements(metric, [p0 for _, p0, _ in cands], cfg, segments=cfg.refine_screen, levels=2)
     k = min(range(len(cands)), key=lambda i: coarse[i].cost)
     c0, p0, src = cands[k]
     return [(c0, p0, src, coarse[k].points)]
+
+
+def refinements(metric, paths: list[np.ndarray], cfg: PlanConfig, segments: int, levels: int = 4):
+    """Each path refined (``refine_geodesic``), or all at once with ``refine_batched`` (``refine_geodesics``)."""
+    if cfg.refine_batched and len(paths) > 1:
+        return refine_geodesics(metric, paths, -LIMIT, LIMIT, segments=segments, iterations=cfg.iterations,
+                                levels=levels)
+    with torch.enable_grad():
+        return [refine_geodesic(metric, p, -LIMIT, LIMIT, segments=segments, iterations=cfg.iterations, levels=levels)
+                for p in paths]
 
 
 def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
@@ -376,9 +385,8 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
     if cfg.refine:
         t1 = time.perf_counter()
         f0 = tm.seconds
-        for c0, p0, src, start_pts in refinement_starts(tm, cands, cfg):
-            with torch.enable_grad():
-                ref = refine_geodesic(tm, start_pts, -LIMIT, LIMIT, segments=cfg.segments, iterations=cfg.iterations)
+        starts = refinement_starts(tm, cands, cfg)
+        for (c0, p0, src, _), ref in zip(starts, refinements(tm, [s[3] for s in starts], cfg, cfg.segments)):
             if ref.cost < min(ref.initial_cost, c0):
                 options.append((ref.cost, ref.points, c0, p0, True, src))
         t_ref = time.perf_counter() - t1
