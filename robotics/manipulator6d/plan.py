@@ -60,7 +60,11 @@ passed 77, 81 and 80 of 82; on the 91-query suite k = 4 passed 425 of 455 query 
 (``refine_screen`` = s > 0, with k > 1): each of the k is refined on the two coarse levels only
 (s/2 and s segments) and only the cheapest there is refined in full, from its coarse path; with
 s = 32 the k coarse refinements see (16 + 32)/240 of the points of full ones, but on the dev set
-the coarse ranking picked worse starts (78 of 82 with k = 4).
+the coarse ranking picked worse starts (78 of 82 with k = 4).  Batched starts (``refine_batched``,
+with k > 1): the k refined at once by ``refine_geodesics`` (``robotics.common.lbfgs``: each path its own
+L-BFGS memory and step, all priced in one field call per step), where one path at a time calls the
+field k times as often on small batches that cost mostly fixed overhead.  The line search is
+backtracking Armijo, not torch's strong Wolfe, so the paths end near, not at, the sequential ones.
 """
 
 from __future__ import annotations
