@@ -1,10 +1,16 @@
 #!/bin/bash
-# Issue 15, plan time: the four refined starts in one batched L-BFGS (--plan refine_batched=true,
-# robotics.common.lbfgs) against one after the other, on the 91-query dev set (suite seed 1) with the
-# hinge-tight checkpoints, seeds 0 and 1, as dev91_run.sh ran them (K = 4, with and without three-leg
-# candidates).  Why: a field call on 128 points costs mostly fixed overhead (12.7 ms with gradient, 22.7 ms
-# for 512), so four starts in one call should take about half the time; the line search differs
-# (backtracking Armijo, each path its own step), so the passes may differ too.
+# Issue 15, on the 91-query dev set (suite seed 1) with the hinge-tight checkpoints, seeds 0 and 1, as dev91_run.sh
+# ran them (K = 4, with and without three-leg candidates); each suite skipped if its suite.json exists.
+#   dev91_batched_run.sh [batched|power]
+# batched: the four refined starts in one batched L-BFGS (--plan refine_batched=true, robotics.common.lbfgs)
+#   against one after the other.  Why: a field call on 128 points costs mostly fixed overhead (12.7 ms with
+#   gradient, 22.7 ms for 512), so four starts in one call should take about half the time; the line search
+#   differs (backtracking Armijo, each path its own step), so the passes may differ too.
+# power: the same batched, with three-leg candidates, planned under G² (--plan metric_power=2: the learned
+#   log-spectrum doubled, so the ratio of the cost per radian near an obstacle to that in free space is squared),
+#   against the batched k4_legs3 (174 of 182).  Why: most remaining failures graze a sphere by 0-10 mm; the learned
+#   geodesics hug the obstacles, and a steeper price near them should move the cheapest path off the surface.
+#   One value (p = 2), fixed before the run.
 cd "$(dirname "$0")/../.."
 PY="${PYTHON:-python}"
 run() {  # seed name options...
@@ -14,6 +20,12 @@ run() {  # seed name options...
   "$PY" -m robotics suite6d runs/m6d_hinge_tight24/sweep/s$s/ckpt.pt --out runs/m6d_refine_dev91/s${s}_$name \
     --suite-seed 1 --threads 1 --no-figures --quiet "$@"
 }
-B="--plan refine_batched=true"
-run 0 k4_batched --plan via_refine=4 $B & run 1 k4_batched --plan via_refine=4 $B & wait
-run 0 k4_legs3_batched --plan via_refine=4 --plan via_legs=3 $B & run 1 k4_legs3_batched --plan via_refine=4 --plan via_legs=3 $B & wait
+B="--plan via_refine=4 --plan refine_batched=true"
+L="--plan via_legs=3"
+case "${1:-batched}" in
+  batched)
+    run 0 k4_batched $B & run 1 k4_batched $B & wait
+    run 0 k4_legs3_batched $B $L & run 1 k4_legs3_batched $B $L & wait ;;
+  power)
+    run 0 k4_legs3_batched_p2 $B $L --plan metric_power=2 & run 1 k4_legs3_batched_p2 $B $L --plan metric_power=2 & wait ;;
+esac
