@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""The 6D rows of issue 15 in one figure: pass rate (mean over training seeds, 95% bootstrap interval, each seed a
+dot) against the planner's median time per query, with the targets (≥ 95% mean, ≤ 100 ms) drawn in.
+
+    python reports/manipulator6d_refine/plot_rows.py [--out reports/manipulator6d_refine/rows.png]
+
+Reads each row's suites (DIR/s<seed>/suite/suite.json, the directories of this page); a row's time is the median over its seeds of each seed's median plan_ms
+(scene encoding apart), measured with two suites sharing the two cores."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from lorentz.sweep.report import bootstrap_interval  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+ROWS = (  # (label, directory of per-seed suites)
+    ("hinge-tight, four starts", HERE / "hinge_tight_k4"),
+    ("hinge-tight, four starts + 3 legs", HERE / "hinge_tight_k4_legs3"),
+    ("grazing, four starts + 3 legs", HERE / "graze_k4_legs3"),
+    ("grazing, batched", HERE / "graze_k4_legs3_batched"),
+    ("grazing, batched, G²", HERE / "graze_k4_legs3_batched_p2"),
+    ("hinge-tight, batched, G²", HERE / "hinge_tight_k4_legs3_batched_p2"),
+)
+
+
+def row_figures(directory: Path) -> tuple[list[float], float] | None:
+    """(pass rate per seed (%), median plan ms) of a row, or None where its suites are not here."""
+    suites = sorted(directory.glob("s[0-9]*/suite/suite.json"))
+    if not suites:
+        return None
+    passes, times = [], []
+    for path in suites:
+        rows = json.loads(path.read_text())["rows"]
+        passes.append(100.0 * sum(r["pass"] for r in rows) / len(rows))
+        times.append(statistics.median(r["plan_ms"] for r in rows))
+    return passes, statistics.median(times)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default=str(HERE / "rows.png"))
+    args = ap.parse_args(argv)
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for k, (label, directory) in enumerate(ROWS):
+        got = row_figures(directory)
+        if got is None:
+            print(f"skipped (no suites): {directory}", file=sys.stderr)
+            continue
+        passes, ms = got
+        mean = statistics.fmean(passes)
+        lo, hi = bootstrap_interval(passes) or (mean, mean)
+        colour = f"C{k}"
+        ax.errorbar([ms], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color=colour, capsize=4, label=label)
+        ax.scatter([ms] * len(passes), passes, s=10, color=colour, alpha=0.4)
+    ax.axhline(95, color="k", ls="--", lw=0.8)
+    ax.axhline(98, color="k", ls=":", lw=0.8)
+    ax.axvline(100, color="k", ls="--", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("learned planner, median ms a query (scene encoding apart; two suites on two cores)")
+    ax.set_ylabel("pass rate (%), 91 queries")
+    ax.set_title("6D suite: mean over seeds with 95% interval, seeds as dots\ntargets: ≥ 95% mean (dashed), ≥ 98% best seed (dotted), ≤ 100 ms (dashed)", fontsize=10)
+    ax.legend(fontsize=8, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(args.out, dpi=120)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
