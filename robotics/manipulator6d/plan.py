@@ -64,7 +64,11 @@ the coarse ranking picked worse starts (78 of 82 with k = 4).  Batched starts (`
 with k > 1): the k refined at once by ``refine_geodesics`` (``robotics.common.lbfgs``: each path its own
 L-BFGS memory and step, all priced in one field call per step), where one path at a time calls the
 field k times as often on small batches that cost mostly fixed overhead.  The line search is
-backtracking Armijo, not torch's strong Wolfe, so the paths end near, not at, the sequential ones.
+backtracking Armijo, not torch's strong Wolfe, so the paths end near, not at, the sequential ones.  On
+the suite's 91 queries (five checkpoints, k = 4 with three-leg candidates) the plan took 0.658× the time
+(one process, interleaved), with final costs 0.997× the sequential ones (mean) and 435 against 432 of 455
+query runs passing.  Priced under G² (``metric_power`` = 2, below) with batched starts, the hinge row with
+half tight positives passes 440 of 455 (96.7%) against 425 under G (``reports/manipulator6d_refine/``).
 """
 
 from __future__ import annotations
