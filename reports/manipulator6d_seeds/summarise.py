@@ -11,7 +11,8 @@ the all-levels figures — pass rate, strong separation, median separation, init
 RRTConnect length and the planner's median time per query (scene encoding apart) — as the mean over the
 seeds with its 95% bootstrap interval of the mean (``lorentz.sweep.report.bootstrap_interval``, the
 sweep report's), and each seed's pass rate; then each variant's per-level table as the reproduction
-page shows it (``robotics.manipulator6d.paper.table``).
+page shows it (``robotics.manipulator6d.paper.table``).  NAME=DIR1+DIR2 pools the seeds of several
+directories into one variant (e.g. seeds 0-4 of one sweep and 5-9 of another).
 """
 
 from __future__ import annotations
@@ -33,21 +34,30 @@ ROW = ("Pass rate (%)", "Strong sep (≥2×, %)", "Median sep (×)", "Initial pa
        "Learned / RRTConnect length (median)", PLAN_MS)
 
 
-def lines_of(directory: Path) -> list[dict]:
-    if not (directory / "results.jsonl").exists():  # suites alone: DIR/s<seed>/suite/suite.json
-        return sorted(({"tag": p.parent.parent.name, "seed": int(p.parent.parent.name[1:]), "status": "done",
-                        "evaluation": {"suite": {"table": json.loads(p.read_text())["table"]}}}
-                       for p in directory.glob("s[0-9]*/suite/suite.json")), key=lambda ln: ln["seed"])
-    return sorted((ln for ln in read_results(directory) if ln.get("status") == "done"), key=lambda ln: ln["seed"])
+def lines_of(directories: list[Path]) -> list[dict]:
+    """The finished seeds of one variant, each with the directory ("dir") its suite lies in."""
+    out = []
+    for directory in directories:
+        if not (directory / "results.jsonl").exists():  # suites alone: DIR/s<seed>/suite/suite.json
+            lines = [{"tag": p.parent.parent.name, "seed": int(p.parent.parent.name[1:]), "status": "done",
+                      "evaluation": {"suite": {"table": json.loads(p.read_text())["table"]}}}
+                     for p in directory.glob("s[0-9]*/suite/suite.json")]
+        else:
+            lines = [ln for ln in read_results(directory) if ln.get("status") == "done"]
+        out += [{**ln, "dir": directory} for ln in lines]
+    return sorted(out, key=lambda ln: ln["seed"])
 
 
-def all_levels(lines: list[dict], label: str, directory: Path) -> dict:
+def all_levels(lines: list[dict], label: str) -> dict:
     """The All column's ``label`` per seed; the planning time (the sweep line keeps no timings of the
-    suite) as each seed's median plan_ms over its queries, from DIR/<tag>/suite/suite.json."""
+    suite) as each seed's median plan_ms over its queries, from DIR/<tag>/suite/suite.json where it exists."""
     if label == PLAN_MS:
         values = []
         for ln in lines:
-            rows = json.loads((directory / ln["tag"] / "suite" / "suite.json").read_text())["rows"]
+            path = ln["dir"] / ln["tag"] / "suite" / "suite.json"
+            if not path.exists():  # a sweep's results.jsonl copied without its suites: no timings
+                continue
+            rows = json.loads(path.read_text())["rows"]
             values.append(statistics.median(r["plan_ms"] for r in rows))
     else:
         values = [((ln["evaluation"]["suite"]["table"].get("All") or {}).get(label)) for ln in lines]
@@ -58,15 +68,15 @@ def main(args: list[str]) -> int:
     if not args or any("=" not in a for a in args):
         print(__doc__, file=sys.stderr)
         return 2
-    variants = [(a.split("=", 1)[0], Path(a.split("=", 1)[1])) for a in args]
+    variants = [(a.split("=", 1)[0], a.split("=", 1)[1]) for a in args]
     head = ["variant", "seeds", *ROW, "pass per seed"]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     detail = []
     for name, d in variants:
-        lines = lines_of(d)
+        lines = lines_of([Path(x) for x in d.split("+")])
         per_seed = ", ".join(f"s{ln['seed']} {ln['evaluation']['suite']['table']['All']['Pass rate (%)']:.1f}"
                              for ln in lines)
-        out.append("| " + " | ".join([name, str(len(lines)), *(entry_text(all_levels(lines, r, d)) for r in ROW),
+        out.append("| " + " | ".join([name, str(len(lines)), *(entry_text(all_levels(lines, r)) for r in ROW),
                                       per_seed]) + " |")
         cell = {"point": {}, "planned": [ln["seed"] for ln in lines], "lines": lines}
         (t,) = table([cell])
