@@ -32,6 +32,7 @@ ROWS = (  # (label, directory of per-seed suites)
     ("grazing, four starts + 3 legs", HERE / "graze_k4_legs3"),
     ("grazing, batched", HERE / "graze_k4_legs3_batched"),
     ("grazing, batched, G²", HERE / "graze_k4_legs3_batched_p2"),
+    ("grazing, batched, seeds 5-9", HERE / "graze_more_k4_legs3_batched"),
     ("hinge-tight, batched, G²", HERE / "hinge_tight_k4_legs3_batched_p2"),
 )
 
