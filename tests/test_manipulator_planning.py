@@ -246,7 +246,7 @@ def test_several_refined_starts_never_end_dearer_and_screening_refines_one_in_fu
     one = plan_joint_path(bumps, start, goal, PlanConfig(**base))
     seen.clear()
     four = plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4))
-    full_points = sum(seen)
+    full_points, four_calls = sum(seen), len(seen)
     assert four.cost <= one.cost + 1e-12
     seen.clear()
     screened = plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4, refine_screen=8))
@@ -263,9 +263,6 @@ def test_several_refined_starts_never_end_dearer_and_screening_refines_one_in_fu
     assert len(refinement_starts(bumps, cands, PlanConfig(**base, via_refine=4))) == 4
     # refine_batched: the same four starts in one batched L-BFGS (its own line search, so near but not
     # at the same paths), in about a quarter of the field calls
-    seen.clear()
-    plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4))
-    four_calls = len(seen)
     seen.clear()
     batched = plan_joint_path(bumps, start, goal, PlanConfig(**base, via_refine=4, refine_batched=True))
     assert batched.refined and batched.cost == pytest.approx(four.cost, rel=1e-2)
