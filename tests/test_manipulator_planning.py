@@ -209,7 +209,7 @@ def test_powered_metric_raises_the_eigenvalues_and_keeps_the_eigenvectors():
     metric = lambda x: (1 + x.square().sum(-1))[..., None, None] * G0  # noqa: E731
     x = torch.rand(5, 6, dtype=torch.float64)
     lam, V = torch.linalg.eigh(metric(x))
-    for p in (2, 3):
+    for p in (2, 3, 1.5):
         want = V @ torch.diag_embed(lam**p) @ V.transpose(-1, -2)
         assert torch.allclose(powered_metric(metric, p)(x), want, rtol=1e-9, atol=0)
     assert powered_metric(metric, 1) is metric
@@ -219,7 +219,7 @@ def test_powered_metric_raises_the_eigenvalues_and_keeps_the_eigenvectors():
     d, m = seg[1:] - seg[:-1], 0.5 * (seg[1:] + seg[:-1])
     cost = torch.einsum("ki,kij,kj->k", d, torch.linalg.matrix_power(metric(m), 2), d).sqrt().sum()
     assert math.isclose(plan.cost, float(cost), rel_tol=1e-9)
-    for bad in (0, 1.5, True):
+    for bad in (0, 0.5, float("nan"), True):
         with pytest.raises(ValueError, match="metric_power"):
             PlanConfig(metric_power=bad)
 

@@ -83,6 +83,7 @@ import torch
 
 from lorentz.geometry.cost import straight_paths
 from lorentz.geometry.metric import MIN_EIGENVALUE
+from lorentz.geometry.spd_power import spd_power
 
 from robotics.common.lattice import lattice_shortest_path
 from robotics.common.planning import (Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost,
@@ -129,7 +130,7 @@ class PlanConfig:
     refine_batched: bool = False  # refine all starts at once (refine_geodesics: one field call per step for all)
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
-    metric_power: int = 1  # price paths under G^p (p = 1: the learned metric itself; see ``powered_metric``)
+    metric_power: float = 1  # price paths under G^p (p = 1: the learned metric itself; see ``powered_metric``)
 
     @property
     def searches(self) -> tuple[str, ...]:
@@ -150,8 +151,9 @@ class PlanConfig:
             raise ValueError("heuristic must be 'floor' or 'local'")
         if self.heuristic_weight < 0:
             raise ValueError("heuristic_weight must be >= 0")
-        if not isinstance(self.metric_power, int) or isinstance(self.metric_power, bool) or self.metric_power < 1:
-            raise ValueError(f"metric_power must be an integer >= 1, not {self.metric_power!r}")
+        if (not isinstance(self.metric_power, (int, float)) or isinstance(self.metric_power, bool)
+                or not math.isfinite(self.metric_power) or self.metric_power < 1):
+            raise ValueError(f"metric_power must be a number >= 1, not {self.metric_power!r}")
         if self.refine_screen < 0 or (self.refine_screen and not 2 <= self.refine_screen < self.segments):
             raise ValueError("refine_screen must be 0 (off) or in [2, segments)")
         if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1 or self.batch < 1:
@@ -324,15 +326,18 @@ def lattice_search(tm, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig):
     return grid_points(grid, res.nodes, start, goal), res.seconds, ""
 
 
-def powered_metric(metric, p: int):
+def powered_metric(metric, p: float):
     """x (..., 6) → G(x)^p: the same eigenvectors, eigenvalues λ^p.  With G = exp(2H̃) (η = I) this
     is exp(2pH̃): the learned field with its log-spectrum stretched by p, so the ratio of the cost
     per radian across an obstacle to that in free space is raised to the power p while the cheapest
     directions stay the same.  A planner option: training and the field are unchanged.  p = 1
-    returns ``metric`` itself; the product is differentiable (refinement's ∂G/∂q)."""
+    returns ``metric`` itself; an integer p the matrix product, any other p ``spd_power`` (one
+    eigendecomposition); both are differentiable (refinement's ∂G/∂q)."""
     if p == 1:
         return metric
-    return lambda x: torch.linalg.matrix_power(metric(x), p)
+    if float(p).is_integer():
+        return lambda x: torch.linalg.matrix_power(metric(x), int(p))
+    return lambda x: spd_power(metric(x), p)
 
 
 def refinement_starts(metric, cands: list[tuple[float, np.ndarray, str]], cfg: PlanConfig):
