@@ -32,6 +32,7 @@ from typing import Any, Protocol
 import torch
 
 from lorentz.field.metric_field import MetricField
+from lorentz.train.adam import Adam
 from lorentz.train.config import setting
 from lorentz.train.loss import LOSSES
 from lorentz.geometry.cost import midpoints_and_steps, path_costs, segment_costs, separation
@@ -152,7 +153,7 @@ def batch_costs(field: MetricField, fmap: torch.Tensor, pos: torch.Tensor, neg: 
 class TrainState:
     cfg: Any
     field: MetricField
-    optimizer: torch.optim.Optimizer
+    optimizer: Adam
     epoch: int = 0  # epochs completed
     history: list[dict] = dc_field(default_factory=list)
     device: torch.device = torch.device("cpu")
@@ -169,16 +170,11 @@ class Observer:
     def on_end(self, state: TrainState) -> None: ...
 
 
-def adam(params, lr: float) -> torch.optim.Adam:
-    """The training optimizer: Adam, with torch's fused kernel where it has one for the parameters'
-    device (CPU and CUDA since torch 2.4): one kernel over every tensor instead of a loop of
-    elementwise ops per tensor: the step alone took 0.17–0.26 against 0.68–0.97 ms for btz3d's
-    56,090 weights on one core, three interleaved runs of 200 steps.  Elsewhere the default."""
-    params = list(params)
-    try:
-        return torch.optim.Adam(params, lr=lr, fused=True)
-    except RuntimeError:  # a device (or dtype) without the fused kernel
-        return torch.optim.Adam(params, lr=lr)
+def adam(params, lr: float) -> Adam:
+    """The training optimizer: Adam with torch's fused kernel where the device has one
+    (``lorentz.train.adam``: torch.optim.Adam's arithmetic and state layout, without its import of
+    torch._dynamo)."""
+    return Adam(params, lr)
 
 
 def new_state(cfg: Any, field: MetricField, device: torch.device) -> TrainState:
