@@ -9,6 +9,8 @@ Phases, each a fresh process as a user runs it (one torch thread):
                  checkpoints + start-up)
   train          ``python -m lorentz train REGIME`` as the README runs it (+ Rerun recording + report.html)
   validator      ``python -m analysis.horizon OUT/ckpt.pt --html OUT/analysis.html``
+  import torch   ``python -c "import torch"``: the start-up each of the job's two processes pays before
+                 its own work (the median of three)
 The job is ``train`` + ``validator``; the target (issue 14) is ≤ 40 s and ≤ 1.5× the pure steps.
 Where the rest of the time goes: each training run's wall time less its own steps (Σ step_seconds
 of its checkpoint) is its overhead; the bare run's is evaluation, checkpoints and start-up, the
@@ -87,6 +89,7 @@ def main() -> None:
         if not args.train_only:
             rows["validator"] = timed([py, "-m", "analysis.horizon", str(full / "ckpt.pt"), "--html",
                                        str(full / "analysis.html")])
+            rows["import torch (one process)"] = sorted(timed([py, "-c", "import torch"]) for _ in range(3))[1]
         steps = step_seconds(full / "ckpt.pt")
         bare_steps = None if args.train_only else step_seconds(bare / "ckpt.pt")
     base = rows["pure steps"]

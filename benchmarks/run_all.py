@@ -66,7 +66,12 @@ def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | str | 
                 ("  of which evaluation, checkpoints, start-up",
                  f"{r['breakdown']['evaluation, checkpoints, start-up']:.1f} s", "", "", None),
                 ("  of which recording + report.html", f"{r['breakdown']['recording + report.html']:.1f} s", "", "", None),
-                ("  validator (--html)", f"{s['validator']:.1f} s", f"{s['validator'] / s['pure steps']:.2f}×", "", None)]
+                ("  validator (--html)", f"{s['validator']:.1f} s", f"{s['validator'] / s['pure steps']:.2f}×", "", None)] + (
+                [("  floor: the pure steps + `import torch` in each of the two processes",
+                  f"{s['pure steps'] + 2 * s['import torch (one process)']:.1f} s",
+                  f"{(s['pure steps'] + 2 * s['import torch (one process)']) / s['pure steps']:.2f}× "
+                  f"(`import torch` {s['import torch (one process)']:.2f} s)", "", None)]
+                if "import torch (one process)" in s else [])
     if name == "4d":
         s = r["seconds"]
         return [("schwarzschild4d, 400 epochs (recording, report)", f"{s['train']:.1f} s",
