@@ -34,6 +34,7 @@ ROWS = (  # (label, directory of per-seed suites)
     ("grazing, batched, G²", HERE / "graze_k4_legs3_batched_p2"),
     ("grazing, batched, seeds 5-9", HERE / "graze_more_k4_legs3_batched"),
     ("hinge-tight, batched, G²", HERE / "hinge_tight_k4_legs3_batched_p2"),
+    ("hinge-tight, batched, G², seeds 5-9", HERE / "hinge_tight_more_k4_legs3_batched_p2"),
     ("hinge, batched, G²", HERE / "hinge_k4_legs3_batched_p2"),
     ("hinge-tight, one start, G²", HERE / "hinge_tight_p2"),
 )
