@@ -4,7 +4,7 @@ Each step is ``torch.optim.adam.adam``, the function ``torch.optim.Adam.step`` c
 fused kernel where the parameters' device has one (CPU and CUDA since torch 2.4: one kernel over
 every tensor; the step alone took 0.17–0.26 against 0.68–0.97 ms for btz3d's 56,090 weights on one
 core, three interleaved runs of 200 steps), so the parameters follow ``torch.optim.Adam(fused=True)``
-bit for bit (``tests/test_train.py``).  Why not that class itself: its ``__init__``, ``zero_grad``,
+bit for bit (``tests/test_adam.py``).  Why not that class itself: its ``__init__``, ``zero_grad``,
 ``state_dict`` and ``load_state_dict`` are wrapped in ``torch._disable_dynamo``, which imports
 ``torch._dynamo`` on the first call — 1.3–1.8 s of every training start on this machine, more than
 evaluation and checkpoints of a 400-epoch btz3d run together (``benchmarks/bench_main_job.py``).
