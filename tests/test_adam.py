@@ -77,6 +77,12 @@ def test_refuses_a_state_that_does_not_fit():
     sd["state"][0] = {**sd["state"][0], "exp_avg": torch.zeros(2, 2)}
     with pytest.raises(ValueError, match="shape"):
         Adam(_net(0).parameters(), 1e-2).load_state_dict(sd)
+    with pytest.raises(ValueError, match="one parameter group"):
+        Adam(_net(0).parameters(), 1e-2).load_state_dict("not a state")
+    partial = b.state_dict()
+    partial["state"][1] = {"step": partial["state"][1]["step"]}
+    with pytest.raises(ValueError, match="lacks"):
+        Adam(_net(0).parameters(), 1e-2).load_state_dict(partial)
     with pytest.raises(ValueError, match="learning rate"):
         Adam(_net(0).parameters(), 0.0)
 

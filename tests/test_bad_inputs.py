@@ -336,6 +336,21 @@ def test_nan_weights_and_mistyped_fields_are_refused(capsys, tiny_run, tmp_path)
     assert "wrong type" in refused(capsys, "horizon", [str(tmp_path / "epoch.pt")])
 
 
+def test_an_optimizer_state_that_does_not_fit_is_refused_on_resume(capsys, tiny_run, tmp_path):
+    """A consistent file (its digest recomputed) whose Adam moments have the wrong shape: one line on --resume."""
+    from lorentz.train.checkpoint import tensor_digest
+
+    data = torch.load(tiny_run / "ckpt.pt", weights_only=True)
+    opt = data["optimizer"]
+    state = {**opt["state"], 0: {**opt["state"][0], "exp_avg": torch.zeros(3, 1)}}
+    bad = {**data, "optimizer": {**opt, "state": state}}
+    bad["digest"] = tensor_digest({"model": bad["model"], "optimizer": bad["optimizer"]})
+    torch.save(bad, tmp_path / "ckpt.pt")
+    line = refused(capsys, "lorentz", ["train", "btz3d", "--out", str(tmp_path), "--resume", "--quiet"]
+                   + [a for s in FAST for a in ("--set", s)])
+    assert "optimizer state does not fit" in line and "shape" in line
+
+
 def test_deeply_nested_scene_json_is_refused(capsys, tmp_path):
     scene = tmp_path / "scene.json"
     scene.write_text("[" * 100_000 + "]" * 100_000)

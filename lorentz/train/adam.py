@@ -88,8 +88,8 @@ class Adam:
     def load_state_dict(self, sd: dict[str, Any]) -> None:
         """Moments and steps from a ``state_dict`` of this class or of ``torch.optim.Adam``; the saved
         learning rate replaces the current one, as torch's does.  ValueError where it does not fit."""
-        groups = sd.get("param_groups")
-        if not isinstance(groups, list) or len(groups) != 1:
+        groups = sd.get("param_groups") if isinstance(sd, dict) else None
+        if not isinstance(groups, list) or len(groups) != 1 or not isinstance(groups[0], dict):
             raise ValueError("the optimizer state must hold one parameter group")
         idx = list(groups[0].get("params", []))
         if idx != list(range(len(self.params))):
@@ -99,6 +99,9 @@ class Adam:
                              "weight decay or maximize)")
         state = {}
         for i, s in sd.get("state", {}).items():
+            if not (isinstance(s, dict) and all(isinstance(s.get(k), torch.Tensor) or (k == "step" and k in s)
+                                                for k in ("step", "exp_avg", "exp_avg_sq"))):
+                raise ValueError(f"the optimizer state of parameter {i} lacks step, exp_avg or exp_avg_sq")
             p = self.params[int(i)]
             if tuple(s["exp_avg"].shape) != tuple(p.shape) or tuple(s["exp_avg_sq"].shape) != tuple(p.shape):
                 raise ValueError(f"the optimizer state of parameter {i} has shape {tuple(s['exp_avg'].shape)}, "

@@ -171,7 +171,10 @@ def resume_state(path: str | os.PathLike, device: torch.device, cfg: Any | None 
     cfg = ckpt_cfg if cfg is None else cfg
     state = new_state(cfg, field, device)
     if "optimizer" in data:
-        state.optimizer.load_state_dict(data["optimizer"])
+        try:
+            state.optimizer.load_state_dict(data["optimizer"])
+        except (ValueError, KeyError, IndexError) as e:
+            raise CheckpointError(f"{path}: its optimizer state does not fit the field ({e})") from None
     state.epoch = int(data["epoch"])
     state.history = list(data["history"])
     if data.get("task") is not None:
