@@ -18,6 +18,8 @@ products; this is for the powers between.
 
 from __future__ import annotations
 
+import math
+
 import torch
 
 from lorentz.geometry.symexp import exp_divided_differences
@@ -51,6 +53,6 @@ def spd_power(G: torch.Tensor, p: float) -> torch.Tensor:
     if G.shape[-1] != G.shape[-2]:
         raise ValueError(f"G must be square, got shape {tuple(G.shape)}")
     p = float(p)
-    if not torch.isfinite(torch.tensor(p)):
+    if not math.isfinite(p):
         raise ValueError(f"the power must be finite, not {p}")
     return _SPDPower.apply(G, p)

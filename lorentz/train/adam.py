@@ -35,7 +35,7 @@ class Adam:
     """Adam (β = (0.9, 0.999), ε = 1e-8, no weight decay) over ``params`` at learning rate ``lr``."""
 
     def __init__(self, params, lr: float):
-        self.params = [p for p in params]
+        self.params = list(params)
         if not self.params:
             raise ValueError("the optimizer got no parameters")
         if not lr > 0:
@@ -47,10 +47,6 @@ class Adam:
                       "fused": True if self.fused else None, "decoupled_weight_decay": False}
         self.state: dict[int, dict[str, torch.Tensor]] = {}
 
-    @property
-    def lr(self) -> float:
-        return self.group["lr"]
-
     def zero_grad(self, set_to_none: bool = True) -> None:
         for p in self.params:
             if set_to_none:
@@ -58,10 +54,15 @@ class Adam:
             elif p.grad is not None:
                 p.grad.zero_()
 
+    def _step_count(self, value, p: torch.Tensor) -> torch.Tensor:
+        """A parameter's step count as torch.optim.Adam keeps it: float32 on the parameter's device
+        with the fused kernel, the default dtype on the CPU otherwise."""
+        dtype = torch.float32 if self.fused else torch.get_default_dtype()
+        return torch.as_tensor(value, dtype=dtype).to(p.device if self.fused else "cpu").clone()
+
     def _state(self, i: int, p: torch.Tensor) -> dict[str, torch.Tensor]:
         if i not in self.state:  # as torch.optim.Adam creates it at a parameter's first step
-            step_dtype = torch.float32 if self.fused else torch.get_default_dtype()
-            self.state[i] = {"step": torch.zeros((), dtype=step_dtype, device=p.device if self.fused else "cpu"),
+            self.state[i] = {"step": self._step_count(0.0, p),
                              "exp_avg": torch.zeros_like(p, memory_format=torch.preserve_format),
                              "exp_avg_sq": torch.zeros_like(p, memory_format=torch.preserve_format)}
         return self.state[i]
@@ -99,16 +100,14 @@ class Adam:
                              "weight decay or maximize)")
         state = {}
         for i, s in sd.get("state", {}).items():
-            if not (isinstance(s, dict) and all(isinstance(s.get(k), torch.Tensor) or (k == "step" and k in s)
-                                                for k in ("step", "exp_avg", "exp_avg_sq"))):
+            if not (isinstance(s, dict) and "step" in s and isinstance(s.get("exp_avg"), torch.Tensor)
+                    and isinstance(s.get("exp_avg_sq"), torch.Tensor)):
                 raise ValueError(f"the optimizer state of parameter {i} lacks step, exp_avg or exp_avg_sq")
             p = self.params[int(i)]
             if tuple(s["exp_avg"].shape) != tuple(p.shape) or tuple(s["exp_avg_sq"].shape) != tuple(p.shape):
                 raise ValueError(f"the optimizer state of parameter {i} has shape {tuple(s['exp_avg'].shape)}, "
                                  f"the parameter {tuple(p.shape)}")
-            step = s["step"]
-            step = torch.as_tensor(step, dtype=torch.float32 if self.fused else torch.get_default_dtype())
-            state[int(i)] = {"step": step.to(p.device if self.fused else "cpu").clone(),
+            state[int(i)] = {"step": self._step_count(s["step"], p),
                              "exp_avg": s["exp_avg"].to(device=p.device, dtype=p.dtype).clone(),
                              "exp_avg_sq": s["exp_avg_sq"].to(device=p.device, dtype=p.dtype).clone()}
         self.state = state
