@@ -23,9 +23,7 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import torch
@@ -39,15 +37,7 @@ from lorentz.geometry.symexp import cartan_exp  # noqa: E402
 from lorentz.train.config import apply_overrides  # noqa: E402
 from lorentz.train.files import CheckpointError  # noqa: E402
 
-
-def median_ms(fn, repeats: int) -> float:
-    fn()
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * statistics.median(times)
+from bench_conv import median_ms  # noqa: E402  (this directory: the median of timed runs after warm-up)
 
 
 def load_field(ckpt: str | None, readout: str):
