@@ -5,7 +5,8 @@ dot) against the planner's median time per query, with the targets (≥ 95% mean
     python reports/manipulator6d_refine/plot_rows.py [--out reports/manipulator6d_refine/rows.png]
 
 Reads each row's suites (DIR/s<seed>/suite/suite.json, the directories of this page); a row's time is the median over its seeds of each seed's median plan_ms
-(scene encoding apart), measured with two suites sharing the two cores."""
+(scene encoding apart), measured with two suites sharing the two cores; the last three rows ran on a faster machine,
+two of them beside other jobs, so their times compare with no other row's."""
 
 from __future__ import annotations
 
@@ -37,6 +38,9 @@ ROWS = (  # (label, directory of per-seed suites)
     ("hinge-tight, batched, G², seeds 5-9", HERE / "hinge_tight_more_k4_legs3_batched_p2"),
     ("hinge, batched, G²", HERE / "hinge_k4_legs3_batched_p2"),
     ("hinge-tight, one start, G²", HERE / "hinge_tight_p2"),
+    ("hinge-tight, 48 scenes, batched, G² (faster machine)", HERE / "hinge_tight48_k4_legs3_batched_p2"),
+    ("hinge-tight, 48³ voxels, batched, G² (faster machine, loaded)", HERE / "hinge_tight_voxels48_k4_legs3_batched_p2"),
+    ("hinge-tight, pull-back, batched, G² (faster machine, loaded)", HERE / "hinge_tight_pullback_k4_legs3_batched_p2"),
 )
 
 
