@@ -61,7 +61,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(HERE / "rows.png"))
     args = ap.parse_args(argv)
-    fig, ax = plt.subplots(figsize=(8, 5))
+    fig, ax = plt.subplots(figsize=(11, 5))
     for k, (label, directory) in enumerate(ROWS):
         got = row_figures(directory)
         if got is None:
@@ -70,7 +70,7 @@ def main(argv=None) -> int:
         passes, ms = got
         mean = statistics.fmean(passes)
         lo, hi = bootstrap_interval(passes) or (mean, mean)
-        colour = f"C{k}"
+        colour = plt.cm.tab20(k % 20)
         ax.errorbar([ms], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color=colour, capsize=4, label=label)
         ax.scatter([ms] * len(passes), passes, s=10, color=colour, alpha=0.4)
     ax.axhline(95, color="k", ls="--", lw=0.8)
@@ -80,7 +80,7 @@ def main(argv=None) -> int:
     ax.set_xlabel("learned planner, median ms a query (scene encoding apart; two suites on two cores)")
     ax.set_ylabel("pass rate (%), 91 queries")
     ax.set_title("6D suite: mean over seeds with 95% interval, seeds as dots\ntargets: ≥ 95% mean (dashed), ≥ 98% best seed (dotted), ≤ 100 ms (dashed)", fontsize=10)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(args.out, dpi=120)
     print(f"wrote {args.out}")
