@@ -31,7 +31,7 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lorentz.field.encoders import multilinear_interpolate  # noqa: E402
-from lorentz.geometry.basis import assemble, positive_trace  # noqa: E402
+from lorentz.geometry.basis import assemble  # noqa: E402
 from lorentz.geometry.metric import assemble_metric  # noqa: E402
 from lorentz.geometry.symexp import cartan_exp  # noqa: E402
 from lorentz.train.config import apply_overrides  # noqa: E402
@@ -75,8 +75,7 @@ def parts(field, fmap: torch.Tensor, x: torch.Tensor, repeats: int) -> list[tupl
     with torch.no_grad():
         pts = arm_points(x, ro.links).to(fmap.dtype)
         feats = ro(fmap, x)
-        raw = field.head(feats)
-        H = assemble(positive_trace(raw.to(torch.float64)), field.cfg.n)
+        H = assemble(field.coefficients(x, fmap), field.cfg.n)
         L = field.cfg.clamp.scale(field.spatial_radius(x))
         E, mu, _ = cartan_exp(H, L)
         return [
@@ -99,7 +98,7 @@ def with_gradient(field, fmap: torch.Tensor, x0: torch.Tensor, repeats: int) -> 
     def step():
         x = x0.clone().requires_grad_(True)
         G = torch.linalg.matrix_power(field(x, fmap), 2)
-        (g,) = torch.autograd.grad(torch.einsum("bi,bij,bj->b", d, G, d).sum(), x)
+        torch.autograd.grad(torch.einsum("bi,bij,bj->b", d, G, d).sum(), x)
 
     return median_ms(step, repeats)
 
@@ -126,10 +125,10 @@ def main() -> int:
 
     grid = scene_grid(run_scene(cfg), cfg.field)
     with torch.no_grad():
-        t_enc = median_ms(lambda: field.encode(grid), args.repeats)
         fmap = field.encode(grid)
+        t_enc = median_ms(lambda: field.encode(grid), args.repeats)
     gen = torch.Generator().manual_seed(0)
-    print(f"6D field, readout {cfg.field.readout} ({len([1 for _, f in field.readout.links for _ in f])} points), "
+    print(f"6D field, readout {cfg.field.readout} ({sum(len(f) for _, f in field.readout.links)} points), "
           f"torch {torch.__version__}, 1 thread, median of {args.repeats}; scene encoding {t_enc:.1f} ms (once a scene)")
     for label, B in (("pricing", args.pricing), ("refinement batch", args.refine)):
         x = (torch.rand(B, 6, generator=gen, dtype=torch.float64) * 2 - 1) * math.pi
