@@ -82,13 +82,18 @@ class DHArm:
         8,208 in float64 (``benchmarks/bench_kinematics.py``), but 1.6× slower on one configuration
         (0.51 against 0.31 ms: more, smaller ops), so collision checks, which RRTConnect calls one
         state at a time, keep ``origins``."""
+        return self._chain(q)[0]
+
+    def _chain(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(origins (..., dof+1, 3), z axes (..., dof+1, 3)) of frames 0 … dof, by the recursion of
+        ``chain_origins``."""
         if q.shape[-1] != self.dof:
             raise ValueError(f"configurations must have {self.dof} joint angles, got shape {tuple(q.shape)}")
         c, s = torch.cos(q).unsqueeze(-1), torch.sin(q).unsqueeze(-1)  # (..., dof, 1)
         e = torch.eye(3, dtype=q.dtype, device=q.device).expand(*q.shape[:-1], 3, 3)
         x, y, z = e[..., 0, :], e[..., 1, :], e[..., 2, :]
         p = torch.zeros_like(x)
-        out = [p]
+        out, axes = [p], [z]
         for i, (d, a, alpha) in enumerate(zip(self.d, self.a, self.alpha)):
             ca, sa = math.cos(alpha), math.sin(alpha)
             ci, si = c[..., i, :], s[..., i, :]
@@ -96,7 +101,8 @@ class DHArm:
             p = p + d * z + a * u if a else p + d * z
             x, y, z = u, ca * w + sa * z, ca * z - sa * w
             out.append(p)
-        return torch.stack(out, dim=-2)
+            axes.append(z)
+        return torch.stack(out, dim=-2), torch.stack(axes, dim=-2)
 
     def chain_origins_numpy(self, q: np.ndarray) -> np.ndarray:
         """The frame origins of ``origins`` in numpy: q (..., dof) float64 → (..., dof+1, 3), equal
@@ -127,19 +133,33 @@ class DHArm:
     def origin_jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(origins (..., dof+1, 3), ∂o_m/∂q_i (..., dof+1, 3, dof)) for revolute joints: joint i
         turns frames i … dof about the axis z_{i−1} through o_{i−1}, so ∂o_m/∂q_i = z_{i−1} × (o_m − o_{i−1})
-        for i ≤ m and 0 otherwise (i, m counted from 1 and 0)."""
-        T = self.transforms(q)
-        o, z = T[..., :3, 3], T[..., :3, 2]  # origins and z axes of frames 0 … dof
+        for i ≤ m and 0 otherwise (i, m counted from 1 and 0).  The frames by the recursion of
+        ``chain_origins`` and the cross product written out (about 5× faster than the 4×4 products
+        and ``linalg.cross`` on the planner's batches of 20,000)."""
+        o, z = self._chain(q)  # origins and z axes of frames 0 … dof
         n = self.dof
         lever = o.unsqueeze(-2) - o[..., :n, :].unsqueeze(-3)  # (..., m, i, 3): o_m − o_{i−1}
-        d = torch.linalg.cross(z[..., :n, :].unsqueeze(-3).expand_as(lever), lever)  # (..., m, i, 3)
+        zi = z[..., :n, :].unsqueeze(-3)  # (..., 1, i, 3)
+        d = torch.stack([zi[..., 1] * lever[..., 2] - zi[..., 2] * lever[..., 1],
+                         zi[..., 2] * lever[..., 0] - zi[..., 0] * lever[..., 2],
+                         zi[..., 0] * lever[..., 1] - zi[..., 1] * lever[..., 0]], dim=-2)  # (..., m, 3, i)
         moves = torch.arange(n + 1, device=q.device)[:, None] > torch.arange(n, device=q.device)[None, :]
-        return o, (d * moves[..., None].to(d.dtype)).transpose(-1, -2)
+        return o, d * moves[:, None, :].to(d.dtype)
 
     def in_limits(self, q: torch.Tensor) -> torch.Tensor:
         """(...) bool: every joint inside [lo, hi]."""
         lo, hi = self.limits
         return ((q >= lo) & (q <= hi)).all(dim=-1)
+
+    def reach_box(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """(lo, hi): a box that holds every point of every link for every q.  Each joint moves the
+        origin by p' − p = d z + a x' with z ⊥ x', so |o_m − o_k| ≤ Σ_{i=k+1}^{m} √(a_i² + d_i²); the
+        links are segments between origins, so the ball of that radius about the last fixed
+        origin (o_1 = (0, 0, d_1) when a_1 = 0, else the base) holds them all: the box is its cube."""
+        k = self.fixed_link_count()
+        centre = (0.0, 0.0, self.d[0] if k else 0.0)
+        radius = sum(math.hypot(a, d) for a, d in zip(self.a[k:], self.d[k:]))
+        return tuple(c - radius for c in centre), tuple(c + radius for c in centre)
 
     def fixed_link_count(self) -> int:
         """Number of leading links whose end points do not depend on q.  Link k runs from

@@ -131,6 +131,10 @@ class PlanConfig:
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
     metric_power: float = 1  # price paths under G^p (p = 1: the learned metric itself; see ``powered_metric``)
+    # > 0: plan on the pull-back's workspace metric tabulated once per scene, this many nodes per axis over
+    # the voxel box and table_spacing (m) over the arm's reach (``robotics.manipulator6d.encoding``)
+    table_nodes: int = 0
+    table_spacing: float = 0.05
 
     @property
     def searches(self) -> tuple[str, ...]:
@@ -154,6 +158,8 @@ class PlanConfig:
         if (not isinstance(self.metric_power, (int, float)) or isinstance(self.metric_power, bool)
                 or not math.isfinite(self.metric_power) or self.metric_power < 1):
             raise ValueError(f"metric_power must be a number >= 1, not {self.metric_power!r}")
+        if self.table_nodes < 0 or self.table_nodes == 1 or not self.table_spacing > 0:
+            raise ValueError("table_nodes must be 0 (the field itself) or >= 2, table_spacing > 0")
         if self.refine_screen < 0 or (self.refine_screen and not 2 <= self.refine_screen < self.segments):
             raise ValueError("refine_screen must be 0 (off) or in [2, segments)")
         if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1 or self.batch < 1:

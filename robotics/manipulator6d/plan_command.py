@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 
 SEARCH_HELP = ("initial paths: via (via-point candidates), astar (lazy grid A*), lattice (whole grid "
                "tabulated, exact shortest path), or several joined by '+', e.g. lattice+via (default via)")
@@ -67,6 +68,7 @@ def plan6d(args) -> int:
     from robotics.common.suite_report import load_regime_field
     from robotics.manipulator6d.collision import ArmCollision, joint_path_length
     from robotics.manipulator6d.plan import plan_joint_path
+    from robotics.manipulator6d.encoding import scene_metric
     from robotics.manipulator6d.scene import resolve_scene, scene_grid
 
     start, goal = joints(args.start, "--start"), joints(args.goal, "--goal")
@@ -77,11 +79,12 @@ def plan6d(args) -> int:
             raise ValueError(f"{what} configuration collides with the scene (clearance "
                              f"{float(checker.clearance(torch.from_numpy(q))):.4g})")
     field, cfg, _ = load_regime_field(args.ckpt, "manipulator6d")
+    plan_cfg = plan_config(args, nodes=args.nodes, neighbours=args.neighbours, refine=not args.no_refine)
+    t0 = time.perf_counter()
+    metric, _ = scene_metric(field, scene_grid(scene, cfg.field), plan_cfg)
+    encode_seconds = time.perf_counter() - t0
     with torch.no_grad():
-        fmap = field.encode(scene_grid(scene, cfg.field))
-        plan = plan_joint_path(lambda x: field(x, fmap), start, goal,
-                               plan_config(args, nodes=args.nodes, neighbours=args.neighbours,
-                                           refine=not args.no_refine))
+        plan = plan_joint_path(metric, start, goal, plan_cfg)
     if plan.points is None:
         raise ValueError(f"no joint path found ({plan.reason})")
     path = torch.from_numpy(plan.points)
@@ -90,7 +93,7 @@ def plan6d(args) -> int:
     out = {"start": start.tolist(), "goal": goal.tolist(), "path": plan.points.tolist(), "cost": plan.cost,
            "astar_cost": plan.astar_cost, "refined": plan.refined, "source": plan.source,
            "length": joint_path_length(path), "clearance": clearance, "expanded": plan.expanded,
-           "collision_free": bool(free), "seconds": plan.seconds}
+           "collision_free": bool(free), "seconds": plan.seconds, "encode_seconds": encode_seconds}
     if args.json:
         from lorentz.train.files import strict_json
 
@@ -101,7 +104,8 @@ def plan6d(args) -> int:
           f"refined {plan.refined}")
     print(f"check      {'collision-free' if free else 'COLLIDES'} (dense, joint steps <= 0.01 rad, after planning), "
           f"least clearance {clearance:.4g}")
-    print("time       " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.seconds.items()))
+    print("time       " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.seconds.items())
+          + f"; the scene's encoding {encode_seconds:.2f} s apart")
     for q in plan.points:
         print(",".join(f"{v:.5f}" for v in q))
     return 0

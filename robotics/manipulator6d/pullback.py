@@ -14,6 +14,12 @@ part of the workspace; g depends only on the local scene around p, which is what
 scenes never seen.  G ⪰ ε·I (each term is positive semidefinite) keeps it a metric where the
 Jacobians lose rank.
 
+Tabulated (``PullbackField.tabulated``, a planner option): g depends only on the workspace point
+and the scene, so for planning it can be tabulated once per scene (``lorentz.field.tabulated``: a
+fine table over the voxel box, where the obstacles are, and a coarser one over the arm's reach)
+and read by trilinear interpolation of its components, which keeps it positive-definite; the
+planner's field call is then the kinematics, 8 reads a point and the products J_kᵀ g J_k.
+
 Shapes: q (..., 6) → G (..., 6, 6) float64; the network (CNN, MLP) runs in ``network_dtype``, the
 assembly in float64.  J is the closed form of the revolute chain (z_{i−1} × (p − o_{i−1}), tested
 against forward-mode products of the kinematics), so G is
@@ -29,6 +35,7 @@ import torch.nn as nn
 
 from lorentz.field.encoders import FourierEncoding, GridCNN, mlp, multilinear_interpolate
 from lorentz.field.metric_field import DTYPES, FieldConfig
+from lorentz.field.tabulated import TableStack, TabulatedMetric
 from lorentz.geometry.basis import assemble, positive_trace, sym_dim
 from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
 from lorentz.geometry.signature import from_name
@@ -64,17 +71,18 @@ class PullbackReadout(nn.Module):
 class PullbackField(nn.Module):
     """G(q) = Σ_k J_kᵀ g(p_k) J_k + ε·I of a workspace metric field g (module docstring)."""
 
-    def __init__(self, cfg: FieldConfig, scene: torch.Tensor, points, point_jacobians=None):
+    def __init__(self, cfg: FieldConfig, scene: torch.Tensor, points, point_jacobians=None, reach=None):
         """points: q (..., 6) → readout points (..., P, 3), differentiable (the arm's kinematics);
         point_jacobians: q (B, 6) → (points (B, P, 3), ∂p/∂q (B, P, 3, 6)) in closed form, or None
-        for forward-mode products of ``points``."""
+        for forward-mode products of ``points``; reach: (lo, hi), a box holding every readout point
+        of every configuration (what ``tabulated`` covers), or None."""
         super().__init__()
         if cfg.signature != "riemannian":
             raise ValueError("a pull-back metric is Riemannian")
         self.cfg = cfg
         self.sig = from_name(cfg.signature, cfg.n)
         self.workspace_sig = from_name("riemannian", WORKSPACE_DIM)
-        self.points, self.point_jacobians = points, point_jacobians
+        self.points, self.point_jacobians, self.reach = points, point_jacobians, reach
         ndt = DTYPES[cfg.network_dtype]
         self.encoder = GridCNN(WORKSPACE_DIM, cfg.grid_channels, cfg.cnn_hidden, cfg.feature_dim, cfg.cnn_layers).to(ndt)
         self.readout = PullbackReadout(cfg).to(ndt)
@@ -118,8 +126,7 @@ class PullbackField(nn.Module):
         q = x.reshape(-1, self.cfg.n).to(torch.float64)
         p, J = self.jacobians(q)
         g = self.workspace_metric(p, fmap)
-        G = torch.einsum("bkia,bkij,bkjc->bac", J, g, J)
-        G = G + MIN_EIGENVALUE * torch.eye(self.cfg.n, dtype=G.dtype, device=G.device)
+        G = pullback_metric(J, g)
         P = p.shape[-2]
         return PullbackSample(G.reshape(*batch, self.cfg.n, self.cfg.n), g.reshape(*batch, P, 3, 3),
                               J.reshape(*batch, P, 3, self.cfg.n), p.reshape(*batch, P, 3))
@@ -127,3 +134,46 @@ class PullbackField(nn.Module):
     def forward(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> torch.Tensor:
         """G(x): (..., 6, 6) float64."""
         return self.evaluate(x, fmap).G
+
+    def tabulated(self, fmap: torch.Tensor, nodes: int, outer_spacing: float) -> "TabulatedPullback":
+        """The pull-back of g tabulated for one scene's feature map: ``nodes`` per axis over the voxel
+        box and a spacing of ``outer_spacing`` (m) over ``reach`` (module doc)."""
+        if self.reach is None:
+            raise ValueError("tabulating the pull-back needs the field's reach (a box holding every readout point)")
+        if nodes < 2 or not outer_spacing > 0:
+            raise ValueError(f"a table needs nodes >= 2 and a spacing > 0, not {nodes} and {outer_spacing}")
+        lo, hi = torch.tensor(self.reach[0], dtype=torch.float64), torch.tensor(self.reach[1], dtype=torch.float64)
+        outer = [int(torch.ceil((b - a) / outer_spacing)) + 1 for a, b in zip(lo, hi)]
+        box = self.cfg.box
+
+        def g(p: torch.Tensor) -> torch.Tensor:
+            return self.workspace_metric(p, fmap)
+
+        with torch.no_grad():
+            fine = TabulatedMetric.of(g, [box[0]] * WORKSPACE_DIM, [box[1]] * WORKSPACE_DIM, [nodes] * WORKSPACE_DIM,
+                                      dtype=self.network_dtype)
+            coarse = TabulatedMetric.of(g, lo, hi, outer, dtype=self.network_dtype)
+        return TabulatedPullback(self, TableStack([fine, coarse]))
+
+
+def pullback_metric(J: torch.Tensor, g: torch.Tensor) -> torch.Tensor:
+    """G = Σ_k J_kᵀ g_k J_k + ε·I: (B, n, n) of J (B, P, 3, n) and g (B, P, 3, 3); the sum over the
+    points and axes as one product (B, n, 3P) @ (B, 3P, n) of J and g J (2× faster than one einsum)."""
+    B, n = J.shape[0], J.shape[-1]
+    G = J.reshape(B, -1, n).mT @ (g @ J).reshape(B, -1, n)
+    return G + MIN_EIGENVALUE * torch.eye(J.shape[-1], dtype=G.dtype, device=G.device)
+
+
+class TabulatedPullback:
+    """q (..., n) → G (..., n, n) float64: the pull-back of a tabulated workspace metric (a
+    ``TableStack``) through the field's readout points; differentiable in q."""
+
+    def __init__(self, field: PullbackField, table: TableStack):
+        self.field, self.table = field, table
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        n = self.field.cfg.n
+        if x.shape[-1] != n:
+            raise ValueError(f"points must have {n} coordinates, got shape {tuple(x.shape)}")
+        p, J = self.field.jacobians(x.reshape(-1, n).to(torch.float64))
+        return pullback_metric(J, self.table(p)).reshape(*x.shape[:-1], n, n)

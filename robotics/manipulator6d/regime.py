@@ -102,9 +102,10 @@ def arm_points(q: torch.Tensor, links: tuple = READOUT_LINKS) -> torch.Tensor:
 def arm_point_jacobians(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """(readout points (..., P, 3), their Jacobians ∂p/∂q (..., P, 3, 6)), analytically: a point
     o_k + f (o_{k+1} − o_k) has the same combination of the origins' Jacobians."""
-    o, dO = PAPER_ARM.origin_jacobians(q)
-    J = _on_links(dO.movedim(-1, -3))  # (..., 6, P, 3): the origins' derivatives joint by joint
-    return _on_links(o), J.movedim(-3, -1)
+    o, dO = PAPER_ARM.origin_jacobians(q)  # dO: (..., dof+1, 3, 6)
+    W = _link_weights(o.shape[-2]).to(dtype=o.dtype, device=o.device)
+    J = torch.matmul(W, dO.reshape(*dO.shape[:-2], -1))  # (..., P, 3·6), contiguous
+    return _on_links(o), J.reshape(*J.shape[:-1], 3, dO.shape[-1])
 
 
 READOUT_POINTS = sum(len(fr) for _, fr in READOUT_LINKS)
@@ -291,7 +292,7 @@ def make_field(cfg: Manipulator6DRun) -> MetricField | PullbackField:
     workspace metric (``pullback``, ``robotics.manipulator6d.pullback``)."""
     scene = scene_grid(run_scene(cfg), cfg.field)
     if cfg.field.readout == PULLBACK:
-        return PullbackField(cfg.field, scene, arm_points, arm_point_jacobians)
+        return PullbackField(cfg.field, scene, arm_points, arm_point_jacobians, reach=PAPER_ARM.reach_box())
     return MetricField(cfg.field, scene=scene)
 
 

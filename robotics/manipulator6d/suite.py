@@ -52,6 +52,7 @@ from lorentz.field.metric_field import MetricField
 from lorentz.geometry.cost import path_costs, separation, straight_paths
 
 from robotics.manipulator6d.collision import ArmCollision, joint_path_length
+from robotics.manipulator6d.encoding import scene_metric
 from robotics.manipulator6d.paths import random_free
 from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
 from robotics.common.planning import polyline_cost
@@ -164,10 +165,7 @@ class Evaluator6D:
         return make_case(level, index, self.opts)
 
     def metric_of(self, scene: SphereScene):
-        cfg = self.field.cfg
-        with torch.no_grad():
-            fmap = self.field.encode(scene_grid(scene, cfg))
-        return (lambda x: self.field(x, fmap)), fmap
+        return scene_metric(self.field, scene_grid(scene, self.field.cfg), self.opts.plan)
 
     def test_paths(self, case: Case6D, checker: ArmCollision) -> tuple[torch.Tensor, torch.Tensor]:
         rng = np.random.default_rng(case.seed + 1)
@@ -206,7 +204,7 @@ class Evaluator6D:
             row[f"{name}_only_cost"] = c
         row["graph_ms"] = 1e3 * plan.seconds.get("graph", 0.0)
         row["priced"], row["field_calls"] = plan.priced, plan.field_calls
-        row["encode_ms"] = 1e3 * t_enc  # once per scene: voxels and one CNN pass
+        row["encode_ms"] = 1e3 * t_enc  # once per scene: voxels, one CNN pass (and the table of table_nodes)
         row["field_ms"] = 1e3 * plan.seconds["field"]
         row["search_ms"] = 1e3 * plan.seconds["search"]
         row["refine_ms"] = 1e3 * plan.seconds["refine"]

@@ -1,0 +1,131 @@
+"""A Riemannian metric field tabulated on a regular grid and read between the nodes by d-linear
+interpolation of its components.
+
+A table holds g at the nodes x_i = lo + i·(hi − lo)/(N − 1) of a box [lo, hi] ⊂ ℝᵈ (per axis),
+as its d(d+1)/2 upper-triangle components, and reads
+
+    ĝ(x) = Σ_c w_c(x) g(x_c),      w_c ≥ 0,  Σ_c w_c = 1,
+
+over the 2ᵈ corners x_c of the cell holding x (points outside the box read its faces).  A convex
+combination of symmetric positive-definite matrices is symmetric positive-definite, with
+eigenvalues in [min_c λ_min(g(x_c)), max_c λ_max(g(x_c))]: the interpolant is a metric
+everywhere, with the field's own eigenvalue bounds, and it is exact at the nodes.  Its error
+between them is O(h²·|∂²g|), largest where g is steep (an obstacle's wall).
+
+Why: a field whose metric depends only on the point and one encoded scene (the pull-back's
+workspace metric) costs a network pass and an eigendecomposition per point; a table costs one
+build per scene and then 2ᵈ reads per point.  ``TableStack`` reads each point from the first
+(finest) of several tables whose box contains it.
+
+Shapes: values (M, N_0, …, N_{d−1}), M = d(d+1)/2, in the table's dtype; x (..., d) → ĝ (..., d, d)
+float64, differentiable in x (the gradient of the interpolant, piecewise polynomial).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import torch
+
+from lorentz.field.encoders import multilinear_interpolate
+
+
+def node_coordinates(lo: torch.Tensor, hi: torch.Tensor, shape: Sequence[int]) -> torch.Tensor:
+    """The grid's nodes (N_0·…·N_{d−1}, d) float64, axis 0 the slowest."""
+    axes = [torch.linspace(float(a), float(b), int(n), dtype=torch.float64) for a, b, n in zip(lo, hi, shape)]
+    return torch.stack(torch.meshgrid(*axes, indexing="ij"), dim=-1).reshape(-1, len(axes))
+
+
+class TabulatedMetric:
+    """ĝ(x): the metric at a box's grid nodes, read by d-linear interpolation (module doc)."""
+
+    def __init__(self, values: torch.Tensor, lo, hi):
+        self.lo = torch.as_tensor(lo, dtype=torch.float64).reshape(-1)
+        self.hi = torch.as_tensor(hi, dtype=torch.float64).reshape(-1)
+        d = self.lo.numel()
+        if self.hi.numel() != d or not bool((self.hi > self.lo).all()):
+            raise ValueError("the table's box needs lo < hi on every axis, the same number of axes")
+        if values.dim() != d + 1 or values.shape[0] != d * (d + 1) // 2 or min(values.shape[1:]) < 2:
+            raise ValueError(f"values must be (d(d+1)/2, N_0, …) with every N ≥ 2 for d = {d}, "
+                             f"got shape {tuple(values.shape)}")
+        if not bool(torch.isfinite(values).all()):
+            raise ValueError("the table holds a value that is not finite")
+        self.values, self.d = values.contiguous(), d
+        self.rows, self.cols = torch.triu_indices(d, d)
+
+    @classmethod
+    def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
+           chunk: int = 100_000, dtype: torch.dtype = torch.float32) -> TabulatedMetric:
+        """The table of ``metric`` (x (B, d) float64 → g (B, d, d)) at the nodes of ``shape`` over
+        [lo, hi], evaluated ``chunk`` nodes at a time, stored in ``dtype``."""
+        lo_t = torch.as_tensor(lo, dtype=torch.float64).reshape(-1)
+        hi_t = torch.as_tensor(hi, dtype=torch.float64).reshape(-1)
+        if len(shape) != lo_t.numel():
+            raise ValueError(f"shape {tuple(shape)} has not one entry per axis of the box")
+        nodes = node_coordinates(lo_t, hi_t, shape)
+        rows, cols = torch.triu_indices(len(shape), len(shape))
+        with torch.no_grad():
+            comps = torch.cat([metric(x)[:, rows, cols] for x in nodes.split(chunk)])
+        return cls(comps.T.reshape(-1, *shape).to(dtype), lo_t, hi_t)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(self.values.shape[1:])
+
+    @property
+    def spacing(self) -> torch.Tensor:
+        """h per axis (d,)."""
+        return (self.hi - self.lo) / (torch.tensor(self.shape, dtype=torch.float64) - 1)
+
+    def contains(self, x: torch.Tensor) -> torch.Tensor:
+        """Whether each point of x (..., d) lies in the box (...,) bool."""
+        lo, hi = self.lo.to(x.device, x.dtype), self.hi.to(x.device, x.dtype)
+        return ((x >= lo) & (x <= hi)).all(dim=-1)
+
+    def components(self, x: torch.Tensor) -> torch.Tensor:
+        """The interpolated components (..., d(d+1)/2) float64 at x (..., d)."""
+        if x.shape[-1] != self.d:
+            raise ValueError(f"points must have {self.d} coordinates, got shape {tuple(x.shape)}")
+        lo, hi = self.lo.to(x.device, x.dtype), self.hi.to(x.device, x.dtype)
+        u = ((x - lo) / (hi - lo)).to(self.values.dtype)  # the box mapped to the unit cube
+        return multilinear_interpolate(self.values, u, 0.0, 1.0).to(torch.float64)
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        """ĝ(x): (..., d, d) float64."""
+        return symmetric_from_components(self.components(x), self.d)
+
+
+def symmetric_from_components(c: torch.Tensor, d: int) -> torch.Tensor:
+    """The symmetric (..., d, d) of its upper-triangle components c (..., d(d+1)/2) in
+    ``torch.triu_indices`` order (row by row)."""
+    rows, cols = torch.triu_indices(d, d, device=c.device)
+    full = c.new_zeros(*c.shape[:-1], d * d)
+    full = full.index_copy(-1, rows * d + cols, c).index_copy(-1, cols * d + rows, c)
+    return full.reshape(*c.shape[:-1], d, d)
+
+
+class TableStack:
+    """Several tables, finest first: each point reads the first table whose box contains it, the
+    last one (which should cover every point it is asked for) where none does."""
+
+    def __init__(self, tables: Sequence[TabulatedMetric]):
+        if not tables or len({t.d for t in tables}) != 1:
+            raise ValueError("a table stack needs one or more tables of one dimension")
+        self.tables, self.d = list(tables), tables[0].d
+
+    def components(self, x: torch.Tensor) -> torch.Tensor:
+        """The interpolated components (..., d(d+1)/2) float64, each point from its table."""
+        flat = x.reshape(-1, self.d)
+        which = torch.full((flat.shape[0],), len(self.tables) - 1, dtype=torch.long, device=x.device)
+        for k in range(len(self.tables) - 2, -1, -1):  # finest last, so it wins
+            which = torch.where(self.tables[k].contains(flat), k, which)
+        out = flat.new_empty(flat.shape[0], self.d * (self.d + 1) // 2, dtype=torch.float64)
+        for k, t in enumerate(self.tables):
+            idx = (which == k).nonzero().squeeze(-1)
+            if idx.numel():
+                out = out.index_copy(0, idx, t.components(flat.index_select(0, idx)))
+        return out.reshape(*x.shape[:-1], -1)
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        """ĝ(x): (..., d, d) float64."""
+        return symmetric_from_components(self.components(x), self.d)
