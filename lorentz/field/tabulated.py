@@ -26,6 +26,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import torch
+import torch.nn.functional as F
 
 from lorentz.field.encoders import multilinear_interpolate
 
@@ -51,7 +52,10 @@ class TabulatedMetric:
         if not bool(torch.isfinite(values).all()):
             raise ValueError("the table holds a value that is not finite")
         self.values, self.d = values.contiguous(), d
-        self.rows, self.cols = torch.triu_indices(d, d)
+        # grid_sample (d = 2, 3) reads the last axis first: the table stored with its axes reversed takes
+        # the points' coordinates in order, mapped to [−1, 1] by one affine map
+        self._reversed = self.values.permute(0, *range(d, 0, -1)).contiguous().unsqueeze(0) if d in (2, 3) else None
+        self._scale, self._shift = 2.0 / (self.hi - self.lo), -1.0 - 2.0 * self.lo / (self.hi - self.lo)
 
     @classmethod
     def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
@@ -86,9 +90,18 @@ class TabulatedMetric:
         """The interpolated components (..., d(d+1)/2) float64 at x (..., d)."""
         if x.shape[-1] != self.d:
             raise ValueError(f"points must have {self.d} coordinates, got shape {tuple(x.shape)}")
-        lo, hi = self.lo.to(x.device, x.dtype), self.hi.to(x.device, x.dtype)
-        u = ((x - lo) / (hi - lo)).to(self.values.dtype)  # the box mapped to the unit cube
-        return multilinear_interpolate(self.values, u, 0.0, 1.0).to(torch.float64)
+        if self._reversed is None:
+            lo, hi = self.lo.to(x.device, x.dtype), self.hi.to(x.device, x.dtype)
+            u = ((x - lo) / (hi - lo)).to(self.values.dtype)  # the box mapped to the unit cube
+            return multilinear_interpolate(self.values, u, 0.0, 1.0).to(torch.float64)
+        # torch's grid_sample: nodes at both faces (align_corners), points outside read the faces (border);
+        # a point exactly on a face gets the one-sided gradient of the inside or none (measure zero)
+        dt = self.values.dtype
+        u = torch.addcmul(self._shift.to(x.device, dt), x.to(dt), self._scale.to(x.device, dt))
+        batch = x.shape[:-1]
+        out = F.grid_sample(self._reversed, u.reshape(1, -1, *([1] * (self.d - 1)), self.d), mode="bilinear",
+                            padding_mode="border", align_corners=True)
+        return out.reshape(out.shape[1], -1).T.to(torch.float64).reshape(*batch, -1)
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         """ĝ(x): (..., d, d) float64."""
@@ -99,9 +112,9 @@ def symmetric_from_components(c: torch.Tensor, d: int) -> torch.Tensor:
     """The symmetric (..., d, d) of its upper-triangle components c (..., d(d+1)/2) in
     ``torch.triu_indices`` order (row by row)."""
     rows, cols = torch.triu_indices(d, d, device=c.device)
-    full = c.new_zeros(*c.shape[:-1], d * d)
-    full = full.index_copy(-1, rows * d + cols, c).index_copy(-1, cols * d + rows, c)
-    return full.reshape(*c.shape[:-1], d, d)
+    k = torch.empty(d, d, dtype=torch.long, device=c.device)
+    k[rows, cols] = k[cols, rows] = torch.arange(rows.numel(), device=c.device)  # entry (i, j) ← component k_ij
+    return c.index_select(-1, k.reshape(-1)).reshape(*c.shape[:-1], d, d)
 
 
 class TableStack:
