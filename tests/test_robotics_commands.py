@@ -94,6 +94,26 @@ def test_plan6d_rejects_a_planar_checkpoint_and_bad_joints(run6d, tmp_path, caps
     with pytest.raises(SystemExit) as e:
         main(["plan2d", str(run6d / "ckpt.pt"), "--scene", "T1", "--start", "0,1", "--goal", "1,1"])
     assert e.value.code == 2 and "needs a planar2d checkpoint" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:  # a table of the workspace metric needs the pull-back readout
+        main(["plan6d", str(run6d / "ckpt.pt"), "--scene", "T1", "--start", START, "--goal", GOAL,
+              "--plan", "table_nodes=9"] + PLAN6D)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert e.value.code == 2 and len(err) == 1 and "field.readout=pullback" in err[0]
+
+
+def test_plan6d_on_the_pullbacks_table(tmp_path, capsys):
+    out = tmp_path / "pullback"
+    assert main(["train", "manipulator6d", "--scene", "T1", "--out", str(out), "--quiet", "--no-rerun", "--no-report",
+                 "--set", "field.readout=pullback"] + TINY6D) == 0
+    capsys.readouterr()
+    args = ["plan6d", str(out / "ckpt.pt"), "--scene", "T1", "--start", START, "--goal", GOAL, "--json"] + PLAN6D
+    assert main(args) == 0
+    exact = json.loads(capsys.readouterr().out)
+    assert main(args + ["--plan", "table_nodes=17", "--plan", "table_spacing=0.2"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    assert table["encode_seconds"] > 0 and np.allclose(table["path"][0], exact["path"][0])
+    # the same query priced on the table: a metric within a few per cent of the field's, so a cost near its
+    assert table["cost"] == pytest.approx(exact["cost"], rel=0.2)
 
 
 def test_suite6d_with_figures_then_compare(run6d, tmp_path, capsys):
