@@ -72,6 +72,29 @@ def test_between_nodes_a_steep_field_stays_within_its_corners_eigenvalues():
     assert float(lam.max()) <= float(lam_nodes.max()) * (1 + 1e-12)
 
 
+def scaled_metric(x: torch.Tensor) -> torch.Tensor:
+    """g(x) = exp(a·x + b)·S with S fixed, det S = 1: log s affine, g/s constant."""
+    S = torch.tensor([[2.0, 0.3, 0.0], [0.3, 1.0, 0.2], [0.0, 0.2, 0.8]], dtype=torch.float64)
+    S = S / torch.linalg.det(S) ** (1 / 3)
+    log_s = x.to(torch.float64) @ torch.tensor([3.0, -2.0, 1.5], dtype=torch.float64) + 0.5
+    return log_s.exp()[..., None, None] * S
+
+
+def test_log_scale_reads_a_geometric_scale_exactly_and_the_nodes_exactly():
+    t = TabulatedMetric.of(scaled_metric, LO, HI, (4, 3, 5), dtype=torch.float64, log_scale=True)
+    assert t.values.shape == (7, 4, 3, 5)
+    x = _points(200, 8)
+    torch.testing.assert_close(t(x), scaled_metric(x), rtol=1e-12, atol=0)
+    s = TabulatedMetric.of(steep_metric, LO, HI, (9, 9, 9), dtype=torch.float64, log_scale=True)
+    torch.testing.assert_close(s(node_coordinates(s.lo, s.hi, s.shape)), steep_metric(node_coordinates(s.lo, s.hi, s.shape)),
+                               rtol=1e-11, atol=1e-11)
+    lin = TabulatedMetric.of(steep_metric, LO, HI, (9, 9, 9), dtype=torch.float64)
+    g_log, g_lin = s(_points(3000, 9)), lin(_points(3000, 9))
+    assert float(torch.linalg.eigvalsh(g_log).min()) > 0
+    # across the wall the geometric scale is below the linear one (AM ≥ GM of the corners' scales)
+    assert float(torch.linalg.det(g_log).median()) < float(torch.linalg.det(g_lin).median())
+
+
 def test_a_stack_reads_the_finest_table_holding_each_point():
     coarse = TabulatedMetric.of(affine_metric, LO, HI, (3, 3, 3), dtype=torch.float64)
     inner = TabulatedMetric(2 * coarse.values[:, :2, :2, :2].clone(), (-1.0, -0.5, 0.0), (0.0, 0.0, 1.0))
@@ -102,6 +125,10 @@ def test_bad_tables_are_refused():
         TabulatedMetric(good, LO, HI)(torch.zeros(4, 2))
     with pytest.raises(ValueError, match="one entry per axis"):
         TabulatedMetric.of(affine_metric, LO, HI, (3, 3))
+    with pytest.raises(ValueError, match="with log_scale"):
+        TabulatedMetric(good, LO, HI, log_scale=True)
+    with pytest.raises(ValueError, match="one kind"):
+        TableStack([TabulatedMetric(good, LO, HI), TabulatedMetric(torch.ones(7, 3, 3, 3), LO, HI, log_scale=True)])
 
 
 def test_the_reach_box_holds_every_readout_point():

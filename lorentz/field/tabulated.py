@@ -12,7 +12,14 @@ eigenvalues in [min_c λ_min(g(x_c)), max_c λ_max(g(x_c))]: the interpolant is 
 everywhere, with the field's own eigenvalue bounds, and it is exact at the nodes.  Its error
 between them is O(h²·|∂²g|), largest where g is steep (an obstacle's wall).
 
-Why: a field whose metric depends only on the point and one encoded scene (the pull-back's
+With ``log_scale`` the table holds instead log s and g/s, s = det(g)^{1/d} (d(d+1)/2 + 1 channels), and
+reads ĝ = exp(log ŝ)·(g/s)^: the scale geometrically, the shape linearly.  Still positive-definite (a
+positive number times a convex combination of SPD matrices), and exact at the nodes and wherever log s
+is affine and g/s constant.  Why: across an obstacle's wall g changes by up to e⁶ (the clamp's ceiling)
+over a cell, mostly in its scale; linear reads then put half the wall's price a half cell out into free
+space, which over-prices the paths that pass close, while the geometric mean puts its square root there.
+
+Why a table: a field whose metric depends only on the point and one encoded scene (the pull-back's
 workspace metric) costs a network pass and an eigendecomposition per point; a table costs one
 build per scene and then 2ᵈ reads per point.  ``TableStack`` reads each point from the first
 (finest) of several tables whose box contains it.
@@ -40,18 +47,19 @@ def node_coordinates(lo: torch.Tensor, hi: torch.Tensor, shape: Sequence[int]) -
 class TabulatedMetric:
     """ĝ(x): the metric at a box's grid nodes, read by d-linear interpolation (module doc)."""
 
-    def __init__(self, values: torch.Tensor, lo, hi):
+    def __init__(self, values: torch.Tensor, lo, hi, log_scale: bool = False):
         self.lo = torch.as_tensor(lo, dtype=torch.float64).reshape(-1)
         self.hi = torch.as_tensor(hi, dtype=torch.float64).reshape(-1)
         d = self.lo.numel()
         if self.hi.numel() != d or not bool((self.hi > self.lo).all()):
             raise ValueError("the table's box needs lo < hi on every axis, the same number of axes")
-        if values.dim() != d + 1 or values.shape[0] != d * (d + 1) // 2 or min(values.shape[1:]) < 2:
-            raise ValueError(f"values must be (d(d+1)/2, N_0, …) with every N ≥ 2 for d = {d}, "
-                             f"got shape {tuple(values.shape)}")
+        channels = d * (d + 1) // 2 + int(log_scale)
+        if values.dim() != d + 1 or values.shape[0] != channels or min(values.shape[1:]) < 2:
+            raise ValueError(f"values must be ({channels}, N_0, …) with every N ≥ 2 for d = {d}"
+                             f"{' with log_scale' if log_scale else ''}, got shape {tuple(values.shape)}")
         if not bool(torch.isfinite(values).all()):
             raise ValueError("the table holds a value that is not finite")
-        self.values, self.d = values.contiguous(), d
+        self.values, self.d, self.log_scale = values.contiguous(), d, bool(log_scale)
         # grid_sample (d = 2, 3) reads the last axis first: the table stored with its axes reversed takes
         # the points' coordinates in order, mapped to [−1, 1] by one affine map
         self._reversed = self.values.permute(0, *range(d, 0, -1)).contiguous().unsqueeze(0) if d in (2, 3) else None
@@ -59,18 +67,26 @@ class TabulatedMetric:
 
     @classmethod
     def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
-           chunk: int = 100_000, dtype: torch.dtype = torch.float32) -> TabulatedMetric:
-        """The table of ``metric`` (x (B, d) float64 → g (B, d, d)) at the nodes of ``shape`` over
-        [lo, hi], evaluated ``chunk`` nodes at a time, stored in ``dtype``."""
+           chunk: int = 100_000, dtype: torch.dtype = torch.float32, log_scale: bool = False) -> TabulatedMetric:
+        """The table of ``metric`` (x (B, d) float64 → g (B, d, d), positive-definite) at the nodes of
+        ``shape`` over [lo, hi], evaluated ``chunk`` nodes at a time, stored in ``dtype``."""
         lo_t = torch.as_tensor(lo, dtype=torch.float64).reshape(-1)
         hi_t = torch.as_tensor(hi, dtype=torch.float64).reshape(-1)
         if len(shape) != lo_t.numel():
             raise ValueError(f"shape {tuple(shape)} has not one entry per axis of the box")
         nodes = node_coordinates(lo_t, hi_t, shape)
         rows, cols = torch.triu_indices(len(shape), len(shape))
+        d = len(shape)
+
+        def channels(g: torch.Tensor) -> torch.Tensor:
+            if not log_scale:
+                return g[:, rows, cols]
+            log_s = torch.linalg.slogdet(g)[1] / d
+            return torch.cat([log_s[:, None], (g / log_s.exp()[:, None, None])[:, rows, cols]], dim=-1)
+
         with torch.no_grad():
-            comps = torch.cat([metric(x)[:, rows, cols] for x in nodes.split(chunk)])
-        return cls(comps.T.reshape(-1, *shape).to(dtype), lo_t, hi_t)
+            comps = torch.cat([channels(metric(x).to(torch.float64)) for x in nodes.split(chunk)])
+        return cls(comps.T.reshape(-1, *shape).to(dtype), lo_t, hi_t, log_scale)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -87,7 +103,8 @@ class TabulatedMetric:
         return ((x >= lo) & (x <= hi)).all(dim=-1)
 
     def components(self, x: torch.Tensor) -> torch.Tensor:
-        """The interpolated components (..., d(d+1)/2) float64 at x (..., d)."""
+        """The interpolated channels (..., d(d+1)/2 [+ 1]) float64 at x (..., d): g's components, or
+        log s and those of g/s (``log_scale``)."""
         if x.shape[-1] != self.d:
             raise ValueError(f"points must have {self.d} coordinates, got shape {tuple(x.shape)}")
         if self._reversed is None:
@@ -103,9 +120,15 @@ class TabulatedMetric:
                             padding_mode="border", align_corners=True)
         return out.reshape(out.shape[1], -1).T.to(torch.float64).reshape(*batch, -1)
 
+    def assemble(self, c: torch.Tensor) -> torch.Tensor:
+        """ĝ (..., d, d) from the interpolated channels c (..., channels)."""
+        if self.log_scale:
+            return c[..., :1, None].exp() * symmetric_from_components(c[..., 1:], self.d)
+        return symmetric_from_components(c, self.d)
+
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         """ĝ(x): (..., d, d) float64."""
-        return symmetric_from_components(self.components(x), self.d)
+        return self.assemble(self.components(x))
 
 
 def symmetric_from_components(c: torch.Tensor, d: int) -> torch.Tensor:
@@ -122,17 +145,17 @@ class TableStack:
     last one (which should cover every point it is asked for) where none does."""
 
     def __init__(self, tables: Sequence[TabulatedMetric]):
-        if not tables or len({t.d for t in tables}) != 1:
-            raise ValueError("a table stack needs one or more tables of one dimension")
+        if not tables or len({(t.d, t.log_scale) for t in tables}) != 1:
+            raise ValueError("a table stack needs one or more tables of one dimension and one kind (log_scale)")
         self.tables, self.d = list(tables), tables[0].d
 
     def components(self, x: torch.Tensor) -> torch.Tensor:
-        """The interpolated components (..., d(d+1)/2) float64, each point from its table."""
+        """The interpolated channels (..., channels) float64, each point from its table."""
         flat = x.reshape(-1, self.d)
         which = torch.full((flat.shape[0],), len(self.tables) - 1, dtype=torch.long, device=x.device)
         for k in range(len(self.tables) - 2, -1, -1):  # finest last, so it wins
             which = torch.where(self.tables[k].contains(flat), k, which)
-        out = flat.new_empty(flat.shape[0], self.d * (self.d + 1) // 2, dtype=torch.float64)
+        out = flat.new_empty(flat.shape[0], self.tables[0].values.shape[0], dtype=torch.float64)
         for k, t in enumerate(self.tables):
             idx = (which == k).nonzero().squeeze(-1)
             if idx.numel():
@@ -141,4 +164,4 @@ class TableStack:
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         """ĝ(x): (..., d, d) float64."""
-        return symmetric_from_components(self.components(x), self.d)
+        return self.tables[0].assemble(self.components(x))

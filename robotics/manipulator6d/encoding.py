@@ -19,5 +19,5 @@ def scene_metric(field, grid: torch.Tensor, plan: PlanConfig):
             if tabulated is None:
                 raise ValueError("table_nodes needs a field whose metric is a workspace metric's pull-back "
                                  "(field.readout=pullback)")
-            return tabulated(fmap, plan.table_nodes, plan.table_spacing), fmap
+            return tabulated(fmap, plan.table_nodes, plan.table_spacing, plan.table_log_scale), fmap
     return (lambda x: field(x, fmap)), fmap

@@ -69,6 +69,12 @@ the suite's 91 queries (five checkpoints, k = 4 with three-leg candidates) the p
 (one process, interleaved), with final costs 0.997× the sequential ones (mean) and 435 against 432 of 455
 query runs passing.  Priced under G² (``metric_power`` = 2, below) with batched starts, the hinge row with
 half tight positives passes 440 of 455 (96.7%) against 425 under G (``reports/manipulator6d_refine/``).
+
+A tabulated pull-back (``table_nodes`` = N > 0, for ``field.readout=pullback``; read by whoever builds the
+metric from the scene, ``robotics.manipulator6d.encoding.scene_metric``): the workspace metric g is tabulated
+once per scene, N³ nodes over the voxel box and ``table_spacing`` over the arm's reach, and every field call
+is then the readout points' Jacobians, trilinear reads of g and Σ JᵀgJ (``PullbackField.tabulated``); the
+planner itself is unchanged.  The table's build counts as the scene's encoding.
 """
 
 from __future__ import annotations
@@ -135,6 +141,7 @@ class PlanConfig:
     # the voxel box and table_spacing (m) over the arm's reach (``robotics.manipulator6d.encoding``)
     table_nodes: int = 0
     table_spacing: float = 0.05
+    table_log_scale: bool = False  # the table reads g's scale det(g)^{1/3} geometrically (lorentz.field.tabulated)
 
     @property
     def searches(self) -> tuple[str, ...]:

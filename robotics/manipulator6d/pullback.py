@@ -135,9 +135,11 @@ class PullbackField(nn.Module):
         """G(x): (..., 6, 6) float64."""
         return self.evaluate(x, fmap).G
 
-    def tabulated(self, fmap: torch.Tensor, nodes: int, outer_spacing: float) -> "TabulatedPullback":
+    def tabulated(self, fmap: torch.Tensor, nodes: int, outer_spacing: float,
+                  log_scale: bool = False) -> "TabulatedPullback":
         """The pull-back of g tabulated for one scene's feature map: ``nodes`` per axis over the voxel
-        box and a spacing of ``outer_spacing`` (m) over ``reach`` (module doc)."""
+        box and a spacing of ``outer_spacing`` (m) over ``reach`` (module doc); ``log_scale``: g's scale
+        read geometrically (``lorentz.field.tabulated``)."""
         if self.reach is None:
             raise ValueError("tabulating the pull-back needs the field's reach (a box holding every readout point)")
         if nodes < 2 or not outer_spacing > 0:
@@ -151,8 +153,8 @@ class PullbackField(nn.Module):
 
         with torch.no_grad():
             fine = TabulatedMetric.of(g, [box[0]] * WORKSPACE_DIM, [box[1]] * WORKSPACE_DIM, [nodes] * WORKSPACE_DIM,
-                                      dtype=self.network_dtype)
-            coarse = TabulatedMetric.of(g, lo, hi, outer, dtype=self.network_dtype)
+                                      dtype=self.network_dtype, log_scale=log_scale)
+            coarse = TabulatedMetric.of(g, lo, hi, outer, dtype=self.network_dtype, log_scale=log_scale)
         return TabulatedPullback(self, TableStack([fine, coarse]))
 
 
