@@ -232,6 +232,23 @@ def test_the_3x3_cartan_exp_takes_the_closed_form_only_under_a_gradient():
     assert torch.equal(cartan_exp(H0.clone().requires_grad_(True), L0)[0].detach(), out[True][0])
 
 
+def test_the_3x3_cartan_exp_takes_the_eigendecomposition_it_is_told():
+    """``closed_form_3x3`` overrides the default (a planner's table build takes the closed form without a
+    gradient): True gives the closed form's E without a gradient, equal to LAPACK's to 1e-12; False keeps
+    LAPACK under a gradient; None is the default (LAPACK here, no gradient)."""
+    H0 = rand_sym(500, 3, scale=3.0, seed=41)
+    H0[::7] = 0.3 * torch.eye(3, dtype=torch.float64)
+    L0 = torch.full((500,), 4.0, dtype=torch.float64)
+    lapack, _, _ = cartan_exp(H0, L0)
+    closed, _, _ = cartan_exp(H0, L0, closed_form_3x3=True)
+    assert not torch.equal(closed, lapack)  # another algorithm ran
+    torch.testing.assert_close(closed, lapack, rtol=1e-12, atol=1e-12)
+    assert torch.equal(cartan_exp(H0, L0, closed_form_3x3=None)[0], lapack)
+    assert torch.equal(cartan_exp(H0, L0, closed_form_3x3=False)[0], lapack)
+    graded = cartan_exp(H0.clone().requires_grad_(True), L0, closed_form_3x3=False)[0]
+    assert torch.equal(graded.detach(), lapack)
+
+
 def test_the_closed_form_2x2_cartan_exp_is_the_eigendecomposition_path():
     """n = 2 runs in closed form (``_cartan_exp_2x2``, autograd); the eigendecomposition path
     (``_CartanExp``, Daleckii–Krein backward) is a second implementation of the same map.  They

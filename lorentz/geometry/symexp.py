@@ -151,14 +151,14 @@ def _eigh_3x3(H: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
 
 class _CartanExp(torch.autograd.Function):
     @staticmethod
-    def forward(ctx, H, L):
+    def forward(ctx, H, L, closed_form=None):
         # 3×3 in closed form where a gradient is taken (training: 9,600 matrices a btz3d step, 72 →
         # 60 ms a step); LAPACK where none is (validation, probes, planning): the validator's
         # marginal surface fits move with 10⁻¹⁵ changes of G (commit 7b69827), so a checkpoint's
         # reading does not depend on the solver.  (Without a gradient the closed form is also slower
         # below ~500 matrices, the horizon finder's calls: 1.02 against 0.81 ms at 448, 0.92 against
         # 0.23 at 64; 0.67× LAPACK's time at 9,600, 0.31× at 10⁵.)
-        lam, U = symmetric_eigh(H, closed_form_3x3=ctx.needs_input_grad[0])
+        lam, U = symmetric_eigh(H, closed_form_3x3=ctx.needs_input_grad[0] if closed_form is None else closed_form)
         s = lam.abs().amax(dim=-1)
         if L is None:
             c = torch.ones_like(s)
@@ -182,7 +182,7 @@ class _CartanExp(torch.autograd.Function):
             inner = inner + torch.diag_embed(gmu)
         gHt = U @ inner @ Ut  # gradient w.r.t. H̃
         if not ctx.has_L:
-            return gHt, None
+            return gHt, None, None
         proj = (gHt * H).sum(dim=(-1, -2))  # ⟨H̃̄, H⟩
         dc_ds, dc_dL = cartan_factor_derivatives(s, L, EPS)
         tol = 64.0 * torch.finfo(lam.dtype).eps * s.clamp_min(torch.finfo(lam.dtype).tiny)
@@ -191,7 +191,7 @@ class _CartanExp(torch.autograd.Function):
         ds_dH = (U * weights.unsqueeze(-2)) @ Ut
         gH = c[..., None, None] * gHt + (dc_ds * proj)[..., None, None] * ds_dH
         gL = dc_dL * proj if ctx.needs_input_grad[1] else None
-        return gH, gL
+        return gH, gL, None
 
 
 def _sinhc(x: torch.Tensor) -> torch.Tensor:
@@ -235,12 +235,13 @@ def _cartan_exp_2x2(H: torch.Tensor, L: torch.Tensor | None):
     return E, torch.stack([cf * (m - rho), cf * (m + rho)], -1), s.detach()
 
 
-def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None):
+def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None, closed_form_3x3: bool | None = None):
     """E = exp(c·H) for symmetric H: (..., n, n); L: (...) or None (no clamp).
 
     Returns (E: (..., n, n), μ: (..., n) eigenvalues of H̃ ascending, s: (...) = ‖H‖).
     n = 2 in closed form (``_cartan_exp_2x2``); other n from one eigendecomposition: for n = 3 the
-    closed-form one (``_eigh_3x3``) where a gradient to H is taken, LAPACK's otherwise.
+    closed-form one (``_eigh_3x3``) where a gradient to H is taken, LAPACK's otherwise, unless
+    ``closed_form_3x3`` says which (a planner's table of 10⁵ matrices a call: 0.2–0.3× LAPACK's time).
     """
     if H.shape[-1] != H.shape[-2]:
         raise ValueError(f"H must be square, got shape {tuple(H.shape)}")
@@ -248,7 +249,7 @@ def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None):
         L = torch.as_tensor(L, dtype=H.dtype, device=H.device).expand(H.shape[:-2]).contiguous()
     if H.shape[-1] == 2:
         return _cartan_exp_2x2(H, L)
-    return _CartanExp.apply(H, L)
+    return _CartanExp.apply(H, L, closed_form_3x3)
 
 
 def sym_expm(H: torch.Tensor) -> torch.Tensor:

@@ -97,12 +97,13 @@ class PullbackField(nn.Module):
         """Feature map (feature_dim, N, N, N) of a voxel scene (default: the field's own)."""
         return self.encoder(self.scene if scene is None else scene.to(self.network_dtype))
 
-    def workspace_metric(self, p: torch.Tensor, fmap: torch.Tensor) -> torch.Tensor:
-        """g: (..., 3, 3) float64 at workspace points p: (..., 3)."""
+    def workspace_metric(self, p: torch.Tensor, fmap: torch.Tensor, closed_form_3x3: bool | None = None) -> torch.Tensor:
+        """g: (..., 3, 3) float64 at workspace points p: (..., 3); ``closed_form_3x3``: which
+        eigendecomposition the Cartan exponential takes (``cartan_exp``; None: its default)."""
         t = positive_trace(self.head(self.readout(fmap, p)).to(torch.float64))
         H = assemble(t, WORKSPACE_DIM)
         L = self.cfg.clamp.scale(p.to(torch.float64).norm(dim=-1))
-        E, mu, _ = cartan_exp(H, L)
+        E, mu, _ = cartan_exp(H, L, closed_form_3x3)
         return assemble_metric(E, mu, self.workspace_sig)
 
     def jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -148,8 +149,8 @@ class PullbackField(nn.Module):
         outer = [int(torch.ceil((b - a) / outer_spacing)) + 1 for a, b in zip(lo, hi)]
         box = self.cfg.box
 
-        def g(p: torch.Tensor) -> torch.Tensor:
-            return self.workspace_metric(p, fmap)
+        def g(p: torch.Tensor) -> torch.Tensor:  # the closed-form 3×3 eigh: a third of LAPACK's time here
+            return self.workspace_metric(p, fmap, closed_form_3x3=True)
 
         with torch.no_grad():
             fine = TabulatedMetric.of(g, [box[0]] * WORKSPACE_DIM, [box[1]] * WORKSPACE_DIM, [nodes] * WORKSPACE_DIM,
