@@ -2,9 +2,10 @@
 """Where the per-scene table of the pull-back's workspace metric prices a query differently from the field.
 
     python reports/manipulator6d_refine/table_errors.py CKPT SUITE_JSON LEVEL#INDEX [--nodes 63] [--spacing 0.05]
+                                                        [--power 2]
 
-Plans the query (from a suite.json of ``python -m robotics suite6d``) with the row's planner (G², four batched
-starts, three-leg candidates) on the field itself and on its table; prints each plan's least clearance and its
+Plans the query (from a suite.json of ``python -m robotics suite6d``) with the row's planner (G^power, four
+batched starts, three-leg candidates) on the field itself and on its table; prints each plan's least clearance and its
 cost under both metrics; then the segments of the field's own plan that the table over-prices most, with the
 readout points there whose largest eigenvalue of g differs by more than 5%, in or out of the voxel box.
 """
@@ -29,7 +30,7 @@ from robotics.manipulator6d.plan import PlanConfig, plan_joint_path, powered_met
 from robotics.manipulator6d.regime import arm_points  # noqa: E402
 from robotics.manipulator6d.scene import scene_from_dict, scene_grid  # noqa: E402
 
-ROW = dict(via_refine=4, via_legs=3, refine_batched=True, metric_power=2)
+ROW = dict(via_refine=4, via_legs=3, refine_batched=True)
 
 
 def main() -> int:
@@ -39,28 +40,30 @@ def main() -> int:
     ap.add_argument("query", help="LEVEL#INDEX, e.g. L5#26")
     ap.add_argument("--nodes", type=int, default=63)
     ap.add_argument("--spacing", type=float, default=0.05)
+    ap.add_argument("--power", type=float, default=2.0, help="plan and price under G^power (default 2)")
     args = ap.parse_args()
+    row_cfg = dict(ROW, metric_power=args.power)
     torch.set_num_threads(1)
     field, cfg, _ = load_regime_field(args.ckpt, "manipulator6d")
     level, index = args.query.split("#")
     row = next(r for r in json.load(open(args.suite))["rows"] if r["level"] == level and r["index"] == int(index))
     scene = scene_from_dict(row["scene"])
     checker, grid = ArmCollision(scene), scene_grid(scene, cfg.field)
-    exact, fmap = scene_metric(field, grid, PlanConfig(**ROW))
-    table, _ = scene_metric(field, grid, PlanConfig(**ROW, table_nodes=args.nodes, table_spacing=args.spacing))
+    exact, fmap = scene_metric(field, grid, PlanConfig(**row_cfg))
+    table, _ = scene_metric(field, grid, PlanConfig(**row_cfg, table_nodes=args.nodes, table_spacing=args.spacing))
     start, goal = np.array(row["start"]), np.array(row["goal"])
     with torch.no_grad():
-        plans = {name: plan_joint_path(m, start, goal, PlanConfig(**ROW)) for name, m in (("field", exact),
-                                                                                        ("table", table))}
+        plans = {name: plan_joint_path(m, start, goal, PlanConfig(**row_cfg)) for name, m in (("field", exact),
+                                                                                            ("table", table))}
         for name, plan in plans.items():
-            costs = [polyline_cost(powered_metric(m, 2), plan.points) for m in (exact, table)]
+            costs = [polyline_cost(powered_metric(m, args.power), plan.points) for m in (exact, table)]
             print(f"plan on the {name}: least clearance {checker.min_clearance(torch.from_numpy(plan.points)):.4f}, "
                   f"cost under the field {costs[0]:.2f}, on the table {costs[1]:.2f}")
         P = torch.from_numpy(plans["field"].points)
         mid, d = 0.5 * (P[1:] + P[:-1]), P[1:] - P[:-1]
 
         def segment_costs(metric):
-            return torch.einsum("bi,bij,bj->b", d, torch.linalg.matrix_power(metric(mid), 2), d).sqrt()
+            return torch.einsum("bi,bij,bj->b", d, powered_metric(metric, args.power)(mid), d).sqrt()
 
         ce, ct = segment_costs(exact), segment_costs(table)
         print(f"the field's plan, {len(d)} segments; the table over-prices most:")
