@@ -99,6 +99,10 @@ def test_plan6d_rejects_a_planar_checkpoint_and_bad_joints(run6d, tmp_path, caps
               "--plan", "table_nodes=9"] + PLAN6D)
     err = capsys.readouterr().err.strip().splitlines()
     assert e.value.code == 2 and len(err) == 1 and "field.readout=pullback" in err[0]
+    with pytest.raises(SystemExit) as e:  # the suite refuses it before certifying a case
+        main(["suite6d", str(run6d / "ckpt.pt"), "--out", str(tmp_path / "s"), "--plan", "table_nodes=9"] + SUITE6D)
+    assert e.value.code == 2 and "field.readout=pullback" in capsys.readouterr().err
+    assert not (tmp_path / "s" / "suite.json").exists()
 
 
 def test_plan6d_on_the_pullbacks_table(tmp_path, capsys):

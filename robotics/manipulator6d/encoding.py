@@ -10,14 +10,18 @@ import torch
 from robotics.manipulator6d.plan import PlanConfig
 
 
+def check_table_option(field, plan: PlanConfig) -> None:
+    """ValueError where the planner asks for a table (``table_nodes``) of a field that has none to make."""
+    if plan.table_nodes and not hasattr(field, "tabulated"):
+        raise ValueError("table_nodes needs a field whose metric is a workspace metric's pull-back "
+                         "(field.readout=pullback)")
+
+
 def scene_metric(field, grid: torch.Tensor, plan: PlanConfig):
     """(metric: q (..., 6) → G (..., 6, 6), feature map) of one scene's voxel grid."""
+    check_table_option(field, plan)
     with torch.no_grad():
         fmap = field.encode(grid)
         if plan.table_nodes:
-            tabulated = getattr(field, "tabulated", None)
-            if tabulated is None:
-                raise ValueError("table_nodes needs a field whose metric is a workspace metric's pull-back "
-                                 "(field.readout=pullback)")
-            return tabulated(fmap, plan.table_nodes, plan.table_spacing, plan.table_log_scale), fmap
+            return field.tabulated(fmap, plan.table_nodes, plan.table_spacing, plan.table_log_scale), fmap
     return (lambda x: field(x, fmap)), fmap
