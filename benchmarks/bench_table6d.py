@@ -1,8 +1,8 @@
 """The pull-back's planner call on a per-scene table of its workspace metric against the field itself,
 measured in one run.
 
-    python benchmarks/bench_table6d.py CKPT [--nodes 63] [--spacing 0.05] [--pricing 20520] [--refine 512]
-                                       [--repeats 9]
+    python benchmarks/bench_table6d.py CKPT [--nodes 63] [--spacing 0.05] [--log-scale] [--pricing 20520]
+                                       [--refine 512] [--repeats 9]
 
 CKPT is a ``field.readout=pullback`` checkpoint; its scene (T1) is encoded once.  ``--plan table_nodes=N
 --plan table_spacing=S`` make the planner read g from ``PullbackField.tabulated``: N³ nodes over the voxel
@@ -54,6 +54,7 @@ def main() -> int:
     ap.add_argument("ckpt", help="manipulator6d checkpoint with field.readout=pullback")
     ap.add_argument("--nodes", type=int, default=63, help="table nodes per axis over the voxel box (default 63)")
     ap.add_argument("--spacing", type=float, default=0.05, help="table spacing over the arm's reach, m (default 0.05)")
+    ap.add_argument("--log-scale", action="store_true", help="read g's scale geometrically (table_log_scale)")
     ap.add_argument("--pricing", type=int, default=20520, help="configurations of a pricing call (default 20520)")
     ap.add_argument("--refine", type=int, default=512, help="configurations of a refinement call (default 512)")
     ap.add_argument("--repeats", type=int, default=9, help="timed runs per figure (median; default 9)")
@@ -80,11 +81,12 @@ def main() -> int:
         fmap = field.encode(grid)
         t_enc = median_ms(lambda: field.encode(grid), 3)
     t0 = time.perf_counter()
-    table = field.tabulated(fmap, args.nodes, args.spacing)
+    table = field.tabulated(fmap, args.nodes, args.spacing, args.log_scale)
     t_table = 1e3 * (time.perf_counter() - t0)
     shapes = " + ".join("×".join(map(str, t.shape)) for t in table.table.tables)
     print(f"pull-back field, torch {torch.__version__}, 1 thread, median of {args.repeats}")
-    print(f"scene encoding (CNN) {t_enc:.1f} ms; table {shapes} nodes built in {t_table:.0f} ms (once a scene)")
+    print(f"scene encoding (CNN) {t_enc:.1f} ms; table {shapes} nodes{' (log scale)' if args.log_scale else ''} "
+          f"built in {t_table:.0f} ms (once a scene)")
 
     def exact(x):
         return field(x, fmap)

@@ -18,13 +18,17 @@ positive number times a convex combination of SPD matrices), and exact at the no
 is affine and g/s constant.  Why: across an obstacle's wall g changes by up to e⁶ (the clamp's ceiling)
 over a cell, mostly in its scale; linear reads then put half the wall's price a half cell out into free
 space, which over-prices the paths that pass close, while the geometric mean puts its square root there.
+Off by default: on the pull-back's tables it priced the field's own free paths of three suite queries closer
+to the field's cost (over-priced by 30, 19 and 23% instead of 35, 49 and 50%), but more than tripled the 95th
+percentile of the speed error at random configurations (``reports/manipulator6d_refine/table.md``); no suite
+was run with it.
 
 Why a table: a field whose metric depends only on the point and one encoded scene (the pull-back's
 workspace metric) costs a network pass and an eigendecomposition per point; a table costs one
 build per scene and then 2ᵈ reads per point.  ``TableStack`` reads each point from the first
 (finest) of several tables whose box contains it.
 
-Shapes: values (M, N_0, …, N_{d−1}), M = d(d+1)/2, in the table's dtype; x (..., d) → ĝ (..., d, d)
+Shapes: values (M, N_0, …, N_{d−1}), M = d(d+1)/2 (+ 1 with ``log_scale``), in the table's dtype; x (..., d) → ĝ (..., d, d)
 float64, differentiable in x (the gradient of the interpolant, piecewise polynomial).
 """
 
@@ -91,11 +95,6 @@ class TabulatedMetric:
     @property
     def shape(self) -> tuple[int, ...]:
         return tuple(self.values.shape[1:])
-
-    @property
-    def spacing(self) -> torch.Tensor:
-        """h per axis (d,)."""
-        return (self.hi - self.lo) / (torch.tensor(self.shape, dtype=torch.float64) - 1)
 
     def contains(self, x: torch.Tensor) -> torch.Tensor:
         """Whether each point of x (..., d) lies in the box (...,) bool."""

@@ -2,7 +2,7 @@
 """Where the per-scene table of the pull-back's workspace metric prices a query differently from the field.
 
     python reports/manipulator6d_refine/table_errors.py CKPT SUITE_JSON LEVEL#INDEX [--nodes 63] [--spacing 0.05]
-                                                        [--power 2]
+                                                        [--power 2] [--log-scale]
 
 Plans the query (from a suite.json of ``python -m robotics suite6d``) with the row's planner (G^power, four
 batched starts, three-leg candidates) on the field itself and on its table; prints each plan's least clearance and its
@@ -41,6 +41,7 @@ def main() -> int:
     ap.add_argument("--nodes", type=int, default=63)
     ap.add_argument("--spacing", type=float, default=0.05)
     ap.add_argument("--power", type=float, default=2.0, help="plan and price under G^power (default 2)")
+    ap.add_argument("--log-scale", action="store_true", help="the table reads g's scale geometrically (table_log_scale)")
     args = ap.parse_args()
     row_cfg = dict(ROW, metric_power=args.power)
     torch.set_num_threads(1)
@@ -50,7 +51,8 @@ def main() -> int:
     scene = scene_from_dict(row["scene"])
     checker, grid = ArmCollision(scene), scene_grid(scene, cfg.field)
     exact, fmap = scene_metric(field, grid, PlanConfig(**row_cfg))
-    table, _ = scene_metric(field, grid, PlanConfig(**row_cfg, table_nodes=args.nodes, table_spacing=args.spacing))
+    table, _ = scene_metric(field, grid, PlanConfig(**row_cfg, table_nodes=args.nodes, table_spacing=args.spacing,
+                                                    table_log_scale=args.log_scale))
     start, goal = np.array(row["start"]), np.array(row["goal"])
     with torch.no_grad():
         plans = {name: plan_joint_path(m, start, goal, PlanConfig(**row_cfg)) for name, m in (("field", exact),
