@@ -103,13 +103,18 @@ def with_gradient(field, fmap: torch.Tensor, x0: torch.Tensor, repeats: int) -> 
     return median_ms(step, repeats)
 
 
+def add_batch_arguments(ap: argparse.ArgumentParser, repeats: int) -> None:
+    """--pricing, --refine, --repeats: the planner's two batch shapes and the timed runs (this and bench_table6d)."""
+    ap.add_argument("--pricing", type=int, default=20520, help="configurations of a pricing call (default 20520)")
+    ap.add_argument("--refine", type=int, default=512, help="configurations of a refinement call (default 512)")
+    ap.add_argument("--repeats", type=int, default=repeats, help=f"timed runs per figure (median; default {repeats})")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("ckpt", nargs="?", default=None, help="manipulator6d checkpoint (default: an untrained field)")
     ap.add_argument("--readout", default="arm_dense", help="field.readout of the untrained field (default arm_dense)")
-    ap.add_argument("--pricing", type=int, default=20520, help="configurations of a pricing call (default 20520)")
-    ap.add_argument("--refine", type=int, default=512, help="configurations of a refinement call (default 512)")
-    ap.add_argument("--repeats", type=int, default=7, help="timed runs per figure (median; default 7)")
+    add_batch_arguments(ap, repeats=7)
     args = ap.parse_args()
     torch.set_num_threads(1)
     try:

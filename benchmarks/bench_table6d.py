@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from lorentz.train.files import CheckpointError  # noqa: E402
 
 from bench_conv import median_ms  # noqa: E402  (this directory: the median of timed runs after warm-up)
+from bench_field6d import add_batch_arguments, load_field  # noqa: E402  (the checkpoint, eval, no weight gradients)
 
 
 def refine_call(metric, x0: torch.Tensor):
@@ -55,15 +56,11 @@ def main() -> int:
     ap.add_argument("--nodes", type=int, default=63, help="table nodes per axis over the voxel box (default 63)")
     ap.add_argument("--spacing", type=float, default=0.05, help="table spacing over the arm's reach, m (default 0.05)")
     ap.add_argument("--log-scale", action="store_true", help="read g's scale geometrically (table_log_scale)")
-    ap.add_argument("--pricing", type=int, default=20520, help="configurations of a pricing call (default 20520)")
-    ap.add_argument("--refine", type=int, default=512, help="configurations of a refinement call (default 512)")
-    ap.add_argument("--repeats", type=int, default=9, help="timed runs per figure (median; default 9)")
+    add_batch_arguments(ap, repeats=9)
     args = ap.parse_args()
     torch.set_num_threads(1)
     try:
-        from robotics.common.suite_report import load_regime_field
-
-        field, cfg, _ = load_regime_field(args.ckpt, "manipulator6d")
+        field, cfg = load_field(args.ckpt, "pullback")
         if not hasattr(field, "tabulated"):
             raise ValueError("this benchmark needs a pull-back checkpoint (field.readout=pullback)")
     except (CheckpointError, OSError, ValueError, KeyError) as e:  # a missing or wrong checkpoint: one line
@@ -73,9 +70,6 @@ def main() -> int:
     from robotics.manipulator6d.regime import run_scene
     from robotics.manipulator6d.scene import scene_grid
 
-    field.eval()
-    for p in field.parameters():
-        p.requires_grad_(False)
     grid = scene_grid(run_scene(cfg), cfg.field)
     with torch.no_grad():
         fmap = field.encode(grid)
