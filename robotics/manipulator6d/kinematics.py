@@ -134,8 +134,9 @@ class DHArm:
         """(origins (..., dof+1, 3), ∂o_m/∂q_i (..., dof+1, 3, dof)) for revolute joints: joint i
         turns frames i … dof about the axis z_{i−1} through o_{i−1}, so ∂o_m/∂q_i = z_{i−1} × (o_m − o_{i−1})
         for i ≤ m and 0 otherwise (i, m counted from 1 and 0).  The frames by the recursion of
-        ``chain_origins`` and the cross product written out (about 5× faster than the 4×4 products
-        and ``linalg.cross`` on the planner's batches of 20,000)."""
+        ``chain_origins`` and the cross product written out: 0.73× the time of the 4×4 products and
+        ``linalg.cross`` at the planner's 20,520 configurations (median of 15, interleaved in one process;
+        equal to 7e-16)."""
         o, z = self._chain(q)  # origins and z axes of frames 0 … dof
         n = self.dof
         lever = o.unsqueeze(-2) - o[..., :n, :].unsqueeze(-3)  # (..., m, i, 3): o_m − o_{i−1}
