@@ -19,7 +19,7 @@ is affine and g/s constant.  Why: across an obstacle's wall g changes by up to e
 over a cell, mostly in its scale; linear reads then put half the wall's price a half cell out into free
 space, which over-prices the paths that pass close, while the geometric mean puts its square root there.
 Off by default: on the pull-back's tables it priced the field's own free paths of three suite queries closer
-to the field's cost (over-priced by 30, 19 and 23% instead of 35, 49 and 50%), but more than tripled the 95th
+to the field's cost (over-priced by 30, 7 and 23% instead of 35, 19 and 50%), but more than tripled the 95th
 percentile of the speed error at random configurations (``reports/manipulator6d_refine/table.md``); no suite
 was run with it.
 
