@@ -41,7 +41,7 @@ ROWS = (  # (label, directory of per-seed suites)
     ("hinge-tight, 48 scenes, batched, G² (faster machine)", HERE / "hinge_tight48_k4_legs3_batched_p2"),
     ("hinge-tight, 48³ voxels, batched, G² (faster machine, loaded)", HERE / "hinge_tight_voxels48_k4_legs3_batched_p2"),
     ("hinge-tight, pull-back, batched, G² (faster machine, loaded)", HERE / "hinge_tight_pullback_k4_legs3_batched_p2"),
-    ("hinge-tight, pull-back, batched, G², seeds 5-7 (faster machine, loaded)",
+    ("hinge-tight, pull-back, batched, G², seeds 5-9 (faster machine, loaded)",
      HERE / "hinge_tight_pullback_more_k4_legs3_batched_p2"),
     ("hinge-tight, pull-back on its 63-node table, batched, G² (faster machine)",
      HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63"),

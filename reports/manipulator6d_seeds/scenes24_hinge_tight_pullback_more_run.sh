@@ -5,7 +5,7 @@
 # 98% at the best seed holds beyond one seed.  The first five stay the row's figure; these are reported beside them,
 # all of them, none left out.  The sweep's own evaluation is cut to the one L0 query (--eval, to save the cores'
 # time: the one-start suite under G is not run for these seeds); then the row's G² planner on the field itself.
-# Values fixed before the run.  Run on 2026-12-24 with SEEDS=5-7 ROW_SEEDS="5 6 7" (three seeds, for the session's time).
+# Values fixed before the run.  Run on 2026-12-24 in two parts, SEEDS=5-7 ROW_SEEDS="5 6 7", then SEEDS=8-9 ROW_SEEDS="8 9".
 set -e
 cd "$(dirname "$0")/../.."
 SETS="--set scenes=24 --set paths.clearance=0.05 --set train.epochs=1200 --set paths.perturbed_negatives=0.25 --set paths.pool_dir=runs/m6d_scenes24/pools --set field.readout=pullback --set train.loss=hinge --set paths.tight_positives=0.5"
