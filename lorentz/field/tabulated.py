@@ -34,6 +34,7 @@ float64, differentiable in x (the gradient of the interpolant, piecewise polynom
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 
 import torch
@@ -67,7 +68,8 @@ class TabulatedMetric:
         # grid_sample (d = 2, 3) reads the last axis first: the table stored with its axes reversed takes
         # the points' coordinates in order, mapped to [−1, 1] by one affine map
         self._reversed = self.values.permute(0, *range(d, 0, -1)).contiguous().unsqueeze(0) if d in (2, 3) else None
-        self._scale, self._shift = 2.0 / (self.hi - self.lo), -1.0 - 2.0 * self.lo / (self.hi - self.lo)
+        scale = 2.0 / (self.hi - self.lo)
+        self._scale, self._shift = scale.to(values.dtype), (-1.0 - self.lo * scale).to(values.dtype)
 
     @classmethod
     def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
@@ -113,7 +115,7 @@ class TabulatedMetric:
         # torch's grid_sample: nodes at both faces (align_corners), points outside read the faces (border);
         # a point exactly on a face gets the one-sided gradient of the inside or none (measure zero)
         dt = self.values.dtype
-        u = torch.addcmul(self._shift.to(x.device, dt), x.to(dt), self._scale.to(x.device, dt))
+        u = torch.addcmul(self._shift.to(x.device), x.to(dt), self._scale.to(x.device))
         batch = x.shape[:-1]
         out = F.grid_sample(self._reversed, u.reshape(1, -1, *([1] * (self.d - 1)), self.d), mode="bilinear",
                             padding_mode="border", align_corners=True)
@@ -133,10 +135,16 @@ class TabulatedMetric:
 def symmetric_from_components(c: torch.Tensor, d: int) -> torch.Tensor:
     """The symmetric (..., d, d) of its upper-triangle components c (..., d(d+1)/2) in
     ``torch.triu_indices`` order (row by row)."""
-    rows, cols = torch.triu_indices(d, d, device=c.device)
-    k = torch.empty(d, d, dtype=torch.long, device=c.device)
-    k[rows, cols] = k[cols, rows] = torch.arange(rows.numel(), device=c.device)  # entry (i, j) ← component k_ij
-    return c.index_select(-1, k.reshape(-1)).reshape(*c.shape[:-1], d, d)
+    return c.index_select(-1, _entry_components(d).to(c.device)).reshape(*c.shape[:-1], d, d)
+
+
+@functools.lru_cache(maxsize=None)
+def _entry_components(d: int) -> torch.Tensor:
+    """(d·d,) long: the component k_ij each entry (i, j) of a symmetric d×d matrix reads (row-major)."""
+    rows, cols = torch.triu_indices(d, d)
+    k = torch.empty(d, d, dtype=torch.long)
+    k[rows, cols] = k[cols, rows] = torch.arange(rows.numel())
+    return k.reshape(-1)
 
 
 class TableStack:

@@ -82,18 +82,18 @@ class DHArm:
         8,208 in float64 (``benchmarks/bench_kinematics.py``), but 1.6× slower on one configuration
         (0.51 against 0.31 ms: more, smaller ops), so collision checks, which RRTConnect calls one
         state at a time, keep ``origins``."""
-        return self._chain(q)[0]
+        return self._chain(q, axes=False)[0]
 
-    def _chain(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(origins (..., dof+1, 3), z axes (..., dof+1, 3)) of frames 0 … dof, by the recursion of
-        ``chain_origins``."""
+    def _chain(self, q: torch.Tensor, axes: bool = True) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """(origins (..., dof+1, 3), z axes (..., dof+1, 3) or None without ``axes``) of frames 0 … dof,
+        by the recursion of ``chain_origins``."""
         if q.shape[-1] != self.dof:
             raise ValueError(f"configurations must have {self.dof} joint angles, got shape {tuple(q.shape)}")
         c, s = torch.cos(q).unsqueeze(-1), torch.sin(q).unsqueeze(-1)  # (..., dof, 1)
         e = torch.eye(3, dtype=q.dtype, device=q.device).expand(*q.shape[:-1], 3, 3)
         x, y, z = e[..., 0, :], e[..., 1, :], e[..., 2, :]
         p = torch.zeros_like(x)
-        out, axes = [p], [z]
+        out, zs = [p], [z]
         for i, (d, a, alpha) in enumerate(zip(self.d, self.a, self.alpha)):
             ca, sa = math.cos(alpha), math.sin(alpha)
             ci, si = c[..., i, :], s[..., i, :]
@@ -101,8 +101,8 @@ class DHArm:
             p = p + d * z + a * u if a else p + d * z
             x, y, z = u, ca * w + sa * z, ca * z - sa * w
             out.append(p)
-            axes.append(z)
-        return torch.stack(out, dim=-2), torch.stack(axes, dim=-2)
+            zs.append(z)
+        return torch.stack(out, dim=-2), torch.stack(zs, dim=-2) if axes else None
 
     def chain_origins_numpy(self, q: np.ndarray) -> np.ndarray:
         """The frame origins of ``origins`` in numpy: q (..., dof) float64 → (..., dof+1, 3), equal
