@@ -599,6 +599,7 @@ def bench_regime(name: str, args, rates: Rates, replayer: Replayer) -> dict:
                          "rate_keys": sorted({"/".join(map(str, e.rate_key)) for e in evs if e.kind != "elementwise"})})
     seg_total = summarize(seg_events, rates, replayer)
     real_total = summarize(whole.counter.events, rates, replayer)
+    rounds = interleaved_rounds(whole.counter.events, field, opt, scene, batches, clip, args.rounds)
     step_real = statistics.median(t_real)
     step_seg = statistics.median(t_seg)
     fc_seg = sum(counting.flopcounter_totals.values())
@@ -621,8 +622,43 @@ def bench_regime(name: str, args, rates: Rates, replayer: Replayer) -> dict:
                  "segmented_flops": seg_total["flops"], "segmented_ops": seg_total["ops"],
                  "segmented_mm_conv_flops": seg_total["mm_conv_flops"], "segmented_eigh_flops": seg_total["eigh_flops"],
                  "segmented_elementwise_flops": seg_total["elementwise_flops"],
-                 "flop_counter_mismatch": mismatch},
+                 "flop_counter_mismatch": mismatch,
+                 "rounds": rounds, **round_summary(rounds)},
     }
+
+
+def interleaved_rounds(events: list[OpEvent], field, opt, scene, batches, clip: float, rounds: int) -> list[dict]:
+    """The whole step's ratio to its floor, measured ``rounds`` times: each round re-measures the
+    rates this step's ops use (a fresh ``Rates``) and then times the real step (median of three after
+    one warm-up), so that each ratio's two sides come from the same minute of a shared, noisy host.
+    The rates measured once at the start and the steps timed minutes later moved by up to 2× apart
+    on this project's machines (2.0× and 4.2× for the same btz3d step within two minutes)."""
+    keys = sorted({ev.rate_key for ev in events}, key=lambda k: tuple(map(str, k)))
+    out = []
+    for r in range(rounds):
+        fresh = Rates()
+        for key in keys:
+            fresh.get(key)
+        floor = sum(floor_seconds(ev, fresh) for ev in events)
+        times = []
+        for i in range(4):
+            pos, neg = batches[(r * 4 + i) % len(batches)]
+            t0 = time.perf_counter()
+            real_step(field, opt, scene, pos, neg, clip)
+            if i:
+                times.append(time.perf_counter() - t0)
+        measured = statistics.median(times)
+        out.append({"floor_s": floor, "measured_s": measured, "ratio": measured / floor})
+    return out
+
+
+def round_summary(rounds: list[dict]) -> dict:
+    """Median, least and largest of the rounds' ratios (None without rounds)."""
+    if not rounds:
+        return {"ratio_rounds_median": None, "ratio_rounds_min": None, "ratio_rounds_max": None}
+    ratios = [r["ratio"] for r in rounds]
+    return {"ratio_rounds_median": statistics.median(ratios), "ratio_rounds_min": min(ratios),
+            "ratio_rounds_max": max(ratios)}
 
 
 # ---------------------------------------------------------------- output
@@ -701,6 +737,10 @@ def regime_header(res: dict) -> list[str]:
     lines.append(f"library step vs the counted one (corner gathers): loss rel diff {i['loss_rel_diff']:.1e}, grads "
                  f"{i['grad_max_rel_diff']:.1e}; {_ms(i['library_s'])} ms against {_ms(i['gathers_s'])} ms "
                  f"({i['library_s'] / i['gathers_s']:.2f}×, interleaved)")
+    if s["rounds"]:
+        lines.append(f"step against its floor in {len(s['rounds'])} interleaved rounds (rates re-measured each round): "
+                     f"median {s['ratio_rounds_median']:.2f}× [{s['ratio_rounds_min']:.2f}, {s['ratio_rounds_max']:.2f}]; "
+                     + ", ".join(f"{_ms(r['measured_s'])}/{_ms(r['floor_s'])} ms" for r in s["rounds"]))
     return lines
 
 
@@ -773,11 +813,15 @@ def main(argv=None) -> int:
     ap.add_argument("--m6-pools", choices=("small", "paper"), default="small",
                     help="manipulator6d pools: 'small' (pool = batch size, seconds) or 'paper' (default pools, "
                          "about half an hour of RRTConnect planning)")
+    ap.add_argument("--rounds", type=int, default=5,
+                    help="interleaved rounds of (rates, step) per regime for the step's ratio (median; default 5, 0: none)")
     ap.add_argument("--out", help="write the tables as markdown to this file")
     ap.add_argument("--json", help="write the results as strict JSON to this file")
     args = ap.parse_args(argv)
     if args.repeats < 1:
         ap.error("--repeats must be >= 1")
+    if args.rounds < 0:
+        ap.error("--rounds must be >= 0")
     names = [n.strip() for n in args.regimes.split(",") if n.strip()]
     unknown = [n for n in names if n not in ALL_REGIMES]
     if unknown:
@@ -814,7 +858,9 @@ def main(argv=None) -> int:
     summary = ("summary (whole real step): " + "; ".join(
         f"{r['regime']} {_ms(r['step']['measured_real_s'])} ms = {r['step']['ratio']:.1f}× floor "
         f"{_ms(r['step']['floor_s'])} ms ({r['step']['measured_real_s'] / r['step']['flop_only_floor_s']:.1f}× the "
-        f"FLOP-only floor {_ms(r['step']['flop_only_floor_s'])} ms, eigh at 9k³ / float64 matmul rate)" for r in results))
+        f"FLOP-only floor {_ms(r['step']['flop_only_floor_s'])} ms, eigh at 9k³ / float64 matmul rate)"
+        + (f"; interleaved rounds median {r['step']['ratio_rounds_median']:.2f}× [{r['step']['ratio_rounds_min']:.2f}, "
+           f"{r['step']['ratio_rounds_max']:.2f}]" if r["step"]["rounds"] else "") for r in results))
     print("\n" + summary)
     md.append("\n" + summary + "\n")
     md.append("\n## Machine rates (same run)\n\n" + fmt_md(rates_rows(rates), ("key", "measured on", "rate")) + "\n")
