@@ -80,10 +80,19 @@ def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | str | 
     if name == "floor":
         out = []
         for v in r.get("regimes", []):
-            meas, floor = 1e3 * v["step"]["measured_real_s"], 1e3 * v["step"]["floor_s"]
-            out.append((f"{v['regime']}: one training step", f"{meas:.1f} ms",
-                        f"{meas / floor:.1f}× its floor {floor:.1f} ms (FLOPs at this machine's measured rates)",
-                        "≤ 2× floor", meas <= 2 * floor))
+            st = v["step"]
+            meas, floor = 1e3 * st["measured_real_s"], 1e3 * st["floor_s"]
+            if st.get("rounds"):  # the verdict from the interleaved rounds (rates and step in the same minute)
+                med = st["ratio_rounds_median"]
+                out.append((f"{v['regime']}: one training step", f"{meas:.1f} ms",
+                            f"{med:.2f}× its floor, median of {len(st['rounds'])} interleaved rounds "
+                            f"[{st['ratio_rounds_min']:.2f}, {st['ratio_rounds_max']:.2f}] (FLOPs at this machine's "
+                            f"rates re-measured each round; {meas / floor:.1f}× the rates measured once, {floor:.1f} ms)",
+                            "≤ 2× floor", med <= 2.0))
+            else:
+                out.append((f"{v['regime']}: one training step", f"{meas:.1f} ms",
+                            f"{meas / floor:.1f}× its floor {floor:.1f} ms (FLOPs at this machine's measured rates)",
+                            "≤ 2× floor", meas <= 2 * floor))
         return out
     if name == "planar2d":
         q, s = r["query_ms"], r["suite"]

@@ -83,3 +83,10 @@ def test_eigh_and_elementwise_counts():
     assert len(eigh) == 1 and eigh[0].flops == 10 * 9 * 4**3 and eigh[0].units == 10
     ew = [e for e in evs if e.kind == "elementwise"]
     assert [(e.op, e.flops) for e in ew] == [("aten.exp", 100.0), ("aten.sum", 100.0)]
+
+
+def test_round_summary_is_median_and_range():
+    rounds = [{"ratio": r} for r in (2.9, 2.4, 2.7, 3.5, 2.5)]
+    s = bench_floor.round_summary(rounds)
+    assert (s["ratio_rounds_median"], s["ratio_rounds_min"], s["ratio_rounds_max"]) == (2.7, 2.4, 3.5)
+    assert bench_floor.round_summary([])["ratio_rounds_median"] is None
