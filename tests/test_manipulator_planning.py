@@ -270,3 +270,28 @@ def test_several_refined_starts_never_end_dearer_and_screening_refines_one_in_fu
     for bad in (-1, 1, 32):
         with pytest.raises(ValueError, match="refine_screen"):
             PlanConfig(**base, refine_screen=bad)
+
+
+def test_refine_levels_sets_the_coarse_to_fine_segment_counts():
+    """refine_levels = L refines on segments/2^(L−1), …, segments: with L = 1 every refinement call
+    prices the final 32 segments only (32 midpoints a call), with the default 4 also 4, 8 and 16; the
+    final path has segments + 1 points either way."""
+    seen = []
+
+    def bump(x):
+        seen.append(int(np.prod(x.shape[:-1])))
+        w = 1 + 20 * torch.exp(-2 * x.square().sum(-1))
+        return w[..., None, None] * torch.eye(6, dtype=x.dtype)
+
+    start, goal = np.array([-1.5, -1.0, 0.5, 1.0, 0.0, 0.3]), np.array([1.5, 1.2, -0.5, -1.0, 0.5, 0.0])
+    base = dict(search="via", via=16, via_pieces=4, segments=32, iterations=5, via_seed=1)
+    plans = {}
+    for levels in (1, 4):
+        plans[levels] = plan_joint_path(bump, start, goal, PlanConfig(**base, refine_levels=levels))
+        plans[levels].calls_seen = sorted(set(seen))
+        seen.clear()
+    assert plans[1].refined and len(plans[1].points) == 33
+    assert 32 in plans[1].calls_seen and not {4, 8, 16} & set(plans[1].calls_seen)
+    assert {4, 8, 16, 32} <= set(plans[4].calls_seen)
+    with pytest.raises(ValueError, match="refine_levels"):
+        PlanConfig(**base, refine_levels=0)

@@ -136,6 +136,7 @@ class PlanConfig:
     refine_batched: bool = False  # refine all starts at once (refine_geodesics: one field call per step for all)
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
+    refine_levels: int = 4  # coarse-to-fine levels segments/2^(levels−1) … segments (refinement_levels)
     metric_power: float = 1  # price paths under G^p (p = 1: the learned metric itself; see ``powered_metric``)
     # > 0: plan on the pull-back's workspace metric tabulated once per scene, this many nodes per axis over
     # the voxel box and table_spacing (m) over the arm's reach (``robotics.manipulator6d.encoding``)
@@ -171,6 +172,8 @@ class PlanConfig:
             raise ValueError("refine_screen must be 0 (off) or in [2, segments)")
         if self.segments < 2 or self.iterations < 1 or self.max_expansions < 1 or self.batch < 1:
             raise ValueError("segments >= 2, iterations >= 1, max_expansions >= 1, batch >= 1")
+        if self.refine_levels < 1:
+            raise ValueError("refine_levels must be >= 1")
 
 
 def query_grid(start: np.ndarray, nodes: int, limit: float = LIMIT) -> Grid:
@@ -412,7 +415,8 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
         t1 = time.perf_counter()
         f0 = tm.seconds
         starts = refinement_starts(tm, cands, cfg)
-        for (c0, p0, src, _), ref in zip(starts, refinements(tm, [s[3] for s in starts], cfg, cfg.segments)):
+        refined_paths = refinements(tm, [s[3] for s in starts], cfg, cfg.segments, cfg.refine_levels)
+        for (c0, p0, src, _), ref in zip(starts, refined_paths):
             if ref.cost < min(ref.initial_cost, c0):
                 options.append((ref.cost, ref.points, c0, p0, True, src))
         t_ref = time.perf_counter() - t1
