@@ -3,7 +3,7 @@ measured in the same run.
 
     python benchmarks/bench_floor.py [--regimes btz3d,schwarzschild4d,planar2d,manipulator6d]
                                      [--repeats 15] [--threads 1] [--out FILE.md] [--json FILE]
-                                     [--m6-pools small|paper]
+                                     [--m6-pools small|paper] [--rounds 5]
 
 The step is built exactly as training builds it (``get_regime(name)``, ``reg.default()``,
 ``reg.make_task(cfg)``, ``reg.make_field(cfg)``, ``task.batch(epoch_generator(seed, e))``,
@@ -49,6 +49,12 @@ e.g. bmm of 3×3 matrices, gathers, conv on a 12³ grid) and "outside them" (mea
 autograd, Python, allocation, caches); and "LAPACK per-matrix overhead-bound" where eigh, at its
 measured per-matrix rate, takes most of the time while its 9k³ FLOPs at the float64 matmul rate
 would take a few hundredths of it.
+
+The verdict on the whole step comes from ``--rounds`` interleaved rounds: each re-measures the rates the
+step's ops use and then times the step, and the median of the rounds' ratios is reported with its range.
+On a shared host the rates measured once at the start and steps timed minutes later drift apart (the
+same btz3d step read 2.0× and 4.2× its floor in two runs two minutes apart; interleaved, five rounds
+read 2.72–2.90×).
 
 manipulator6d: its training pools (4 800 RRTConnect paths by default) take about half an hour to
 plan here, so by default (``--m6-pools small``) the pools are shrunk with ``apply_overrides`` to the
