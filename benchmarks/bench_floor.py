@@ -635,8 +635,9 @@ def bench_regime(name: str, args, rates: Rates, replayer: Replayer) -> dict:
 
 def interleaved_rounds(events: list[OpEvent], field, opt, scene, batches, clip: float, rounds: int) -> list[dict]:
     """The whole step's ratio to its floor, measured ``rounds`` times: each round re-measures the
-    rates this step's ops use (a fresh ``Rates``) and then times the real step (median of three after
-    one warm-up), so that each ratio's two sides come from the same minute of a shared, noisy host.
+    rates this step's ops use (a fresh ``Rates``) and then times the real step (median of five after
+    two warm-up steps: the first steps after the rates' large buffers ran up to 1.5× slower), so that
+    each ratio's two sides come from the same minute of a shared, noisy host.
     The rates measured once at the start and the steps timed minutes later moved by up to 2× apart
     on this project's machines (2.0× and 4.2× for the same btz3d step within two minutes)."""
     keys = sorted({ev.rate_key for ev in events}, key=lambda k: tuple(map(str, k)))
@@ -647,11 +648,11 @@ def interleaved_rounds(events: list[OpEvent], field, opt, scene, batches, clip: 
             fresh.get(key)
         floor = sum(floor_seconds(ev, fresh) for ev in events)
         times = []
-        for i in range(4):
-            pos, neg = batches[(r * 4 + i) % len(batches)]
+        for i in range(7):
+            pos, neg = batches[(r * 7 + i) % len(batches)]
             t0 = time.perf_counter()
             real_step(field, opt, scene, pos, neg, clip)
-            if i:
+            if i >= 2:
                 times.append(time.perf_counter() - t0)
         measured = statistics.median(times)
         out.append({"floor_s": floor, "measured_s": measured, "ratio": measured / floor})
