@@ -2,11 +2,22 @@
 # Issue 15 (plan time), on the 91-query dev set (suite seed 1) with the pull-back hinge-tight checkpoints, seeds 0
 # and 1, under the table row's planner (G², four batched starts, three-leg candidates, 63-node table; dev91_table_run.sh
 # passed 177 of 182 query runs with it, refinement 479–507 ms of a 620–660 ms plan, two suites at a time): a smaller
-# refinement budget.  Variants: seg64 (--plan segments=64: levels 8…64 instead of 16…128), it5 (--plan iterations=5:
-# five L-BFGS iterations a level instead of ten), seg64_it5 (both).
-# Rule fixed before the runs: the variant with the least median plan time whose passes (of 182) are within one of
-# the base's 177 is run on the test suite (budget_run.sh); if none is, none is, and the dev figures are reported.
-# Each suite skipped if its suite.json exists.
+# refinement budget, in three stages, each added after the one before had run.
+#   dev91_budget_run.sh [1|2|3]
+# Stage 1: seg64 (--plan segments=64: levels 8…64 instead of 16…128), it5 (--plan iterations=5: five L-BFGS
+#   iterations a level instead of ten), seg64_it5 (both).
+#   Rule fixed before the runs: the variant with the least median plan time whose passes (of 182) are within one of
+#   the base's 177 is run on the test suite (budget_run.sh); if none is, none is, and the dev figures are reported.
+# Stage 2: stage 1 (seg64 178, it5 177 of 182; it5 plan 408 against 645 ms) said the refinement's cost is in its
+#   number of field calls, not their size; so fewer calls: it3 (--plan iterations=3) and seg64_it5_lv2
+#   (--plan segments=64 --plan iterations=5 --plan refine_levels=2: levels 32 and 64 only).  Rule as in stage 1,
+#   over both stages' variants.
+# Stage 3: after two stages the rule adopted seg64_it5 (176 of 182, plan 272 against 645 ms, refinement 151 ms,
+#   candidate pricing 116 ms); it3 passed 176 in 307 ms, seg64_it5_lv2 175 (out).  The pricing is now the larger
+#   part, so seg64_it5_screen4 (the same and --plan via_screen_pieces=4: every via candidate priced with 4 pieces a
+#   leg first, the 64 cheapest then with 8).  Rule: it replaces seg64_it5 if its passes are within one of 177 and its
+#   median plan time is lower.
+# Each suite skipped if its suite.json exists; the table: dev91_budget_table.py.
 cd "$(dirname "$0")/../.."
 PY="${PYTHON:-python}"
 run() {  # seed name options...
@@ -17,7 +28,13 @@ run() {  # seed name options...
     --suite-seed 1 --threads 1 --no-figures --quiet "$@"
 }
 P="--plan via_refine=4 --plan refine_batched=true --plan via_legs=3 --plan metric_power=2 --plan table_nodes=63"
-for v in "seg64 --plan segments=64" "it5 --plan iterations=5" "seg64_it5 --plan segments=64 --plan iterations=5"; do
+case "${1:-1}" in
+  1) variants=("seg64 --plan segments=64" "it5 --plan iterations=5" "seg64_it5 --plan segments=64 --plan iterations=5") ;;
+  2) variants=("it3 --plan iterations=3" "seg64_it5_lv2 --plan segments=64 --plan iterations=5 --plan refine_levels=2") ;;
+  3) variants=("seg64_it5_screen4 --plan segments=64 --plan iterations=5 --plan via_screen_pieces=4") ;;
+  *) echo "usage: $0 [1|2|3]" >&2; exit 2 ;;
+esac
+for v in "${variants[@]}"; do
   set -- $v
   name=$1; shift
   run 0 pullback_p2_table63_$name $P "$@" & run 1 pullback_p2_table63_$name $P "$@" & wait
