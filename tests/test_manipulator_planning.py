@@ -285,13 +285,13 @@ def test_refine_levels_sets_the_coarse_to_fine_segment_counts():
 
     start, goal = np.array([-1.5, -1.0, 0.5, 1.0, 0.0, 0.3]), np.array([1.5, 1.2, -0.5, -1.0, 0.5, 0.0])
     base = dict(search="via", via=16, via_pieces=4, segments=32, iterations=5, via_seed=1)
-    plans = {}
+    plans, sizes = {}, {}
     for levels in (1, 4):
         plans[levels] = plan_joint_path(bump, start, goal, PlanConfig(**base, refine_levels=levels))
-        plans[levels].calls_seen = sorted(set(seen))
+        sizes[levels] = set(seen)  # the batch sizes the field saw: candidates' pricing and each level's calls
         seen.clear()
     assert plans[1].refined and len(plans[1].points) == 33
-    assert 32 in plans[1].calls_seen and not {4, 8, 16} & set(plans[1].calls_seen)
-    assert {4, 8, 16, 32} <= set(plans[4].calls_seen)
+    assert 32 in sizes[1] and not {4, 8, 16} & sizes[1]
+    assert {4, 8, 16, 32} <= sizes[4]
     with pytest.raises(ValueError, match="refine_levels"):
         PlanConfig(**base, refine_levels=0)

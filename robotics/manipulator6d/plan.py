@@ -45,7 +45,7 @@ A* (cost ≤ w·optimal with an admissible κ, far fewer expansions).
 
 Refinement.  Each kept initial path is resampled to ``segments`` equal pieces and its discrete
 energy K Σ δᵢᵀ G(mᵢ) δᵢ is minimised over the interior points by L-BFGS (``refine_geodesic``,
-coarse to fine, ``iterations`` per level), using the full G and ∂G/∂q through the forward
+coarse to fine on ``refine_levels`` levels, ``iterations`` per level), using the full G and ∂G/∂q through the forward
 kinematics; a refined path is a candidate only if its metric length is lower than its
 initial path's.
 
