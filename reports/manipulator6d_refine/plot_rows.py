@@ -47,6 +47,10 @@ ROWS = (  # (label, directory of per-seed suites)
      HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63"),
     ("hinge-tight, pull-back on its 63-node table, batched, G (faster machine)",
      HERE / "hinge_tight_pullback_k4_legs3_batched_table63"),
+    ("the same table, G², half the refinement budget (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5"),
+    ("the same table, G, half the refinement budget (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5"),
 )
 
 
