@@ -3,7 +3,7 @@
 # and 1, under the table row's planner (G², four batched starts, three-leg candidates, 63-node table; dev91_table_run.sh
 # passed 177 of 182 query runs with it, refinement 479–507 ms of a 620–660 ms plan, two suites at a time): a smaller
 # refinement budget, in three stages, each added after the one before had run.
-#   dev91_budget_run.sh [1|2|3]
+#   dev91_budget_run.sh [1|2|3|4]
 # Stage 1: seg64 (--plan segments=64: levels 8…64 instead of 16…128), it5 (--plan iterations=5: five L-BFGS
 #   iterations a level instead of ten), seg64_it5 (both).
 #   Rule fixed before the runs: the variant with the least median plan time whose passes (of 182) are within one of
@@ -16,7 +16,10 @@
 #   candidate pricing 116 ms); it3 passed 176 in 307 ms, seg64_it5_lv2 175 (out).  The pricing is now the larger
 #   part, so seg64_it5_screen4 (the same and --plan via_screen_pieces=4: every via candidate priced with 4 pieces a
 #   leg first, the 64 cheapest then with 8).  Rule: it replaces seg64_it5 if its passes are within one of 177 and its
-#   median plan time is lower.
+#   median plan time is lower.  (It lost: 174 of 182, 317 ms.)
+# Stage 4: with seg64_it5 adopted (272 ms: refinement 151, pricing 116), the two parts once more: seg64_it5_via256
+#   (--plan via=256: half the via candidates priced) and seg32_it5 (--plan segments=32 --plan iterations=5: levels
+#   4…32).  Rule: the least median plan time among those within one of 177 replaces seg64_it5 on the test suite.
 # Each suite skipped if its suite.json exists; the table: dev91_budget_table.py.
 cd "$(dirname "$0")/../.."
 PY="${PYTHON:-python}"
@@ -32,7 +35,9 @@ case "${1:-1}" in
   1) variants=("seg64 --plan segments=64" "it5 --plan iterations=5" "seg64_it5 --plan segments=64 --plan iterations=5") ;;
   2) variants=("it3 --plan iterations=3" "seg64_it5_lv2 --plan segments=64 --plan iterations=5 --plan refine_levels=2") ;;
   3) variants=("seg64_it5_screen4 --plan segments=64 --plan iterations=5 --plan via_screen_pieces=4") ;;
-  *) echo "usage: $0 [1|2|3]" >&2; exit 2 ;;
+  4) variants=("seg64_it5_via256 --plan segments=64 --plan iterations=5 --plan via=256"
+                "seg32_it5 --plan segments=32 --plan iterations=5") ;;
+  *) echo "usage: $0 [1|2|3|4]" >&2; exit 2 ;;
 esac
 for v in "${variants[@]}"; do
   set -- $v
