@@ -14,7 +14,8 @@ from pathlib import Path
 VARIANTS = [("", "full budget: 16…128 segments, 10 iterations a level"), ("_seg64", "--plan segments=64"),
             ("_it5", "--plan iterations=5"), ("_seg64_it5", "segments=64, iterations=5"),
             ("_it3", "--plan iterations=3"), ("_seg64_it5_lv2", "segments=64, iterations=5, refine_levels=2"),
-            ("_seg64_it5_screen4", "segments=64, iterations=5, via_screen_pieces=4")]
+            ("_seg64_it5_screen4", "segments=64, iterations=5, via_screen_pieces=4"),
+            ("_seg64_it5_via256", "segments=64, iterations=5, via=256"), ("_seg32_it5", "segments=32, iterations=5")]
 
 
 def main() -> int:
