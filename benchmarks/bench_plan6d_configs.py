@@ -6,7 +6,9 @@
 SUITE_JSON is a ``suite6d`` run's ``suite.json``: its rows give every query's scene, start and goal
 (the 91 certified queries), so no certification or RRTConnect runs here.  CKPT is a manipulator6d
 checkpoint.  Each configuration is ``PlanConfig()`` with its KEY=VALUE overrides (``--a`` default:
-refine=false, the planner without refinement; ``--b`` default: the same with via_screen_pieces=4).
+refine=false, the planner without refinement; ``--b`` default: the same with via_screen_pieces=4).  The
+two share the scene's encoding: with ``table_nodes=N`` in both, each scene's table is built once and both
+plan on it (different table settings are refused).
 
 Per query the scene is encoded once (timed apart, as the suite does), then both configurations plan
 it, in alternating order (A first on even queries, B first on odd), each path checked by the suite's
@@ -53,9 +55,14 @@ def main(argv=None) -> int:
     if args.limit:
         rows = rows[:args.limit]
     cfgs = {"A": apply_overrides(PlanConfig(), args.a), "B": apply_overrides(PlanConfig(), args.b)}
+    encoding = ("table_nodes", "table_spacing", "table_log_scale")  # what the scene's encoding reads
+    if any(getattr(cfgs["A"], k) != getattr(cfgs["B"], k) for k in encoding):
+        print(f"error: A and B must share the scene's encoding ({', '.join(encoding)}): one metric plans both",
+              file=sys.stderr)
+        return 2
     out = {k: {"pass": [], "field": [], "search": [], "refine": [], "total": [], "points": []} for k in cfgs}
     encode = []
-    evaluator = Evaluator6D(field, SuiteOptions6D())  # the suite's scene encoding
+    evaluator = Evaluator6D(field, SuiteOptions6D(plan=cfgs["A"]))  # the suite's scene encoding (a table if asked)
     for i, row in enumerate(rows):
         scene = scene_from_dict(row["scene"])
         checker = ArmCollision(scene)
