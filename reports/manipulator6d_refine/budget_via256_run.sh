@@ -5,6 +5,7 @@
 # (benchmarks/bench_plan6d_configs.py, seed 1 checkpoint) via=256 planned in 0.787x seg64_it5's time with 88 against
 # 86 of 91 passing (its dev suites: 177 of 182, within the rule's one of 177), so by the rule's own criterion, timed
 # fairly, it is the adopted budget.
+# Result (budget.md): p1 95.6% in 302 ms against seg64_it5's 96.3% in 292 ms; seg64_it5 stays, p2 stopped unfinished.
 #   budget_via256_run.sh [p1|p2]   p1: under G (the length row), p2: under G²
 # Each seed's suite skipped if its suite.json exists.
 set -e
