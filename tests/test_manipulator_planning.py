@@ -295,3 +295,39 @@ def test_refine_levels_sets_the_coarse_to_fine_segment_counts():
     assert {4, 8, 16, 32} <= sizes[4]
     with pytest.raises(ValueError, match="refine_levels"):
         PlanConfig(**base, refine_levels=0)
+
+
+def test_a_metric_with_its_own_quadratic_form_plans_as_through_g():
+    """A metric offering quadratic_form / power_quadratic_form (as the tabulated pull-back does) is
+    priced by them, in the candidates and the refinement alike, under G and G²; the plans equal those
+    through the formed G (the same arithmetic up to rounding: costs to 1e-9 relative)."""
+    calls = {"G": 0, "quadratic": 0}
+
+    class Priced:
+        def __call__(self, x):
+            calls["G"] += 1
+            return bumpy_metric(x)
+
+        def power_quadratic_form(self, x, v, power):
+            calls["quadratic"] += 1
+            s = 1 + 4 * torch.exp(-((x - torch.tensor([0.5, -0.5, 0.0, 0.5, 0.0, -0.5], dtype=x.dtype)) ** 2).sum(-1))
+            B = torch.eye(6, dtype=x.dtype) + 0.3 * (torch.ones(6, 6, dtype=x.dtype) - torch.eye(6, dtype=x.dtype))
+            w = v
+            for _ in range(power):
+                w = s[..., None] * (w @ B)
+            return (v * w).sum(-1)
+
+        def quadratic_form(self, x, v):
+            return self.power_quadratic_form(x, v, 1)
+
+    start, goal = np.array([-1.0, 0.8, -0.5, 1.0, 0.2, -0.3]), np.array([1.2, -1.0, 0.6, -0.8, 0.0, 0.5])
+    base = dict(search="via", via=16, via_pieces=4, segments=16, iterations=5, via_refine=2, refine_batched=True)
+    for power in (1, 2):
+        cfg = PlanConfig(**base, metric_power=power)
+        calls.update(G=0, quadratic=0)
+        fast = plan_joint_path(Priced(), start, goal, cfg)
+        assert calls["quadratic"] > 0 and calls["G"] == 0
+        ref = plan_joint_path(bumpy_metric, start, goal, cfg)
+        assert fast.refined and ref.refined
+        assert math.isclose(fast.cost, ref.cost, rel_tol=1e-9)
+        np.testing.assert_allclose(fast.points, ref.points, rtol=0, atol=1e-6)

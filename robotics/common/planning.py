@@ -408,11 +408,18 @@ def polyline_costs(metric: Metric, paths: torch.Tensor) -> torch.Tensor:
         return _segment_q(metric, paths.to(torch.float64)).clamp_min(0).sqrt().sum(-1)
 
 
+def quadratic_form(metric: Metric, x: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """vᵀ G(x) v: (...,) float64 of x, v (..., d): the metric's own ``quadratic_form(x, v)`` where it
+    has one (a metric that prices a velocity without forming G), else through G."""
+    own = getattr(metric, "quadratic_form", None)
+    if own is not None:
+        return own(x, v)
+    return torch.einsum("...i,...ij,...j->...", v, metric(x).to(torch.float64), v)
+
+
 def _segment_q(metric: Metric, p: torch.Tensor) -> torch.Tensor:
     """δᵀ G(m) δ per segment of polylines (..., K+1, d) → (..., K)."""
-    d = p[..., 1:, :] - p[..., :-1, :]
-    G = metric(0.5 * (p[..., 1:, :] + p[..., :-1, :])).to(torch.float64)
-    return torch.einsum("...ki,...kij,...kj->...k", d, G, d)
+    return quadratic_form(metric, 0.5 * (p[..., 1:, :] + p[..., :-1, :]), p[..., 1:, :] - p[..., :-1, :])
 
 
 def resample_polyline(points, count: int):

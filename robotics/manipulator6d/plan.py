@@ -93,7 +93,7 @@ from lorentz.geometry.spd_power import spd_power
 
 from robotics.common.lattice import lattice_shortest_path
 from robotics.common.planning import (Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost,
-                                      polyline_costs, refine_geodesic, refine_geodesics)
+                                      polyline_costs, quadratic_form, refine_geodesic, refine_geodesics)
 
 LIMIT = math.pi
 SEARCHES = ("via", "astar", "lattice")
@@ -203,18 +203,25 @@ class Plan6D:
 
 
 class TimedMetric:
-    """A metric callable that adds up its own wall time (for the time split)."""
+    """A metric callable that adds up its own wall time (for the time split), G(x) and vᵀ G(x) v alike."""
 
     def __init__(self, metric):
         self.metric, self.seconds, self.calls, self.points = metric, 0.0, 0, 0
 
-    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+    def _timed(self, fn, x: torch.Tensor, *args) -> torch.Tensor:
         t0 = time.perf_counter()
-        G = self.metric(x)
+        out = fn(x, *args)
         self.seconds += time.perf_counter() - t0
         self.calls += 1
         self.points += int(np.prod(x.shape[:-1]))
-        return G
+        return out
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        return self._timed(self.metric, x)
+
+    def quadratic_form(self, x: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+        """vᵀ G(x) v by the metric's own quadratic form where it has one (``planning.quadratic_form``)."""
+        return self._timed(lambda a, b: quadratic_form(self.metric, a, b), x, v)
 
 
 def local_slope(metric, start: np.ndarray, goal: np.ndarray, spacing: np.ndarray) -> float:
@@ -349,11 +356,26 @@ def powered_metric(metric, p: float):
     directions stay the same.  A planner option: training and the field are unchanged.  p = 1
     returns ``metric`` itself; an integer p the matrix product, any other p ``spd_power`` (one
     eigendecomposition); both are differentiable (refinement's ∂G/∂q)."""
-    if p == 1:
-        return metric
-    if float(p).is_integer():
-        return lambda x: torch.linalg.matrix_power(metric(x), int(p))
-    return lambda x: spd_power(metric(x), p)
+    return metric if p == 1 else PoweredMetric(metric, p)
+
+
+class PoweredMetric:
+    """G(x)^p of a metric (``powered_metric``); ``quadratic_form(x, v)`` = vᵀ G^p v by the metric's own
+    ``power_quadratic_form(x, v, p)`` where it has one and p is an integer, else through G^p."""
+
+    def __init__(self, metric, p: float):
+        self.metric, self.p = metric, p
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        if float(self.p).is_integer():
+            return torch.linalg.matrix_power(self.metric(x), int(self.p))
+        return spd_power(self.metric(x), self.p)
+
+    def quadratic_form(self, x: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+        own = getattr(self.metric, "power_quadratic_form", None)
+        if own is not None and float(self.p).is_integer():
+            return own(x, v, int(self.p))
+        return torch.einsum("...i,...ij,...j->...", v, self(x).to(torch.float64), v)
 
 
 def refinement_starts(metric, cands: list[tuple[float, np.ndarray, str]], cfg: PlanConfig):

@@ -71,18 +71,20 @@ class PullbackReadout(nn.Module):
 class PullbackField(nn.Module):
     """G(q) = Σ_k J_kᵀ g(p_k) J_k + ε·I of a workspace metric field g (module docstring)."""
 
-    def __init__(self, cfg: FieldConfig, scene: torch.Tensor, points, point_jacobians=None, reach=None):
+    def __init__(self, cfg: FieldConfig, scene: torch.Tensor, points, point_jacobians=None, reach=None, motion=None):
         """points: q (..., 6) → readout points (..., P, 3), differentiable (the arm's kinematics);
         point_jacobians: q (B, 6) → (points (B, P, 3), ∂p/∂q (B, P, 3, 6)) in closed form, or None
         for forward-mode products of ``points``; reach: (lo, hi), a box holding every readout point
-        of every configuration (what ``tabulated`` covers), or None."""
+        of every configuration (what ``tabulated`` covers), or None; motion: the points' J v and Jᵀ w
+        without J (``robotics.manipulator6d.link_motion.LinkPoints``: ``frames``, ``velocities``,
+        ``forces``), which the tabulated metric's ``quadratic_form`` uses, or None."""
         super().__init__()
         if cfg.signature != "riemannian":
             raise ValueError("a pull-back metric is Riemannian")
         self.cfg = cfg
         self.sig = from_name(cfg.signature, cfg.n)
         self.workspace_sig = from_name("riemannian", WORKSPACE_DIM)
-        self.points, self.point_jacobians, self.reach = points, point_jacobians, reach
+        self.points, self.point_jacobians, self.reach, self.motion = points, point_jacobians, reach, motion
         ndt = DTYPES[cfg.network_dtype]
         self.encoder = GridCNN(WORKSPACE_DIM, cfg.grid_channels, cfg.cnn_hidden, cfg.feature_dim, cfg.cnn_layers).to(ndt)
         self.readout = PullbackReadout(cfg).to(ndt)
@@ -169,14 +171,52 @@ def pullback_metric(J: torch.Tensor, g: torch.Tensor) -> torch.Tensor:
 
 class TabulatedPullback:
     """q (..., n) → G (..., n, n) float64: the pull-back of a tabulated workspace metric (a
-    ``TableStack``) through the field's readout points; differentiable in q."""
+    ``TableStack``) through the field's readout points; differentiable in q.
+
+    ``quadratic_form(x, v)`` = vᵀ G(x) v and ``power_quadratic_form(x, v, p)`` = vᵀ G(x)^p v without
+    forming G, where the field has the
+    points' ``motion``: G w = Jᵀ (g (J w)) + ε w by the twist and the wrench of
+    ``robotics.manipulator6d.link_motion``, applied ⌊power/2⌋ times, then |w|² (even power) or
+    wᵀ G w = Σ_k u_kᵀ g_k u_k + ε|w|², u = J w (odd)."""
 
     def __init__(self, field: PullbackField, table: TableStack):
         self.field, self.table = field, table
 
-    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+    def _flat(self, x: torch.Tensor) -> torch.Tensor:
         n = self.field.cfg.n
         if x.shape[-1] != n:
             raise ValueError(f"points must have {n} coordinates, got shape {tuple(x.shape)}")
-        p, J = self.field.jacobians(x.reshape(-1, n).to(torch.float64))
+        return x.reshape(-1, n).to(torch.float64)
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        n = self.field.cfg.n
+        p, J = self.field.jacobians(self._flat(x))
         return pullback_metric(J, self.table(p)).reshape(*x.shape[:-1], n, n)
+
+    def quadratic_form(self, x: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+        """vᵀ G(x) v: (...,) float64 of x, v (..., n)."""
+        return self.power_quadratic_form(x, v, 1)
+
+    def power_quadratic_form(self, x: torch.Tensor, v: torch.Tensor, power: int) -> torch.Tensor:
+        """vᵀ G(x)^power v: (...,) float64 of x, v (..., n); power an integer ≥ 1 (class doc)."""
+        if isinstance(power, bool) or not isinstance(power, int) or power < 1:
+            raise ValueError(f"power must be an integer >= 1, not {power!r}")
+        motion = self.field.motion
+        if motion is None:  # no twist for these points: through G itself
+            G = torch.linalg.matrix_power(self(x), power)
+            return torch.einsum("...i,...ij,...j->...", v, G, v)
+        q, w = self._flat(x), v.reshape(-1, self.field.cfg.n).to(torch.float64)
+        frames = motion.frames(q)
+        g = self.table(frames.points)  # (B, P, 3, 3)
+
+        def g_times(u: torch.Tensor) -> torch.Tensor:
+            return (g * u.unsqueeze(-2)).sum(-1)
+
+        for _ in range(power // 2):
+            w = motion.forces(frames, g_times(motion.velocities(frames, w))) + MIN_EIGENVALUE * w
+        if power % 2:
+            u = motion.velocities(frames, w)
+            out = (u * g_times(u)).sum((-1, -2)) + MIN_EIGENVALUE * (w * w).sum(-1)
+        else:
+            out = (w * w).sum(-1)
+        return out.reshape(x.shape[:-1])

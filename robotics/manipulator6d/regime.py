@@ -66,7 +66,8 @@ from robotics.manipulator6d.collision import ArmCollision
 from robotics.manipulator6d.mining import MiningRound, mine_failures, mining_queries, scene_counts
 from robotics.manipulator6d.plan import PlanConfig
 from robotics.manipulator6d.paths import cached_arrays, colliding_lines, perturbed_negatives, rrt_positives_fresh
-from robotics.manipulator6d.kinematics import PAPER_ARM, link_points
+from robotics.manipulator6d.kinematics import PAPER_ARM
+from robotics.manipulator6d.link_motion import LinkPoints
 from robotics.manipulator6d.pullback import PullbackField, PullbackReadout
 from robotics.manipulator6d.scene import (VOXELS, WORKSPACE_BOX, SphereScene, level_scene, resolve_scene,
                                           scene_from_dict, scene_grid)
@@ -78,34 +79,23 @@ DENSE_READOUT_LINKS = ((1, EIGHTHS), (2, EIGHTHS), (3, (0.5, 1.0)), (5, (1.0,)))
 
 
 @functools.lru_cache(maxsize=None)
-def _link_weights(frames: int, links: tuple = READOUT_LINKS) -> torch.Tensor:
-    """W: (P, frames) with p_i = Σ_k W_ik o_k, ``link_points`` applied to each frame's unit origin
-    (one 1-D coordinate per frame): (1 − f) at o_k and f at o_{k+1} for the point o_k + f (o_{k+1} − o_k)."""
-    unit = torch.eye(frames, dtype=torch.float64).unsqueeze(-1)  # (frames, frames, 1): batch j, frame k
-    cols = torch.cat([link_points(unit, fr, (k,)) for k, fr in links], dim=-2)  # (frames, P, 1)
-    return cols[..., 0].T.contiguous()
+def link_readout(links: tuple = READOUT_LINKS) -> LinkPoints:
+    """The points of ``links`` on the paper's arm, with their Jacobians, velocities and forces."""
+    return LinkPoints(PAPER_ARM, links)
 
 
-def _on_links(origins: torch.Tensor, links: tuple = READOUT_LINKS) -> torch.Tensor:
-    """The readout points' combination of frame origins (..., dof+1, 3) → (..., P, 3), one product with
-    ``_link_weights`` (``link_points`` link by link, to rounding); linear, so it also takes the origins'
-    derivatives to the points'."""
-    W = _link_weights(origins.shape[-2], links).to(dtype=origins.dtype, device=origins.device)
-    return torch.einsum("pk,...kc->...pc", W, origins)
+READOUT = link_readout()  # the pull-back's points
 
 
 def arm_points(q: torch.Tensor, links: tuple = READOUT_LINKS) -> torch.Tensor:
     """The readout points (..., P, 3) of configurations q (..., 6), in q's dtype."""
-    return _on_links(PAPER_ARM.chain_origins(q), links)
+    return link_readout(links)(q)
 
 
 def arm_point_jacobians(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """(readout points (..., P, 3), their Jacobians ∂p/∂q (..., P, 3, 6)), analytically: a point
     o_k + f (o_{k+1} − o_k) has the same combination of the origins' Jacobians."""
-    o, dO = PAPER_ARM.origin_jacobians(q)  # dO: (..., dof+1, 3, 6)
-    W = _link_weights(o.shape[-2]).to(dtype=o.dtype, device=o.device)
-    J = torch.matmul(W, dO.reshape(*dO.shape[:-2], -1))  # (..., P, 3·6), contiguous
-    return _on_links(o), J.reshape(*J.shape[:-1], 3, dO.shape[-1])
+    return READOUT.jacobians(q)
 
 
 READOUT_POINTS = sum(len(fr) for _, fr in READOUT_LINKS)
@@ -292,7 +282,8 @@ def make_field(cfg: Manipulator6DRun) -> MetricField | PullbackField:
     workspace metric (``pullback``, ``robotics.manipulator6d.pullback``)."""
     scene = scene_grid(run_scene(cfg), cfg.field)
     if cfg.field.readout == PULLBACK:
-        return PullbackField(cfg.field, scene, arm_points, arm_point_jacobians, reach=PAPER_ARM.reach_box())
+        return PullbackField(cfg.field, scene, arm_points, arm_point_jacobians, reach=PAPER_ARM.reach_box(),
+                             motion=READOUT)
     return MetricField(cfg.field, scene=scene)
 
 

@@ -1,0 +1,103 @@
+"""How points fixed on an arm's links move: J v and Jᵀ w without forming the Jacobians.
+
+A point fixed on the body that joints 1 … b turn (b = k + 1 for a point of link k, which runs from
+o_k to o_{k+1}) has the revolute Jacobian J[:, i] = z_{i−1} × (p − o_{i−1}) for i ≤ b and 0 beyond.
+Its velocity under a joint velocity v is the body's twist applied to the point,
+
+    J v = ω_b × p + ν_b,      ω_b = Σ_{i≤b} v_i z_{i−1},   ν_b = Σ_{i≤b} v_i (o_{i−1} × z_{i−1}),
+
+(z × (p − o) = z × p + o × z), and the joint torques of forces w_k on the points are the transpose,
+by virtual work,
+
+    (Jᵀ w)_i = ⟨z_{i−1}, M_i⟩ + ⟨o_{i−1} × z_{i−1}, F_i⟩,   F_i = Σ_{k: b_k ≥ i} w_k,   M_i = Σ_{k: b_k ≥ i} p_k × w_k.
+
+Why: the planner prices δᵀ G(m) δ and G(m) δ of the pull-back G = Σ_k J_kᵀ g_k J_k + ε·I on tens of
+thousands of midpoints, where forming J (B, P, 3, 6), g J and Jᵀ(g J) costs batched 3×3·3×6 and
+6×33·33×6 products; the twist and the wrench are cumulative sums over the six joints and one small
+product, and with autograd through them the refinement's gradient needs no second derivative of the
+kinematics written out.
+
+Shapes: q, v (B, n) and w (B, P, 3), float64; n = the arm's joints, P = the points.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import NamedTuple
+
+import torch
+
+from robotics.manipulator6d.kinematics import DHArm, link_points
+
+
+class LinkFrames(NamedTuple):
+    points: torch.Tensor  # (B, P, 3) the points
+    axes: torch.Tensor  # (B, n, 3) z_0 … z_{n−1}: joint i + 1 turns about z_i
+    moments: torch.Tensor  # (B, n, 3) o_i × z_i: the axes' moments about the base (Plücker coordinates)
+
+
+class LinkPoints:
+    """Points o_k + f (o_{k+1} − o_k) on the links of ``arm`` (``links``: ((k, fractions), …), link-major
+    as ``link_points``) with their positions, Jacobians, velocities and forces (module doc)."""
+
+    def __init__(self, arm: DHArm, links: tuple):
+        self.arm, self.links = arm, links
+        if any(not 0 <= k < arm.dof for k, _ in links):
+            raise ValueError(f"links must be in 0 … {arm.dof - 1}, got {[k for k, _ in links]}")
+        bodies = [k + 1 for k, fr in links for _ in fr]  # joints 1 … k+1 move a point of link k
+        self.count = len(bodies)
+        # S[i, p] = 1 where joint i + 1 moves point p: the wrench's suffix sums as one product
+        self._moved_by = torch.tensor([[float(b > i) for b in bodies] for i in range(arm.dof)], dtype=torch.float64)
+        self._body = torch.tensor([b - 1 for b in bodies])
+
+    @functools.cached_property
+    def weights(self) -> torch.Tensor:
+        """W: (P, n + 1) with p = W o over the frame origins o_0 … o_n (``link_points`` of each unit origin)."""
+        unit = torch.eye(self.arm.dof + 1, dtype=torch.float64).unsqueeze(-1)
+        cols = torch.cat([link_points(unit, fr, (k,)) for k, fr in self.links], dim=-2)  # (n+1, P, 1)
+        return cols[..., 0].T.contiguous()
+
+    def on_links(self, origins: torch.Tensor) -> torch.Tensor:
+        """The points' combination (..., P, c) of frame quantities (..., n + 1, c) (origins or their derivatives)."""
+        W = self.weights.to(dtype=origins.dtype, device=origins.device)
+        return _rows_times(origins, W)
+
+    def __call__(self, q: torch.Tensor) -> torch.Tensor:
+        """The points (..., P, 3) of configurations q (..., n), in q's dtype."""
+        return self.on_links(self.arm.chain_origins(q))
+
+    def jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(points (..., P, 3), ∂p/∂q (..., P, 3, n)): a point's Jacobian is the same combination of the
+        origins' (``DHArm.origin_jacobians``)."""
+        o, dO = self.arm.origin_jacobians(q)  # dO: (..., n+1, 3, n)
+        W = self.weights.to(dtype=o.dtype, device=o.device)
+        J = torch.matmul(W, dO.reshape(*dO.shape[:-2], -1))  # (..., P, 3·n), contiguous
+        return self.on_links(o), J.reshape(*J.shape[:-1], 3, dO.shape[-1])
+
+    def frames(self, q: torch.Tensor) -> LinkFrames:
+        """The points, the joint axes and their moments of configurations q (B, n)."""
+        o, z = self.arm._chain(q)  # (B, n+1, 3) each
+        n = self.arm.dof
+        return LinkFrames(self.on_links(o), z[:, :n], torch.linalg.cross(o[:, :n], z[:, :n], dim=-1))
+
+    def velocities(self, f: LinkFrames, v: torch.Tensor) -> torch.Tensor:
+        """J v: (B, P, 3), the points' velocities under joint velocities v (B, n)."""
+        twist = torch.cat([f.axes, f.moments], dim=-1) * v.unsqueeze(-1)  # (B, n, 6): v_i (z_{i−1}, ζ_{i−1})
+        body = twist.cumsum(1).index_select(1, self._body.to(v.device))  # (B, P, 6): each point's (ω, ν)
+        return torch.linalg.cross(body[..., :3], f.points, dim=-1) + body[..., 3:]
+
+    def forces(self, f: LinkFrames, w: torch.Tensor) -> torch.Tensor:
+        """Jᵀ w: (B, n), the joint torques of forces w (B, P, 3) on the points."""
+        wrench = torch.cat([torch.linalg.cross(f.points, w, dim=-1), w], dim=-1)  # (B, P, 6): (p × w, w)
+        S = self._moved_by.to(dtype=w.dtype, device=w.device)
+        suffix = _rows_times(wrench, S)  # (B, n, 6): (M_i, F_i) over the points joint i moves
+        return (f.axes * suffix[..., :3]).sum(-1) + (f.moments * suffix[..., 3:]).sum(-1)
+
+
+def _rows_times(x: torch.Tensor, A: torch.Tensor) -> torch.Tensor:
+    """A x over the second-last axis: (..., m, c) → (..., r, c) for A (r, m), as one matrix product
+    (…·c, m) @ (m, r): a third of the time of the batched product that broadcasting A makes at
+    the planner's batches (12,312 × 11 × 6: 3.4 against 8.1 ms)."""
+    m, c = x.shape[-2:]
+    out = x.mT.reshape(-1, m) @ A.T
+    return out.reshape(*x.shape[:-2], c, A.shape[0]).mT

@@ -1,0 +1,94 @@
+"""The readout points' motion without Jacobians (robotics.manipulator6d.link_motion) and the pull-back's
+quadratic forms built on it (TabulatedPullback.quadratic_form, power_quadratic_form).
+
+Facts checked, each two implementations agreeing: the twist J v and the wrench Jᵀ w against the
+closed-form Jacobians (float64, 1e-13); virtual work ⟨J v, w⟩ = ⟨v, Jᵀ w⟩; vᵀ G^p v for p = 1, 2, 3
+against the formed G^p, values and gradients in x and v (float64, 1e-12 relative); a field without the
+points' motion takes the formed G; bad powers are refused.
+"""
+
+import numpy as np
+import pytest
+import torch
+
+from lorentz.train.config import apply_overrides
+
+from robotics.manipulator6d.kinematics import PAPER_ARM
+from robotics.manipulator6d.link_motion import LinkPoints
+from robotics.manipulator6d.regime import DENSE_READOUT_LINKS, READOUT_LINKS, make_field, manipulator6d
+
+torch.set_num_threads(1)
+SMALL_NET = ["field.readout=pullback", "field.grid_shape=8,8,8", "cnn_hidden=4", "feature_dim=4", "mlp_hidden=8",
+             "pe_frequencies=1"]
+
+
+def _q(count, seed):
+    return torch.from_numpy(np.random.default_rng(seed).uniform(-np.pi, np.pi, (count, 6)))
+
+
+@pytest.mark.parametrize("links", [READOUT_LINKS, DENSE_READOUT_LINKS], ids=["readout", "dense"])
+def test_twist_and_wrench_are_the_jacobian_and_its_transpose(links):
+    lp = LinkPoints(PAPER_ARM, links)
+    q = _q(50, 1)
+    rng = np.random.default_rng(2)
+    v = torch.from_numpy(rng.normal(size=(50, 6)))
+    w = torch.from_numpy(rng.normal(size=(50, lp.count, 3)))
+    p, J = lp.jacobians(q)
+    f = lp.frames(q)
+    torch.testing.assert_close(f.points, p, rtol=0, atol=1e-14)
+    u = lp.velocities(f, v)
+    torch.testing.assert_close(u, torch.einsum("bpcn,bn->bpc", J, v), rtol=0, atol=1e-13)
+    tau = lp.forces(f, w)
+    torch.testing.assert_close(tau, torch.einsum("bpcn,bpc->bn", J, w), rtol=0, atol=1e-13)
+    torch.testing.assert_close((u * w).sum((-1, -2)), (v * tau).sum(-1), rtol=1e-12, atol=1e-12)  # virtual work
+    # the base joint turns every point about z: a unit v_1 moves p at z × p
+    e1 = torch.zeros(50, 6, dtype=torch.float64)
+    e1[:, 0] = 1
+    z = torch.tensor([0.0, 0.0, 1.0], dtype=torch.float64).expand_as(p)
+    torch.testing.assert_close(lp.velocities(f, e1), torch.linalg.cross(z, p, dim=-1), rtol=0, atol=1e-14)
+
+
+def test_links_outside_the_arm_are_refused():
+    with pytest.raises(ValueError, match="links"):
+        LinkPoints(PAPER_ARM, ((6, (0.5,)),))
+
+
+@pytest.fixture(scope="module")
+def tabulated():
+    torch.manual_seed(0)
+    f = make_field(apply_overrides(manipulator6d(), SMALL_NET + ["field.network_dtype=float64"]))
+    with torch.no_grad():
+        return f.tabulated(f.encode(), 9, 0.4)
+
+
+@pytest.mark.parametrize("power", [1, 2, 3])
+def test_the_quadratic_form_is_that_of_the_formed_metric(tabulated, power):
+    rng = np.random.default_rng(3)
+    x = torch.from_numpy(rng.uniform(-3, 3, (4, 5, 6))).requires_grad_(True)
+    v = torch.from_numpy(rng.normal(size=(4, 5, 6))).requires_grad_(True)
+    fast = tabulated.power_quadratic_form(x, v, power)
+    G = torch.linalg.matrix_power(tabulated(x), power)
+    ref = torch.einsum("...i,...ij,...j->...", v, G, v)
+    assert fast.shape == (4, 5) and bool((ref > 0).all())
+    torch.testing.assert_close(fast, ref, rtol=1e-12, atol=0)
+    g_fast = torch.autograd.grad(fast.sum(), (x, v))
+    g_ref = torch.autograd.grad(ref.sum(), (x, v))
+    for a, b in zip(g_fast, g_ref):
+        torch.testing.assert_close(a, b, rtol=1e-11, atol=1e-11 * float(b.abs().max()))
+    if power == 1:
+        torch.testing.assert_close(tabulated.quadratic_form(x, v), fast, rtol=0, atol=0)
+
+
+def test_without_the_points_motion_the_formed_metric_prices(tabulated):
+    x, v = _q(7, 4), _q(7, 5)
+    with torch.no_grad():
+        fast = tabulated.power_quadratic_form(x, v, 2)
+        motion, tabulated.field.motion = tabulated.field.motion, None
+        try:
+            formed = tabulated.power_quadratic_form(x, v, 2)
+        finally:
+            tabulated.field.motion = motion
+    torch.testing.assert_close(fast, formed, rtol=1e-12, atol=0)
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="power"):
+            tabulated.power_quadratic_form(x, v, bad)
