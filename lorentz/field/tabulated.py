@@ -38,9 +38,8 @@ import functools
 from collections.abc import Callable, Sequence
 
 import torch
-import torch.nn.functional as F
 
-from lorentz.field.encoders import multilinear_interpolate
+from lorentz.field.grid_read import grid_read
 
 
 def node_coordinates(lo: torch.Tensor, hi: torch.Tensor, shape: Sequence[int]) -> torch.Tensor:
@@ -65,11 +64,7 @@ class TabulatedMetric:
         if not bool(torch.isfinite(values).all()):
             raise ValueError("the table holds a value that is not finite")
         self.values, self.d, self.log_scale = values.contiguous(), d, bool(log_scale)
-        # grid_sample (d = 2, 3) reads the last axis first: the table stored with its axes reversed takes
-        # the points' coordinates in order, mapped to [−1, 1] by one affine map
-        self._reversed = self.values.permute(0, *range(d, 0, -1)).contiguous().unsqueeze(0) if d in (2, 3) else None
-        scale = 2.0 / (self.hi - self.lo)
-        self._scale, self._shift = scale.to(values.dtype), (-1.0 - self.lo * scale).to(values.dtype)
+        self._flat = self.values.reshape(channels, -1)  # channel-first rows, as grid_read takes them
 
     @classmethod
     def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
@@ -108,18 +103,9 @@ class TabulatedMetric:
         log s and those of g/s (``log_scale``)."""
         if x.shape[-1] != self.d:
             raise ValueError(f"points must have {self.d} coordinates, got shape {tuple(x.shape)}")
-        if self._reversed is None:
-            lo, hi = self.lo.to(x.device, x.dtype), self.hi.to(x.device, x.dtype)
-            u = ((x - lo) / (hi - lo)).to(self.values.dtype)  # the box mapped to the unit cube
-            return multilinear_interpolate(self.values, u, 0.0, 1.0).to(torch.float64)
-        # torch's grid_sample: nodes at both faces (align_corners), points outside read the faces (border);
-        # a point exactly on a face gets the one-sided gradient of the inside or none (measure zero)
-        dt = self.values.dtype
-        u = torch.addcmul(self._shift.to(x.device), x.to(dt), self._scale.to(x.device))
-        batch = x.shape[:-1]
-        out = F.grid_sample(self._reversed, u.reshape(1, -1, *([1] * (self.d - 1)), self.d), mode="bilinear",
-                            padding_mode="border", align_corners=True)
-        return out.reshape(out.shape[1], -1).T.to(torch.float64).reshape(*batch, -1)
+        flat = x.reshape(-1, self.d)
+        out = grid_read(self._flat, flat, self.lo, self.hi, self.shape)  # (C, M); the box's faces outside it
+        return out.to(torch.float64).T.reshape(*x.shape[:-1], -1)
 
     def assemble(self, c: torch.Tensor) -> torch.Tensor:
         """ĝ (..., d, d) from the interpolated channels c (..., channels)."""
