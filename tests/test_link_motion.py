@@ -2,7 +2,8 @@
 quadratic forms built on it (TabulatedPullback.quadratic_form, power_quadratic_form).
 
 Facts checked, each two implementations agreeing: the twist J v and the wrench Jᵀ w against the
-closed-form Jacobians (float64, 1e-13); virtual work ⟨J v, w⟩ = ⟨v, Jᵀ w⟩; vᵀ G^p v for p = 1, 2, 3
+closed-form Jacobians (float64, 1e-13); virtual work ⟨J v, w⟩ = ⟨v, Jᵀ w⟩; the kinematics' second
+derivative contracted (velocity_gradient) against autograd; vᵀ G^p v for p = 1, 2, 3
 against the formed G^p, values and gradients in x and v (float64, 1e-12 relative); a field without the
 points' motion takes the formed G; bad powers are refused.
 """
@@ -46,6 +47,22 @@ def test_twist_and_wrench_are_the_jacobian_and_its_transpose(links):
     e1[:, 0] = 1
     z = torch.tensor([0.0, 0.0, 1.0], dtype=torch.float64).expand_as(p)
     torch.testing.assert_close(lp.velocities(f, e1), torch.linalg.cross(z, p, dim=-1), rtol=0, atol=1e-14)
+
+
+def test_the_velocity_gradient_is_the_derivative_of_the_power():
+    """∂/∂q Σ_k ⟨y_k, J_k(q) a⟩ in closed form against autograd through the twist (float64, 1e-12)."""
+    lp = LinkPoints(PAPER_ARM, READOUT_LINKS)
+    q = _q(30, 6).requires_grad_(True)
+    rng = np.random.default_rng(7)
+    a = torch.from_numpy(rng.normal(size=(30, 6)))
+    y = torch.from_numpy(rng.normal(size=(30, lp.count, 3)))
+    (ref,) = torch.autograd.grad((lp.velocities(lp.frames(q), a) * y).sum(), q)
+    with torch.no_grad():
+        f = lp.frames(q)
+        mine = lp.velocity_gradient(f, a, y)
+        given = lp.velocity_gradient(f, a, y, lp.velocities(f, a))
+    torch.testing.assert_close(mine, ref, rtol=0, atol=1e-12 * float(ref.abs().max()))
+    torch.testing.assert_close(given, mine, rtol=0, atol=0)
 
 
 def test_links_outside_the_arm_are_refused():

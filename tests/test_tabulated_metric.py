@@ -186,3 +186,19 @@ def test_the_planner_refuses_a_table_for_a_field_that_is_not_a_pullback():
     arm = make_field(apply_overrides(manipulator6d(), SMALL_NET[1:]))
     with pytest.raises(ValueError, match="pullback"):
         scene_metric(arm, arm.scene, PlanConfig(table_nodes=9))
+
+
+@pytest.mark.parametrize("log_scale", [False, True], ids=["linear", "log_scale"])
+def test_the_metric_and_its_gradient_without_autograd_equal_autograd(log_scale):
+    """metric_and_gradient of a table and of a stack: ĝ as __call__ gives it and ∂ĝ/∂x_a as autograd
+    through the read (float64, 1e-12), points inside both tables, only the outer one, and outside all."""
+    outer = TabulatedMetric.of(steep_metric, LO, HI, (5, 6, 7), dtype=torch.float64, log_scale=log_scale)
+    inner = TabulatedMetric.of(steep_metric, (-0.5, -0.25, 0.5), (0.5, 0.25, 1.5), (6, 5, 6), dtype=torch.float64,
+                               log_scale=log_scale)
+    stack = TableStack([inner, outer])
+    x = _points(60, 9, lo=(-1.2, -0.6, -0.1), hi=(1.2, 0.6, 2.1))
+    for table in (outer, stack):
+        g, dg = table.metric_and_gradient(x)
+        torch.testing.assert_close(g, table(x), rtol=0, atol=1e-12)
+        ref = torch.autograd.functional.jacobian(lambda p: table(p).sum(0), x.clone())  # (3, 3, M, 3)
+        torch.testing.assert_close(dg, ref.permute(2, 3, 0, 1), rtol=0, atol=1e-12 * float(ref.abs().max()))

@@ -39,7 +39,7 @@ from collections.abc import Callable, Sequence
 
 import torch
 
-from lorentz.field.grid_read import grid_read
+from lorentz.field.grid_read import grid_read, read_with_gradient
 
 
 def node_coordinates(lo: torch.Tensor, hi: torch.Tensor, shape: Sequence[int]) -> torch.Tensor:
@@ -107,6 +107,21 @@ class TabulatedMetric:
         out = grid_read(self._flat, flat, self.lo, self.hi, self.shape)  # (C, M); the box's faces outside it
         return out.to(torch.float64).T.reshape(*x.shape[:-1], -1)
 
+    def metric_and_gradient(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(ĝ (M, d, d), ∂ĝ/∂x (M, d, d, d) float64, the derivative's axis first) at x (M, d), without
+        autograd: the read's own derivative (``grid_read.read_with_gradient``), through the scale's exp
+        with ``log_scale`` (∂(s·ĥ) = s·ĥ·∂log s + s·∂ĥ)."""
+        if x.dim() != 2 or x.shape[-1] != self.d:
+            raise ValueError(f"points must be (M, {self.d}), got shape {tuple(x.shape)}")
+        c, dc = read_with_gradient(self._flat, x, self.lo, self.hi, self.shape)  # (C, M), (d, C, M)
+        c, dc = c.to(torch.float64).T, dc.permute(2, 0, 1)  # (M, C), (M, d, C)
+        if not self.log_scale:
+            return symmetric_from_components(c, self.d), symmetric_from_components(dc, self.d)
+        g = self.assemble(c)
+        scale = c[:, :1, None, None].exp()
+        dg = dc[..., :1, None] * g.unsqueeze(1) + scale * symmetric_from_components(dc[..., 1:], self.d)
+        return g, dg
+
     def assemble(self, c: torch.Tensor) -> torch.Tensor:
         """ĝ (..., d, d) from the interpolated channels c (..., channels)."""
         if self.log_scale:
@@ -142,18 +157,35 @@ class TableStack:
             raise ValueError("a table stack needs one or more tables of one dimension and one kind (log_scale)")
         self.tables, self.d = list(tables), tables[0].d
 
-    def components(self, x: torch.Tensor) -> torch.Tensor:
-        """The interpolated channels (..., channels) float64, each point from its table."""
-        flat = x.reshape(-1, self.d)
-        which = torch.full((flat.shape[0],), len(self.tables) - 1, dtype=torch.long, device=x.device)
+    def _routes(self, flat: torch.Tensor):
+        """(table, indices of the points (M, d) it reads) for each table that reads some."""
+        which = torch.full((flat.shape[0],), len(self.tables) - 1, dtype=torch.long, device=flat.device)
         for k in range(len(self.tables) - 2, -1, -1):  # finest last, so it wins
             which = torch.where(self.tables[k].contains(flat), k, which)
-        out = flat.new_empty(flat.shape[0], self.tables[0].values.shape[0], dtype=torch.float64)
         for k, t in enumerate(self.tables):
             idx = (which == k).nonzero().squeeze(-1)
             if idx.numel():
-                out = out.index_copy(0, idx, t.components(flat.index_select(0, idx)))
+                yield t, idx
+
+    def components(self, x: torch.Tensor) -> torch.Tensor:
+        """The interpolated channels (..., channels) float64, each point from its table."""
+        flat = x.reshape(-1, self.d)
+        out = flat.new_empty(flat.shape[0], self.tables[0].values.shape[0], dtype=torch.float64)
+        for t, idx in self._routes(flat):
+            out = out.index_copy(0, idx, t.components(flat.index_select(0, idx)))
         return out.reshape(*x.shape[:-1], -1)
+
+    def metric_and_gradient(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(ĝ (..., d, d), ∂ĝ/∂x (..., d, d, d)) float64, each point from its table, without autograd
+        (``TabulatedMetric.metric_and_gradient``)."""
+        flat, d = x.reshape(-1, self.d), self.d
+        g = flat.new_empty(flat.shape[0], d, d, dtype=torch.float64)
+        dg = flat.new_empty(flat.shape[0], d, d, d, dtype=torch.float64)
+        for t, idx in self._routes(flat):
+            gi, dgi = t.metric_and_gradient(flat.index_select(0, idx))
+            g.index_copy_(0, idx, gi)
+            dg.index_copy_(0, idx, dgi)
+        return g.reshape(*x.shape[:-1], d, d), dg.reshape(*x.shape[:-1], d, d, d)
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         """ĝ(x): (..., d, d) float64."""

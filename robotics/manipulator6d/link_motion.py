@@ -27,6 +27,8 @@ from typing import NamedTuple
 
 import torch
 
+from lorentz.geometry.contract import dot, last_sum
+
 from robotics.manipulator6d.kinematics import DHArm, link_points
 
 
@@ -91,7 +93,39 @@ class LinkPoints:
         wrench = torch.cat([torch.linalg.cross(f.points, w, dim=-1), w], dim=-1)  # (B, P, 6): (p × w, w)
         S = self._moved_by.to(dtype=w.dtype, device=w.device)
         suffix = _rows_times(wrench, S)  # (B, n, 6): (M_i, F_i) over the points joint i moves
-        return (f.axes * suffix[..., :3]).sum(-1) + (f.moments * suffix[..., 3:]).sum(-1)
+        return dot(f.axes, suffix[..., :3]) + dot(f.moments, suffix[..., 3:])
+
+    def velocity_gradient(self, f: LinkFrames, a: torch.Tensor, y: torch.Tensor,
+                          u: torch.Tensor | None = None) -> torch.Tensor:
+        """∂/∂q_j Σ_k ⟨y_k, J_k(q) a⟩ with a (B, n) and y (B, P, 3) held fixed: (B, n), the second
+        derivative of the kinematics contracted (u = J a where the caller has it).  From the revolute
+        chain's ∂_j J[:, i] = z_{m−1} × J[:, M] (m = min(i, j), M = max(i, j)), for a point that joint j moves
+
+            ∂_j (J_k a) = z_{j−1} × (u_k − ω^{≤j} × p_k − ν^{≤j}) + ω^{≤j} × (z_{j−1} × p_k + ζ_{j−1}),
+
+        (ω^{≤j}, ν^{≤j}) the twist of joints 1 … j alone, ζ = o × z.  With ⟨y, z × r⟩ = ⟨z, r × y⟩ and
+        (c × p) × y = p ⟨y, c⟩ − c ⟨y, p⟩ the sum over the points that joint j moves needs only
+        Σ u_k × y_k, Σ p_k y_kᵀ, Σ ⟨p_k, y_k⟩ and Σ y_k: one product with the (n, P) incidence."""
+        if u is None:
+            u = self.velocities(f, a)
+        p = f.points
+        per_point = torch.cat([_cross(u, y), (p.unsqueeze(-1) * y.unsqueeze(-2)).flatten(-2), dot(p, y).unsqueeze(-1), y],
+                              dim=-1)  # (B, P, 16)
+        sums = _rows_times(per_point, self._moved_by.to(dtype=y.dtype, device=y.device))  # (B, n, 16)
+        uy, A, py, Y = sums[..., :3], sums[..., 3:12].unflatten(-1, (3, 3)), sums[..., 12:13], sums[..., 13:]
+        partial = (torch.cat([f.axes, f.moments], dim=-1) * a.unsqueeze(-1)).cumsum(1)  # (B, n, 6): joints ≤ j
+        omega, nu, z = partial[..., :3], partial[..., 3:], f.axes
+
+        def A_times(c: torch.Tensor) -> torch.Tensor:  # Σ_k p_k ⟨y_k, c⟩
+            return last_sum(A * c.unsqueeze(-2))
+
+        first = uy - (A_times(omega) - omega * py) - _cross(nu, Y)  # Σ_k (u_k − ω × p_k − ν) × y_k
+        second = (A_times(z) - z * py) + _cross(f.moments, Y)  # Σ_k (z × p_k + ζ) × y_k
+        return dot(z, first) + dot(omega, second)
+
+
+def _cross(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    return torch.linalg.cross(a, b, dim=-1)
 
 
 def _rows_times(x: torch.Tensor, A: torch.Tensor) -> torch.Tensor:

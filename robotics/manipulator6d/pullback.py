@@ -36,6 +36,7 @@ import torch.nn as nn
 from lorentz.field.encoders import FourierEncoding, GridCNN, mlp, multilinear_interpolate
 from lorentz.field.metric_field import DTYPES, FieldConfig
 from lorentz.field.tabulated import TableStack, TabulatedMetric
+from lorentz.geometry.contract import dot, last_sum
 from lorentz.geometry.basis import assemble, positive_trace, sym_dim
 from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
 from lorentz.geometry.signature import from_name
@@ -201,22 +202,71 @@ class TabulatedPullback:
         """vᵀ G(x)^power v: (...,) float64 of x, v (..., n); power an integer ≥ 1 (class doc)."""
         if isinstance(power, bool) or not isinstance(power, int) or power < 1:
             raise ValueError(f"power must be an integer >= 1, not {power!r}")
-        motion = self.field.motion
-        if motion is None:  # no twist for these points: through G itself
+        if self.field.motion is None:  # no twist for these points: through G itself
             G = torch.linalg.matrix_power(self(x), power)
             return torch.einsum("...i,...ij,...j->...", v, G, v)
         q, w = self._flat(x), v.reshape(-1, self.field.cfg.n).to(torch.float64)
+        if torch.is_grad_enabled() and (q.requires_grad or w.requires_grad):
+            return _PowerQuadraticForm.apply(q, w, self, power).reshape(x.shape[:-1])
+        return self._form(q, w, power, gradient=False)[0].reshape(x.shape[:-1])
+
+    def _form(self, q: torch.Tensor, v: torch.Tensor, power: int, gradient: bool):
+        """(s = vᵀ G^p v (B,), ∂s/∂q (B, n), ∂s/∂v (B, n)) of q, v (B, n), the derivatives None without
+        ``gradient``.  ∂s/∂v = 2 G^p v; ∂s/∂q_j = Σ_{r<p} w_rᵀ (∂_j G) w_{p−1−r} with w_r = G^r v, and for
+        fixed a, b
+
+            aᵀ (∂_j G) b = Σ_k ⟨∂_j(J_k a), g_k J_k b⟩ + ⟨∂_j(J_k b), g_k J_k a⟩ + (J_k a)ᵀ (∂_j g_k) (J_k b),
+
+        the first two the kinematics' second derivative (``LinkPoints.velocity_gradient``), the last the
+        table's gradient along J_k e_j (``TableStack.metric_and_gradient``, then a wrench)."""
+        motion = self.field.motion
         frames = motion.frames(q)
-        g = self.table(frames.points)  # (B, P, 3, 3)
+        if gradient:
+            g, dg = self.table.metric_and_gradient(frames.points.reshape(-1, 3))
+            g, dg = g.reshape(*frames.points.shape, 3), dg.reshape(*frames.points.shape, 3, 3)
+        else:
+            g = self.table(frames.points)  # (B, P, 3, 3)
 
         def g_times(u: torch.Tensor) -> torch.Tensor:
-            return (g * u.unsqueeze(-2)).sum(-1)
+            return last_sum(g * u.unsqueeze(-2))
 
-        for _ in range(power // 2):
-            w = motion.forces(frames, g_times(motion.velocities(frames, w))) + MIN_EIGENVALUE * w
-        if power % 2:
+        if not gradient:
+            w = v
+            for _ in range(power // 2):
+                w = motion.forces(frames, g_times(motion.velocities(frames, w))) + MIN_EIGENVALUE * w
+            if power % 2 == 0:
+                return dot(w, w), None, None
             u = motion.velocities(frames, w)
-            out = (u * g_times(u)).sum((-1, -2)) + MIN_EIGENVALUE * (w * w).sum(-1)
-        else:
-            out = (w * w).sum(-1)
-        return out.reshape(x.shape[:-1])
+            return last_sum(u * g_times(u), 2) + MIN_EIGENVALUE * dot(w, w), None, None
+        ws, us, ys = [v], [], []  # w_r = G^r v, u_r = J w_r, y_r = g u_r
+        for _ in range(power):
+            us.append(motion.velocities(frames, ws[-1]))
+            ys.append(g_times(us[-1]))
+            ws.append(motion.forces(frames, ys[-1]) + MIN_EIGENVALUE * ws[-1])
+        dq = torch.zeros_like(q)
+        for r in range(power):
+            t = power - 1 - r
+            if t < r:
+                break
+            outer = us[r].unsqueeze(-1) * us[t].unsqueeze(-2)  # (B, P, 3, 3)
+            term = (motion.velocity_gradient(frames, ws[r], ys[t], us[r])
+                    + motion.velocity_gradient(frames, ws[t], ys[r], us[t])
+                    + motion.forces(frames, last_sum(dg * outer.unsqueeze(-3), 2)))
+            dq = dq + (term if t == r else 2 * term)  # the pair (r, t) and (t, r) alike: ∂G is symmetric
+        return dot(v, ws[power]), dq, 2 * ws[power]
+
+
+class _PowerQuadraticForm(torch.autograd.Function):
+    """s = vᵀ G(q)^p v of a ``TabulatedPullback`` with its derivatives written out (``_form``): (q, v) (B, n)
+    → (B,), differentiable in q and v."""
+
+    @staticmethod
+    def forward(ctx, q: torch.Tensor, v: torch.Tensor, metric: TabulatedPullback, power: int) -> torch.Tensor:
+        s, dq, dv = metric._form(q, v, power, gradient=True)
+        ctx.save_for_backward(dq, dv)
+        return s
+
+    @staticmethod
+    def backward(ctx, grad_s: torch.Tensor):
+        dq, dv = ctx.saved_tensors
+        return grad_s[:, None] * dq, grad_s[:, None] * dv, None, None
