@@ -83,10 +83,10 @@ class LinkPoints:
         return LinkFrames(self.on_links(o), z[:, :n], torch.linalg.cross(o[:, :n], z[:, :n], dim=-1))
 
     def velocities(self, f: LinkFrames, v: torch.Tensor) -> torch.Tensor:
-        """J v: (B, P, 3), the points' velocities under joint velocities v (B, n)."""
-        twist = torch.cat([f.axes, f.moments], dim=-1) * v.unsqueeze(-1)  # (B, n, 6): v_i (z_{i−1}, ζ_{i−1})
-        body = twist.cumsum(1).index_select(1, self._body.to(v.device))  # (B, P, 6): each point's (ω, ν)
-        return torch.linalg.cross(body[..., :3], f.points, dim=-1) + body[..., 3:]
+        """J v: (..., B, P, 3), the points' velocities under joint velocities v (..., B, n)."""
+        twist = torch.cat([f.axes, f.moments], dim=-1) * v.unsqueeze(-1)  # (…, B, n, 6): v_i (z_{i−1}, ζ_{i−1})
+        body = twist.cumsum(-2).index_select(-2, self._body.to(v.device))  # (…, B, P, 6): each point's (ω, ν)
+        return _cross(body[..., :3], f.points) + body[..., 3:]
 
     def forces(self, f: LinkFrames, w: torch.Tensor) -> torch.Tensor:
         """Jᵀ w: (B, n), the joint torques of forces w (B, P, 3) on the points."""
@@ -97,8 +97,9 @@ class LinkPoints:
 
     def velocity_gradient(self, f: LinkFrames, a: torch.Tensor, y: torch.Tensor,
                           u: torch.Tensor | None = None) -> torch.Tensor:
-        """∂/∂q_j Σ_k ⟨y_k, J_k(q) a⟩ with a (B, n) and y (B, P, 3) held fixed: (B, n), the second
-        derivative of the kinematics contracted (u = J a where the caller has it).  From the revolute
+        """∂/∂q_j Σ_k ⟨y_k, J_k(q) a⟩ with a (..., B, n) and y (..., B, P, 3) held fixed: (..., B, n), the
+        second derivative of the kinematics contracted (u = J a where the caller has it; leading axes of a,
+        y and u, if any, are several contractions at once).  From the revolute
         chain's ∂_j J[:, i] = z_{m−1} × J[:, M] (m = min(i, j), M = max(i, j)), for a point that joint j moves
 
             ∂_j (J_k a) = z_{j−1} × (u_k − ω^{≤j} × p_k − ν^{≤j}) + ω^{≤j} × (z_{j−1} × p_k + ζ_{j−1}),
@@ -113,7 +114,8 @@ class LinkPoints:
                               dim=-1)  # (B, P, 16)
         sums = _rows_times(per_point, self._moved_by.to(dtype=y.dtype, device=y.device))  # (B, n, 16)
         uy, A, py, Y = sums[..., :3], sums[..., 3:12].unflatten(-1, (3, 3)), sums[..., 12:13], sums[..., 13:]
-        partial = (torch.cat([f.axes, f.moments], dim=-1) * a.unsqueeze(-1)).cumsum(1)  # (B, n, 6): joints ≤ j
+        # (…, B, n, ·) each
+        partial = (torch.cat([f.axes, f.moments], dim=-1) * a.unsqueeze(-1)).cumsum(-2)  # (…, B, n, 6): joints ≤ j
         omega, nu, z = partial[..., :3], partial[..., 3:], f.axes
 
         def A_times(c: torch.Tensor) -> torch.Tensor:  # Σ_k p_k ⟨y_k, c⟩
@@ -125,6 +127,9 @@ class LinkPoints:
 
 
 def _cross(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """a × b over the last axis, broadcasting (``linalg.cross`` wants equal ranks)."""
+    if a.dim() != b.dim():
+        a, b = torch.broadcast_tensors(a, b)
     return torch.linalg.cross(a, b, dim=-1)
 
 

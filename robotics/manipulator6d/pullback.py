@@ -249,9 +249,9 @@ class TabulatedPullback:
             if t < r:
                 break
             outer = us[r].unsqueeze(-1) * us[t].unsqueeze(-2)  # (B, P, 3, 3)
-            term = (motion.velocity_gradient(frames, ws[r], ys[t], us[r])
-                    + motion.velocity_gradient(frames, ws[t], ys[r], us[t])
-                    + motion.forces(frames, last_sum(dg * outer.unsqueeze(-3), 2)))
+            both = motion.velocity_gradient(frames, torch.stack([ws[r], ws[t]]), torch.stack([ys[t], ys[r]]),
+                                            torch.stack([us[r], us[t]]))  # (2, B, n): the two in one call
+            term = both[0] + both[1] + motion.forces(frames, last_sum(dg * outer.unsqueeze(-3), 2))
             dq = dq + (term if t == r else 2 * term)  # the pair (r, t) and (t, r) alike: ∂G is symmetric
         return dot(v, ws[power]), dq, 2 * ws[power]
 
