@@ -12,7 +12,7 @@ import torch
 import torch.nn.functional as F
 
 from lorentz.field.encoders import multilinear_interpolate
-from lorentz.field.grid_read import grid_read
+from lorentz.field.grid_read import Grids, grid_read, read_grids
 
 torch.set_num_threads(1)
 
@@ -84,6 +84,22 @@ def test_gradcheck_and_float32_values():
     v32 = grid_read(flat.float(), x, lo, hi, (4, 4, 5))
     assert v32.dtype == torch.float32
     torch.testing.assert_close(v32.double(), grid_read(flat, x, lo, hi, (4, 4, 5)), rtol=0, atol=1e-6)
+
+
+def test_grids_side_by_side_read_as_each_alone():
+    """read_grids over two grids in one buffer, each point in the grid it is given, equals each grid's own
+    read, values and gradients (float64, 0: the same arithmetic)."""
+    a, lo_a, hi_a, x = _case((4, 6, 5), channels=3, count=80, seed=4, margin=0.1)
+    b, lo_b, hi_b, _ = _case((7, 3, 4), channels=3, count=1, seed=5)
+    grids = Grids.of([(lo_a, hi_a, (4, 6, 5)), (lo_b, hi_b, (7, 3, 4))])
+    values = torch.cat([a.reshape(3, -1), b.reshape(3, -1)], dim=1)
+    which = torch.arange(80) % 2
+    v, dv = read_grids(values, x, grids, which, gradient=True)
+    for k, (vals, lo, hi, shape) in enumerate(((a, lo_a, hi_a, (4, 6, 5)), (b, lo_b, hi_b, (7, 3, 4)))):
+        rows = which == k
+        alone, dalone = read_grids(vals.reshape(3, -1), x[rows], Grids.of([(lo, hi, shape)]), None, gradient=True)
+        torch.testing.assert_close(v[:, rows], alone, rtol=0, atol=0)
+        torch.testing.assert_close(dv[:, :, rows], dalone, rtol=0, atol=0)
 
 
 def test_bad_shapes_are_refused():

@@ -39,7 +39,7 @@ from collections.abc import Callable, Sequence
 
 import torch
 
-from lorentz.field.grid_read import grid_read, read_with_gradient
+from lorentz.field.grid_read import Grids, grids_read, read_grids
 
 
 def node_coordinates(lo: torch.Tensor, hi: torch.Tensor, shape: Sequence[int]) -> torch.Tensor:
@@ -65,6 +65,7 @@ class TabulatedMetric:
             raise ValueError("the table holds a value that is not finite")
         self.values, self.d, self.log_scale = values.contiguous(), d, bool(log_scale)
         self._flat = self.values.reshape(channels, -1)  # channel-first rows, as grid_read takes them
+        self._grids = Grids.of([(self.lo, self.hi, self.shape)])
 
     @classmethod
     def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
@@ -103,24 +104,17 @@ class TabulatedMetric:
         log s and those of g/s (``log_scale``)."""
         if x.shape[-1] != self.d:
             raise ValueError(f"points must have {self.d} coordinates, got shape {tuple(x.shape)}")
-        flat = x.reshape(-1, self.d)
-        out = grid_read(self._flat, flat, self.lo, self.hi, self.shape)  # (C, M); the box's faces outside it
+        out = grids_read(self._flat, x.reshape(-1, self.d).to(torch.float64), self._grids)  # (C, M); faces outside
         return out.to(torch.float64).T.reshape(*x.shape[:-1], -1)
 
     def metric_and_gradient(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(ĝ (M, d, d), ∂ĝ/∂x (M, d, d, d) float64, the derivative's axis first) at x (M, d), without
-        autograd: the read's own derivative (``grid_read.read_with_gradient``), through the scale's exp
+        autograd: the read's own derivative (``grid_read.read_grids``), through the scale's exp
         with ``log_scale`` (∂(s·ĥ) = s·ĥ·∂log s + s·∂ĥ)."""
         if x.dim() != 2 or x.shape[-1] != self.d:
             raise ValueError(f"points must be (M, {self.d}), got shape {tuple(x.shape)}")
-        c, dc = read_with_gradient(self._flat, x, self.lo, self.hi, self.shape)  # (C, M), (d, C, M)
-        c, dc = c.to(torch.float64).T, dc.permute(2, 0, 1)  # (M, C), (M, d, C)
-        if not self.log_scale:
-            return symmetric_from_components(c, self.d), symmetric_from_components(dc, self.d)
-        g = self.assemble(c)
-        scale = c[:, :1, None, None].exp()
-        dg = dc[..., :1, None] * g.unsqueeze(1) + scale * symmetric_from_components(dc[..., 1:], self.d)
-        return g, dg
+        return metric_of_read(*read_grids(self._flat, x.to(torch.float64), self._grids, None, gradient=True),
+                              self.d, self.log_scale)
 
     def assemble(self, c: torch.Tensor) -> torch.Tensor:
         """ĝ (..., d, d) from the interpolated channels c (..., channels)."""
@@ -131,6 +125,15 @@ class TabulatedMetric:
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         """ĝ(x): (..., d, d) float64."""
         return self.assemble(self.components(x))
+
+
+def metric_of_read(c: torch.Tensor, dc: torch.Tensor, d: int, log_scale: bool) -> tuple[torch.Tensor, torch.Tensor]:
+    """(ĝ (M, d, d), ∂ĝ/∂x (M, d, d, d)) float64 of a read's channels c (C, M) and their derivative dc (d, C, M)."""
+    c, dc = c.to(torch.float64).T, dc.permute(2, 0, 1)  # (M, C), (M, d, C)
+    if not log_scale:
+        return symmetric_from_components(c, d), symmetric_from_components(dc, d)
+    g = c[:, :1, None].exp() * symmetric_from_components(c[:, 1:], d)
+    return g, dc[..., :1, None] * g.unsqueeze(1) + c[:, :1, None, None].exp() * symmetric_from_components(dc[..., 1:], d)
 
 
 def symmetric_from_components(c: torch.Tensor, d: int) -> torch.Tensor:
@@ -155,36 +158,34 @@ class TableStack:
     def __init__(self, tables: Sequence[TabulatedMetric]):
         if not tables or len({(t.d, t.log_scale) for t in tables}) != 1:
             raise ValueError("a table stack needs one or more tables of one dimension and one kind (log_scale)")
+        if len({t.values.dtype for t in tables}) != 1:
+            raise ValueError("a table stack needs tables of one dtype")
         self.tables, self.d = list(tables), tables[0].d
+        # the tables' values side by side: every point read in one pass (grid_read.read_grids)
+        self._flat = torch.cat([t._flat for t in self.tables], dim=1)
+        self._grids = Grids.of([(t.lo, t.hi, t.shape) for t in self.tables])
 
-    def _routes(self, flat: torch.Tensor):
-        """(table, indices of the points (M, d) it reads) for each table that reads some."""
+    def which(self, flat: torch.Tensor) -> torch.Tensor | None:
+        """(M,) long: the table each point of flat (M, d) reads, the finest holding it; None for one table."""
+        if len(self.tables) == 1:
+            return None
         which = torch.full((flat.shape[0],), len(self.tables) - 1, dtype=torch.long, device=flat.device)
         for k in range(len(self.tables) - 2, -1, -1):  # finest last, so it wins
             which = torch.where(self.tables[k].contains(flat), k, which)
-        for k, t in enumerate(self.tables):
-            idx = (which == k).nonzero().squeeze(-1)
-            if idx.numel():
-                yield t, idx
+        return which
 
     def components(self, x: torch.Tensor) -> torch.Tensor:
         """The interpolated channels (..., channels) float64, each point from its table."""
-        flat = x.reshape(-1, self.d)
-        out = flat.new_empty(flat.shape[0], self.tables[0].values.shape[0], dtype=torch.float64)
-        for t, idx in self._routes(flat):
-            out = out.index_copy(0, idx, t.components(flat.index_select(0, idx)))
-        return out.reshape(*x.shape[:-1], -1)
+        flat = x.reshape(-1, self.d).to(torch.float64)
+        out = grids_read(self._flat, flat, self._grids, self.which(flat))
+        return out.to(torch.float64).T.reshape(*x.shape[:-1], -1)
 
     def metric_and_gradient(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(ĝ (..., d, d), ∂ĝ/∂x (..., d, d, d)) float64, each point from its table, without autograd
         (``TabulatedMetric.metric_and_gradient``)."""
-        flat, d = x.reshape(-1, self.d), self.d
-        g = flat.new_empty(flat.shape[0], d, d, dtype=torch.float64)
-        dg = flat.new_empty(flat.shape[0], d, d, d, dtype=torch.float64)
-        for t, idx in self._routes(flat):
-            gi, dgi = t.metric_and_gradient(flat.index_select(0, idx))
-            g.index_copy_(0, idx, gi)
-            dg.index_copy_(0, idx, dgi)
+        flat, d = x.reshape(-1, self.d).to(torch.float64), self.d
+        g, dg = metric_of_read(*read_grids(self._flat, flat, self._grids, self.which(flat), gradient=True), d,
+                               self.tables[0].log_scale)
         return g.reshape(*x.shape[:-1], d, d), dg.reshape(*x.shape[:-1], d, d, d)
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:

@@ -249,9 +249,12 @@ class TabulatedPullback:
             if t < r:
                 break
             outer = us[r].unsqueeze(-1) * us[t].unsqueeze(-2)  # (B, P, 3, 3)
-            both = motion.velocity_gradient(frames, torch.stack([ws[r], ws[t]]), torch.stack([ys[t], ys[r]]),
-                                            torch.stack([us[r], us[t]]))  # (2, B, n): the two in one call
-            term = both[0] + both[1] + motion.forces(frames, last_sum(dg * outer.unsqueeze(-3), 2))
+            if t == r:  # the two kinematic terms are one
+                kinematic = 2 * motion.velocity_gradient(frames, ws[r], ys[r], us[r])
+            else:  # the two in one call
+                kinematic = motion.velocity_gradient(frames, torch.stack([ws[r], ws[t]]), torch.stack([ys[t], ys[r]]),
+                                                     torch.stack([us[r], us[t]])).sum(0)
+            term = kinematic + motion.forces(frames, last_sum(dg * outer.unsqueeze(-3), 2))
             dq = dq + (term if t == r else 2 * term)  # the pair (r, t) and (t, r) alike: ∂G is symmetric
         return dot(v, ws[power]), dq, 2 * ws[power]
 
