@@ -51,6 +51,10 @@ ROWS = (  # (label, directory of per-seed suites)
      HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5"),
     ("the same table, G, half the refinement budget (faster machine)",
      HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5"),
+    ("the same table, G², half the budget, δᵀG^pδ without G (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5_qf2"),
+    ("the same table, G, half the budget, δᵀG^pδ without G (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_qf2"),
 )
 
 
