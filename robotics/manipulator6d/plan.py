@@ -79,10 +79,11 @@ planner itself is unchanged.  The table's build counts as the scene's encoding.
 Quadratic forms.  Candidates and refinement need only δᵀ G^p(m) δ, never G itself: a metric that offers
 ``quadratic_form(x, v)`` (and ``power_quadratic_form(x, v, p)`` for ``metric_power``) is priced by it
 (``planning.quadratic_form``), as the tabulated pull-back is, by the readout points' twist and wrench and
-with its derivatives written out (``TabulatedPullback``); any other metric through G.  On 16 dev queries
-(interleaved in one process, G² table row with segments=64 iterations=5) the plans took 0.72× the time of
-the same plans through the formed G; the final costs differ by a median 3e-7 relative and at most 1.9%
-(the arithmetic differs in rounding only, which can send the line search elsewhere).
+with its derivatives written out (``TabulatedPullback``); any other metric through G.  Against the planner
+before (commit e386d49, interleaved in one process on 91 dev queries, the table rows with segments=64
+iterations=5) the plans took 0.668× (G²) and 0.597× (G) the time with the same passes; the final costs differ
+by a median 5e-6 relative and at most 5.7% (the arithmetic differs in rounding only, which can send the line
+search elsewhere; ``reports/manipulator6d_refine/budget.md``).
 """
 
 from __future__ import annotations
