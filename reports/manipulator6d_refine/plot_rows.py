@@ -55,6 +55,10 @@ ROWS = (  # (label, directory of per-seed suites)
      HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5_qf2"),
     ("the same table, G, half the budget, δᵀG^pδ without G (faster machine)",
      HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_qf2"),
+    ("the same, three refinement levels, G² (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5_l3"),
+    ("the same, three refinement levels, G (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_l3"),
 )
 
 
