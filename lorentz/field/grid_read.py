@@ -64,8 +64,10 @@ class Grids(NamedTuple):
 
 def read_grids(values: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.Tensor | None,
                gradient: bool = False) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """``read`` of each point x_m (M, d) float64 in its grid ``which[m]`` (None: the only grid) of ``grids``,
-    whose values lie side by side in ``values`` (C, ΣN): one pass of 2ᵈ gathers for all the grids."""
+    """(v (C, M) in the values' dtype, ∂v/∂x (d, C, M) float64 or None): the read of each point x_m (M, d)
+    float64 in its grid ``which[m]`` (None: the only grid) of ``grids``, whose values lie side by side in
+    ``values`` (C, ΣN), one pass of 2ᵈ gathers for all the grids; with ``gradient`` its derivative along each
+    axis (0 along a clamped one).  No autograd (``grids_read`` has it)."""
     d = x.shape[-1]
     if which is None:
         lo, per_h, sizes, strides, offset = (t[0].to(x.device) for t in grids)

@@ -132,8 +132,9 @@ def metric_of_read(c: torch.Tensor, dc: torch.Tensor, d: int, log_scale: bool) -
     c, dc = c.to(torch.float64).T, dc.permute(2, 0, 1)  # (M, C), (M, d, C)
     if not log_scale:
         return symmetric_from_components(c, d), symmetric_from_components(dc, d)
-    g = c[:, :1, None].exp() * symmetric_from_components(c[:, 1:], d)
-    return g, dc[..., :1, None] * g.unsqueeze(1) + c[:, :1, None, None].exp() * symmetric_from_components(dc[..., 1:], d)
+    scale = c[:, :1, None].exp()  # (M, 1, 1)
+    g = scale * symmetric_from_components(c[:, 1:], d)
+    return g, dc[..., :1, None] * g.unsqueeze(1) + scale.unsqueeze(1) * symmetric_from_components(dc[..., 1:], d)
 
 
 def symmetric_from_components(c: torch.Tensor, d: int) -> torch.Tensor:

@@ -14,8 +14,8 @@ by virtual work,
 Why: the planner prices δᵀ G(m) δ and G(m) δ of the pull-back G = Σ_k J_kᵀ g_k J_k + ε·I on tens of
 thousands of midpoints, where forming J (B, P, 3, 6), g J and Jᵀ(g J) costs batched 3×3·3×6 and
 6×33·33×6 products; the twist and the wrench are cumulative sums over the six joints and one small
-product, and with autograd through them the refinement's gradient needs no second derivative of the
-kinematics written out.
+product.  The refinement's gradient needs the kinematics' second derivative contracted with two vectors,
+which ``velocity_gradient`` gives from the same twists.
 
 Shapes: q, v (B, n) and w (B, P, 3), float64; n = the arm's joints, P = the points.
 """
@@ -72,9 +72,8 @@ class LinkPoints:
         """(points (..., P, 3), ∂p/∂q (..., P, 3, n)): a point's Jacobian is the same combination of the
         origins' (``DHArm.origin_jacobians``)."""
         o, dO = self.arm.origin_jacobians(q)  # dO: (..., n+1, 3, n)
-        W = self.weights.to(dtype=o.dtype, device=o.device)
-        J = torch.matmul(W, dO.reshape(*dO.shape[:-2], -1))  # (..., P, 3·n), contiguous
-        return self.on_links(o), J.reshape(*J.shape[:-1], 3, dO.shape[-1])
+        J = self.on_links(dO.flatten(-2))  # (..., P, 3·n)
+        return self.on_links(o), J.unflatten(-1, (3, dO.shape[-1]))
 
     def frames(self, q: torch.Tensor) -> LinkFrames:
         """The points, the joint axes and their moments of configurations q (B, n)."""
