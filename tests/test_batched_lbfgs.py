@@ -13,18 +13,22 @@ import pytest
 import torch
 
 from robotics.common.lbfgs import batched_lbfgs
-from robotics.common.planning import polyline_cost, refine_geodesic, refine_geodesics
+from robotics.common.planning import laplacian_inverse, polyline_cost, refine_geodesic, refine_geodesics
 
 torch.set_num_threads(1)
 
 
-def quadratics(B=5, D=7, seed=0):
-    """f_b(x) = ½ xᵀA_b x − b_bᵀx with condition numbers 1 … 10⁴ across the batch: minimiser A_b⁻¹ b_b."""
+def hessians_and_gradients(B=5, D=7, seed=0):
+    """A (B, D, D) symmetric positive definite with condition numbers 1 … 10⁴ across the batch, b (B, D)."""
     g = torch.Generator().manual_seed(seed)
     Q = torch.linalg.qr(torch.randn(B, D, D, generator=g, dtype=torch.float64))[0]
     lam = torch.stack([torch.logspace(0, k, D, dtype=torch.float64) for k in range(B)])
-    A = Q @ torch.diag_embed(lam) @ Q.transpose(-1, -2)
-    b = torch.randn(B, D, generator=g, dtype=torch.float64)
+    return Q @ torch.diag_embed(lam) @ Q.transpose(-1, -2), torch.randn(B, D, generator=g, dtype=torch.float64)
+
+
+def quadratics(B=5, D=7, seed=0):
+    """f_b(x) = ½ xᵀA_b x − b_bᵀx (``hessians_and_gradients``): minimiser A_b⁻¹ b_b."""
+    A, b = hessians_and_gradients(B, D, seed)
     calls = []
 
     def objective(x, rows):
@@ -72,6 +76,53 @@ def test_rosenbrock_batch_converges_to_one_one():
     x0 = torch.tensor([[-1.2, 1.0], [0.0, 0.0], [2.0, -1.0], [-0.5, 2.5]], dtype=torch.float64)
     res = batched_lbfgs(objective, x0, iterations=300)
     np.testing.assert_allclose(res.x, torch.ones_like(x0), atol=1e-6)
+
+
+def test_the_exact_inverse_hessian_as_preconditioner_is_newton_one_step_to_each_minimiser():
+    """With h0 = A_b⁻¹ the first step d = −A⁻¹ g at t = 1 lands on A⁻¹ b (condition numbers up to 10⁴),
+    which the identity's steepest-descent first step does not."""
+    objective, exact, _ = quadratics()
+    A, _ = hessians_and_gradients()
+    res = batched_lbfgs(objective, torch.zeros_like(exact), iterations=1, h0=lambda g: torch.linalg.solve(A, g))
+    np.testing.assert_allclose(res.x, exact, rtol=0, atol=1e-9)
+    plain = batched_lbfgs(objective, torch.zeros_like(exact), iterations=1)
+    assert (plain.x - exact).abs().max() > 1e-2
+
+
+def test_a_scaled_preconditioner_still_converges_and_keeps_problems_apart():
+    """h0 = 10·A⁻¹ (the wrong scale): the line search cuts the first step, γ = sᵀy/yᵀM⁻¹y rescales the
+    rest; each problem reaches its minimiser and in a batch follows its iterates alone (1e-12)."""
+    objective, exact, _ = quadratics()
+    A, _ = hessians_and_gradients()
+    h0 = lambda g: 10 * torch.linalg.solve(A, g)
+    res = batched_lbfgs(objective, torch.zeros_like(exact), iterations=50, tol=0.0, h0=h0)
+    np.testing.assert_allclose(res.x, exact, rtol=0, atol=1e-7)
+    together = batched_lbfgs(objective, torch.ones_like(exact), iterations=4, h0=h0)
+    for k in range(len(exact)):
+        one = batched_lbfgs(lambda x, rows, k=k: objective(x, torch.full_like(rows, k)), torch.ones_like(exact[k:k + 1]),
+                            iterations=4, h0=lambda g, k=k: 10 * torch.linalg.solve(A[k:k + 1], g))
+        np.testing.assert_allclose(one.x[0], together.x[k], rtol=0, atol=1e-12)
+
+
+def test_laplacian_inverse_inverts_the_path_laplacian():
+    for K in (2, 3, 8, 64):
+        L = (2 * torch.eye(K - 1, dtype=torch.float64) - torch.diag(torch.ones(K - 2, dtype=torch.float64), 1)
+             - torch.diag(torch.ones(K - 2, dtype=torch.float64), -1))
+        np.testing.assert_allclose(laplacian_inverse(K) @ L, np.eye(K - 1), rtol=0, atol=1e-12)
+
+
+def test_preconditioned_refinement_straightens_a_constant_metric_path_in_one_step():
+    """G = c·I (c = 3): the energy K Σ c|δ|² is the quadratic of Hessian 2Kc(L ⊗ I) that the preconditioner
+    inverts, so one iteration on one level lands on the straight segment at equal spacing (1e-10), from a bent
+    start; without it one step does not."""
+    metric = lambda x: 3.0 * torch.eye(2, dtype=x.dtype).expand(*x.shape[:-1], 2, 2)
+    bent = np.array([[0.0, 0.0], [0.2, 0.9], [0.5, -0.4], [1.0, 0.0]])
+    straight = np.linspace([0.0, 0.0], [1.0, 0.0], 17)
+    (pre,) = refine_geodesics(metric, [bent], -2.0, 2.0, segments=16, iterations=1, levels=1, precondition=True)
+    (plain,) = refine_geodesics(metric, [bent], -2.0, 2.0, segments=16, iterations=1, levels=1)
+    np.testing.assert_allclose(pre.points, straight, rtol=0, atol=1e-10)
+    assert np.abs(plain.points - straight).max() > 1e-2
+    assert pre.cost == pytest.approx(np.sqrt(3.0), rel=1e-12)
 
 
 def test_bad_shapes_are_refused():

@@ -13,7 +13,12 @@ first iteration d = −g·min(1, 1/‖g‖₁), as torch's LBFGS scales its firs
 line search for the Armijo condition f(x + t d) ≤ f(x) + c₁ t gᵀd from t = 1, each new t the minimiser
 of the quadratic through f(x), gᵀd and f(x + t d), kept in [0.1 t, 0.5 t].  Every trial point of every
 problem still searching is evaluated in one call.  A problem stops when its value changes by less than
-``tol`` or its gradient's largest entry is below ``tol``, or when its line search fails (``max_trials``)."""
+``tol`` or its gradient's largest entry is below ``tol``, or when its line search fails (``max_trials``).
+
+A preconditioner ``h0`` (g ↦ M⁻¹ g, (B, D) → (B, D), linear, symmetric positive definite per row) replaces
+the identity in H₀: the first direction is d = −M⁻¹ g with t = 1 (M should then be the Hessian's scale,
+so that the first step is a Newton step of the model M), later ones H₀ = γ M⁻¹ with γ = sᵀy / yᵀM⁻¹y
+from each row's newest kept pair (Nocedal & Wright §7.2 with M = I)."""
 
 from __future__ import annotations
 
@@ -24,6 +29,7 @@ import torch
 
 # objective(x: (b, D), rows: (b,) long, which problems these are) → (f: (b,), g: (b, D))
 Objective = Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor]]
+Preconditioner = Callable[[torch.Tensor], torch.Tensor]  # g: (B, D) ↦ M⁻¹ g: (B, D)
 
 
 @dataclass
@@ -35,9 +41,11 @@ class BatchedResult:
 
 
 def batched_lbfgs(objective: Objective, x0: torch.Tensor, iterations: int = 10, history: int = 20,
-                  tol: float = 1e-12, c1: float = 1e-4, max_trials: int = 10) -> BatchedResult:
+                  tol: float = 1e-12, c1: float = 1e-4, max_trials: int = 10,
+                  h0: Preconditioner | None = None) -> BatchedResult:
     """Minimise B independent objectives from x0: (B, D) with at most ``iterations`` steps each (module
-    doc).  ``objective`` is called with the rows still being searched only."""
+    doc).  ``objective`` is called with the rows still being searched only; ``h0`` (optional) is applied
+    to all B rows at once."""
     if x0.ndim != 2:
         raise ValueError(f"x0 must be (problems, dimension), got shape {tuple(x0.shape)}")
     if iterations < 1 or history < 1 or max_trials < 1:
@@ -50,18 +58,19 @@ def batched_lbfgs(objective: Objective, x0: torch.Tensor, iterations: int = 10, 
     S: list[torch.Tensor] = []  # (B, D) each; a problem's unused slots hold zeros (ρ = 0 skips them)
     Y: list[torch.Tensor] = []
     R: list[torch.Tensor] = []  # (B,) ρ = 1/sᵀy, 0 where the pair was rejected
+    Q: list[torch.Tensor] = []  # (B,) yᵀ M⁻¹ y of each pair (yᵀy without h0)
     steps = torch.zeros(B, dtype=torch.long)
     active = g.abs().amax(-1) > tol
     for it in range(iterations):
         if not bool(active.any()):
             break
-        d = _direction(g, S, Y, R)
+        d = _direction(g, S, Y, R, Q, h0)
         gtd = (g * d).sum(-1)
         uphill = gtd >= 0  # a stale memory: fall back to steepest descent
         d[uphill] = -g[uphill]
         gtd[uphill] = -(g[uphill] ** 2).sum(-1)
         t = torch.ones(B, dtype=x.dtype)
-        if not S:
+        if not S and h0 is None:
             t = torch.clamp(1.0 / g.abs().sum(-1).clamp_min(1e-300), max=1.0)
         searching = active.clone()
         x_new, f_new, g_new = x.clone(), f.clone(), g.clone()
@@ -90,8 +99,9 @@ def batched_lbfgs(objective: Objective, x0: torch.Tensor, iterations: int = 10, 
         S.append(torch.where(keep[:, None], s, 0.0))
         Y.append(torch.where(keep[:, None], y, 0.0))
         R.append(torch.where(keep, 1.0 / sy.where(keep, torch.ones_like(sy)), 0.0))
+        Q.append(((Y[-1] * (Y[-1] if h0 is None else h0(Y[-1]))).sum(-1)))
         if len(S) > history:
-            S.pop(0), Y.pop(0), R.pop(0)
+            S.pop(0), Y.pop(0), R.pop(0), Q.pop(0)
         change = (f - f_new).abs()
         x, f, g = x_new, f_new, g_new
         steps += accepted.long()
@@ -99,8 +109,9 @@ def batched_lbfgs(objective: Objective, x0: torch.Tensor, iterations: int = 10, 
     return BatchedResult(x, f, calls, steps)
 
 
-def _direction(g: torch.Tensor, S: list, Y: list, R: list) -> torch.Tensor:
-    """d = −H g, H the L-BFGS inverse Hessian of each row's own pairs (two-loop recursion)."""
+def _direction(g: torch.Tensor, S: list, Y: list, R: list, Q: list, h0: Preconditioner | None) -> torch.Tensor:
+    """d = −H g, H the L-BFGS inverse Hessian of each row's own pairs (two-loop recursion), H₀ = γ·M⁻¹
+    (M = I without ``h0``; γ = 1 with h0 and no kept pair yet)."""
     q = g.clone()
     alphas = []
     for s, y, rho in zip(reversed(S), reversed(Y), reversed(R)):
@@ -109,12 +120,11 @@ def _direction(g: torch.Tensor, S: list, Y: list, R: list) -> torch.Tensor:
         alphas.append(a)
     gamma = torch.ones(g.shape[0], dtype=g.dtype)
     done = torch.zeros(g.shape[0], dtype=torch.bool)
-    for s, y, rho in zip(reversed(S), reversed(Y), reversed(R)):  # H₀ from each row's newest kept pair
+    for rho, yy in zip(reversed(R), reversed(Q)):  # H₀ from each row's newest kept pair
         use = (rho > 0) & ~done
-        yy = (y * y).sum(-1)
         gamma = torch.where(use, (1.0 / rho.where(use, torch.ones_like(rho))) / yy.clamp_min(1e-300), gamma)
         done |= use
-    r = gamma[:, None] * q
+    r = gamma[:, None] * (q if h0 is None else h0(q))
     for (s, y, rho), a in zip(zip(S, Y, R), reversed(alphas)):
         b = rho * (y * r).sum(-1)
         r += (a - b)[:, None] * s

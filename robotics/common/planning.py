@@ -492,6 +492,13 @@ def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, 
     return Refinement(current, polyline_cost(metric, current), initial, count, time.perf_counter() - t0)
 
 
+def laplacian_inverse(K: int, dtype=torch.float64) -> torch.Tensor:
+    """The inverse (K−1, K−1) of the Dirichlet path Laplacian L (L_ii = 2, L_i,i±1 = −1) on the K−1 interior
+    points of a K-segment path: (L⁻¹)_ij = min(i, j)·(K − max(i, j)) / K, i, j = 1 … K−1."""
+    i = torch.arange(1, K, dtype=dtype)
+    return torch.minimum(i[:, None], i[None]) * (K - torch.maximum(i[:, None], i[None])) / K
+
+
 def refinement_levels(segments: int, levels: int) -> list[int]:
     """The coarse-to-fine segment counts segments/2^(levels−1), …, segments (at least 2)."""
     return sorted({max(2, segments >> k) for k in range(levels)})
@@ -499,14 +506,20 @@ def refinement_levels(segments: int, levels: int) -> list[int]:
 
 def refine_geodesics(metric: Metric, paths: list[np.ndarray], lo: np.ndarray | float, hi: np.ndarray | float,
                      segments: int = 128, iterations: int = 10, tol: float = 1e-12,
-                     levels: int = 4) -> list[Refinement]:
+                     levels: int = 4, precondition: bool = False) -> list[Refinement]:
     """``refine_geodesic`` (energy) of several polylines at once: the same coarse-to-fine levels and box
     clamp, each path its own L-BFGS problem with its own memory and step length, all of them priced in one
     field call per step (``robotics.common.lbfgs.batched_lbfgs``), so a call sees B·K midpoints where one
     path at a time calls the field B times as often.  The line search is backtracking Armijo rather
     than torch's strong Wolfe, so a path ends near but not exactly where ``refine_geodesic`` ends it.
     paths: each (K_b+1, d) with its own ends; returns one Refinement per path (``seconds``: the whole
-    batch's, on each)."""
+    batch's, on each).
+
+    ``precondition``: L-BFGS's H₀ is the inverse of the energy's Hessian for a constant metric c̄·I,
+    2K c̄ (L ⊗ I_d), L the path Laplacian of the interior points (2 on the diagonal, −1 beside it; its
+    inverse in closed form, ``laplacian_inverse``), c̄ = Σ δᵀGδ / Σ |δ|² of each path at the level's start
+    (CHOMP's covariant gradient, Ratliff et al. 2009): the path Laplacian's condition ~K² no longer slows
+    the long-wavelength correction, and the first step is a Newton step of that model."""
     from robotics.common.lbfgs import batched_lbfgs
 
     t0 = time.perf_counter()
@@ -530,7 +543,18 @@ def refine_geodesics(metric: Metric, paths: list[np.ndarray], lo: np.ndarray | f
                 (grad,) = torch.autograd.grad(E.sum(), z)  # separable: row b's gradient is ∂E_b/∂z_b
             return E.detach(), grad
 
-        res = batched_lbfgs(energy, P[:, 1:-1].reshape(len(P), -1), iterations=iterations, tol=tol)
+        h0 = None
+        if precondition:
+            with torch.no_grad():
+                delta = P[:, 1:] - P[:, :-1]
+                c = _segment_q(metric, P).sum(-1) / (delta * delta).sum((-1, -2)).clamp_min(1e-300)  # (B,)
+            Linv = laplacian_inverse(K, P.dtype) / (2 * K)
+            scale = 1.0 / c.clamp_min(1e-300)
+
+            def h0(g: torch.Tensor) -> torch.Tensor:
+                return (Linv @ g.reshape(shape)).reshape(g.shape) * scale[:, None]
+
+        res = batched_lbfgs(energy, P[:, 1:-1].reshape(len(P), -1), iterations=iterations, tol=tol, h0=h0)
         count += res.evaluations
         with torch.no_grad():
             current = list(full(res.x, torch.arange(len(P))).numpy().copy())

@@ -143,6 +143,7 @@ class PlanConfig:
     refine: bool = True
     refine_screen: int = 0  # > 0 with via_refine > 1: refine each start on 2 levels up to this many segments first
     refine_batched: bool = False  # refine all starts at once (refine_geodesics: one field call per step for all)
+    refine_precondition: bool = False  # with refine_batched: L-BFGS's H₀ the path Laplacian's inverse (refine_geodesics)
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
     refine_levels: int = 4  # coarse-to-fine levels segments/2^(levels−1) … segments (refinement_levels)
@@ -403,7 +404,7 @@ def refinements(metric, paths: list[np.ndarray], cfg: PlanConfig, segments: int,
     """Each path refined (``refine_geodesic``), or all at once with ``refine_batched`` (``refine_geodesics``)."""
     if cfg.refine_batched and len(paths) > 1:
         return refine_geodesics(metric, paths, -LIMIT, LIMIT, segments=segments, iterations=cfg.iterations,
-                                levels=levels)
+                                levels=levels, precondition=cfg.refine_precondition)
     with torch.enable_grad():
         return [refine_geodesic(metric, p, -LIMIT, LIMIT, segments=segments, iterations=cfg.iterations, levels=levels)
                 for p in paths]
