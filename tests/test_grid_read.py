@@ -12,7 +12,7 @@ import torch
 import torch.nn.functional as F
 
 from lorentz.field.encoders import multilinear_interpolate
-from lorentz.field.grid_read import Grids, grid_read, read_grids
+from lorentz.field.grid_read import Grids, grid_read, read_grids, successor_rows
 
 torch.set_num_threads(1)
 
@@ -32,7 +32,7 @@ def test_the_read_and_its_gradient_are_grid_samples(shape):
     values, lo, hi, x = _case(shape, margin=0.2)  # a fifth of the points outside: the faces
     d = len(shape)
     x.requires_grad_(True)
-    mine = grid_read(values.reshape(values.shape[0], -1), x, lo, hi, shape)
+    mine = grid_read(values.reshape(values.shape[0], -1), x, lo, hi, shape).T
     grid = (2 * (x - lo) / (hi - lo) - 1).flip(-1)  # grid_sample's coordinates: last axis first, in [−1, 1]
     ref = F.grid_sample(values.unsqueeze(0), grid.reshape(1, -1, *([1] * (d - 1)), d), mode="bilinear",
                         padding_mode="border", align_corners=True).reshape(values.shape[0], -1)
@@ -48,7 +48,7 @@ def test_the_read_is_multilinear_interpolation(shape):
     values, lo, hi, x = _case(shape, channels=3)
     mine = grid_read(values.reshape(3, -1), x, lo, hi, shape)
     u = (x - lo) / (hi - lo)  # the unit box
-    torch.testing.assert_close(mine.T, multilinear_interpolate(values, u, 0.0, 1.0), rtol=0, atol=1e-12)
+    torch.testing.assert_close(mine, multilinear_interpolate(values, u, 0.0, 1.0), rtol=0, atol=1e-12)
 
 
 def test_an_affine_function_is_read_exactly_with_its_gradient_and_the_faces_outside():
@@ -61,18 +61,18 @@ def test_an_affine_function_is_read_exactly_with_its_gradient_and_the_faces_outs
     x = (lo + (hi - lo) * torch.rand(200, 3, dtype=torch.float64, generator=torch.Generator().manual_seed(1)))
     x.requires_grad_(True)
     v = grid_read(values, x, lo, hi, shape)
-    torch.testing.assert_close(v.T, x.detach() @ A.T + torch.tensor([0.3, -0.7], dtype=torch.float64),
+    torch.testing.assert_close(v, x.detach() @ A.T + torch.tensor([0.3, -0.7], dtype=torch.float64),
                                rtol=0, atol=1e-12)
     for c in range(2):
-        (g,) = torch.autograd.grad(v[c].sum(), x, retain_graph=True)
+        (g,) = torch.autograd.grad(v[:, c].sum(), x, retain_graph=True)
         torch.testing.assert_close(g, A[c].expand_as(g), rtol=0, atol=1e-12)
     # outside on axis 0 only: the face's value, no gradient along axis 0, the others' kept
     out = torch.tensor([[1.7, 1.0, 2.5], [-3.0, 0.5, 2.2]], dtype=torch.float64, requires_grad=True)
     face = out.detach().clone()
     face[:, 0] = face[:, 0].clamp(-1.0, 1.0)
     v = grid_read(values, out, lo, hi, shape)
-    torch.testing.assert_close(v.T, face @ A.T + torch.tensor([0.3, -0.7], dtype=torch.float64), rtol=0, atol=1e-12)
-    (g,) = torch.autograd.grad(v[0].sum(), out)
+    torch.testing.assert_close(v, face @ A.T + torch.tensor([0.3, -0.7], dtype=torch.float64), rtol=0, atol=1e-12)
+    (g,) = torch.autograd.grad(v[:, 0].sum(), out)
     torch.testing.assert_close(g, torch.tensor([[0.0, -2.0, 3.0]] * 2, dtype=torch.float64), rtol=0, atol=1e-12)
 
 
@@ -92,14 +92,23 @@ def test_grids_side_by_side_read_as_each_alone():
     a, lo_a, hi_a, x = _case((4, 6, 5), channels=3, count=80, seed=4, margin=0.1)
     b, lo_b, hi_b, _ = _case((7, 3, 4), channels=3, count=1, seed=5)
     grids = Grids.of([(lo_a, hi_a, (4, 6, 5)), (lo_b, hi_b, (7, 3, 4))])
-    values = torch.cat([a.reshape(3, -1), b.reshape(3, -1)], dim=1)
+    rows_ab = torch.cat([successor_rows(a.reshape(3, -1)), successor_rows(b.reshape(3, -1))])
     which = torch.arange(80) % 2
-    v, dv = read_grids(values, x, grids, which, gradient=True)
+    v, dv = read_grids(rows_ab, x, grids, which, gradient=True)
     for k, (vals, lo, hi, shape) in enumerate(((a, lo_a, hi_a, (4, 6, 5)), (b, lo_b, hi_b, (7, 3, 4)))):
         rows = which == k
-        alone, dalone = read_grids(vals.reshape(3, -1), x[rows], Grids.of([(lo, hi, shape)]), None, gradient=True)
-        torch.testing.assert_close(v[:, rows], alone, rtol=0, atol=0)
-        torch.testing.assert_close(dv[:, :, rows], dalone, rtol=0, atol=0)
+        alone, dalone = read_grids(successor_rows(vals.reshape(3, -1)), x[rows], Grids.of([(lo, hi, shape)]), None,
+                                   gradient=True)
+        torch.testing.assert_close(v[rows], alone, rtol=0, atol=0)
+        torch.testing.assert_close(dv[rows], dalone, rtol=0, atol=0)
+
+
+def test_successor_rows_hold_each_node_and_the_next():
+    values = torch.arange(12.0).reshape(2, 6)  # 2 channels, 6 nodes
+    rows = successor_rows(values)
+    assert rows.shape == (6, 4)
+    torch.testing.assert_close(rows[2], torch.tensor([2.0, 8.0, 3.0, 9.0]), rtol=0, atol=0)
+    torch.testing.assert_close(rows[5], torch.tensor([5.0, 11.0, 5.0, 11.0]), rtol=0, atol=0)  # the last: itself
 
 
 def test_bad_shapes_are_refused():

@@ -10,18 +10,23 @@ clamped axis.  The gradient ∂v/∂x_a = (1/h_a)·∂v/∂f_a is carried throug
 (dual-number style: merging two nodes along axis a gives ∂/∂f_a = V_1 − V_0 and interpolates the
 other axes' derivatives), so the backward is one product and one sum per axis.
 
+Layout (``successor_rows``): the table is read from node-major rows (N, 2C), row i holding node i's C
+channels and then its successor's along the last axis (node i + 1), so one row gather brings both ends
+of a cell's last-axis edge and a point reads its 2ᵈ corners with 2ᵈ⁻¹ gathers of contiguous rows.
+
 Why not ``grid_sample``: torch's CPU kernel for 3D reads 140–160 ns a point here (6 channels, float32)
-and its backward more; 2ᵈ row gathers of a channel-first table and the interpolations as whole-row
-operations read the planner's 135,432 points in 0.54× the time, and at the refinement's 2,816 points
-forward and backward cost a handful of operations each.
+and its backward more.  Why these rows: against a channel-first table (C, N) gathered corner by corner
+(2ᵈ ``index_select`` of C scattered entries each, merged by sub and addcmul) they read the planner's 225,456
+points in 0.75–0.93× the time and a refinement call's 2,816 with the gradient in 0.71–0.75×
+(``benchmarks/bench_grid_read.py``, interleaved in one process, three runs on a host whose load drifts).
 
-Several grids (``Grids``, ``read_grids``): their values side by side in one buffer, each point reads the
-grid it is given with the same 2ᵈ gathers, so a stack of tables (``lorentz.field.tabulated.TableStack``: a fine
-one over the obstacles, a coarse one over the arm's reach) is one pass instead of one per table and the
-routing of points to tables and back; on 16 planner queries 0.93× the plan time, the costs bit-identical.
+Several grids (``Grids``, ``read_grids``): their rows one after the other in one buffer, each point reads
+the grid it is given with the same gathers, so a stack of tables (``lorentz.field.tabulated.TableStack``: a
+fine one over the obstacles, a coarse one over the arm's reach) is one pass instead of one per table and
+the routing of points to tables and back; on 16 planner queries 0.93× the plan time, the costs bit-identical.
 
-Shapes: values (C, N_0·…·N_{d−1}) channel-first, axis 0 the slowest; x (M, d) float64 → (C, M) in the
-values' dtype, differentiable in x (not in the values).
+Shapes: values (C, N_0·…·N_{d−1}) channel-first, axis 0 the slowest, made into rows (ΣN, 2C) once; x (M, d)
+float64 → (M, C) in the values' dtype, differentiable in x (not in the values).
 """
 
 from __future__ import annotations
@@ -62,13 +67,20 @@ class Grids(NamedTuple):
                    torch.tensor(offsets, dtype=torch.float64))
 
 
-def read_grids(values: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.Tensor | None,
+def successor_rows(values: torch.Tensor) -> torch.Tensor:
+    """The rows (N, 2C) that ``read_grids`` reads of channel-first values (C, N): row i = (V[:, i], V[:, i + 1]),
+    the last row's successor itself (a cell never starts at a grid's last node along its last axis)."""
+    nodes = values.T  # (N, C)
+    return torch.cat([nodes, torch.cat([nodes[1:], nodes[-1:]])], dim=1).contiguous()
+
+
+def read_grids(rows: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.Tensor | None,
                gradient: bool = False) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """(v (C, M) in the values' dtype, ∂v/∂x (d, C, M) float64 or None): the read of each point x_m (M, d)
-    float64 in its grid ``which[m]`` (None: the only grid) of ``grids``, whose values lie side by side in
-    ``values`` (C, ΣN), one pass of 2ᵈ gathers for all the grids; with ``gradient`` its derivative along each
-    axis (0 along a clamped one).  No autograd (``grids_read`` has it)."""
-    d = x.shape[-1]
+    """(v (M, C) in the rows' dtype, ∂v/∂x (M, d, C) float64 or None): the read of each point x_m (M, d)
+    float64 in its grid ``which[m]`` (None: the only grid) of ``grids``, whose ``successor_rows`` lie one
+    after the other in ``rows`` (ΣN, 2C), one pass of 2ᵈ⁻¹ row gathers for all the grids; with ``gradient``
+    its derivative along each axis (0 along a clamped one).  No autograd (``grids_read`` has it)."""
+    d, C = x.shape[-1], rows.shape[1] // 2
     if which is None:
         lo, per_h, sizes, strides, offset = (t[0].to(x.device) for t in grids)
         step = [int(v) for v in strides.tolist()]  # the corners' offsets along each axis
@@ -76,63 +88,67 @@ def read_grids(values: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch
         lo, per_h, sizes, strides, offset = (t.to(x.device).index_select(0, which) for t in grids)
         step = list(strides.long().T)  # (M,) per axis
     u = (x - lo) * per_h
-    inside = (u >= 0) & (u <= sizes - 1)
+    inside = (u >= 0) & (u <= sizes - 1) if gradient else None
     u = torch.minimum(u.clamp_min(0.0), sizes - 1)
     i0 = torch.minimum(u.floor(), (sizes - 2).clamp_min(0))
-    f = (u - i0).to(values.dtype).T.contiguous()  # (d, M) fractions, row per axis
+    f = (u - i0).to(rows.dtype)  # (M, d) fractions
     # the cell's first node, offset + Σ_a i0_a·stride_a, as a product (exact in float64 below 2^53 nodes)
     base = (i0 @ strides + offset if which is None else last_sum(i0 * strides) + offset).long()
-    index = [base]  # the 2ᵈ corners in binary order (axis 0 the highest bit), by doubling axis by axis
-    for a in range(d):
+    index = [base]  # the 2ᵈ⁻¹ last-axis edges in binary order (axis 0 the highest bit), by doubling
+    for a in range(d - 1):
         index = [j for i in index for j in (i, i + step[a])]
-    nodes = [(values.index_select(1, i), {}) for i in index]  # each node (value, {axis: ∂/∂f})
-    for a in range(d - 1, -1, -1):  # merge pairs along axis a, the last axis first
-        fa = f[a]
+    fa = f[:, d - 1:]
+    nodes = []  # each (value (M, C), {axis: ∂/∂f_a (M, C)}) after the last axis' merge
+    for i in index:
+        edge = rows.index_select(0, i)
+        v0, v1 = edge[:, :C], edge[:, C:]
+        nodes.append((torch.lerp(v0, v1, fa), {d - 1: v1 - v0} if gradient else {}))
+    for a in range(d - 2, -1, -1):  # merge pairs along axis a
+        fa = f[:, a:a + 1]
         merged = []
         for (v0, g0), (v1, g1) in zip(nodes[0::2], nodes[1::2]):
-            diff = v1 - v0
             grads = {}
             if gradient:
                 grads = {b: torch.lerp(g0[b], g1[b], fa) for b in g0}
-                grads[a] = diff
-            merged.append((torch.addcmul(v0, diff, fa), grads))
+                grads[a] = v1 - v0
+            merged.append((torch.lerp(v0, v1, fa), grads))
         nodes = merged
     value, grads = nodes[0]
     if not gradient:
         return value, None
-    scale = (per_h * inside).T  # (d, M): 0 along a clamped axis
-    return value, torch.stack([grads[a] for a in range(d)]).to(scale.dtype) * scale.unsqueeze(1)
+    scale = (per_h * inside).unsqueeze(-1)  # (M, d, 1): 0 along a clamped axis
+    return value, torch.stack([grads[a] for a in range(d)], dim=1).to(scale.dtype) * scale
 
 
 class GridRead(torch.autograd.Function):
-    """(values (C, ΣN), x (M, d) float64, grids, which (M,) or None) → (C, M): ``read_grids``, differentiable in x."""
+    """(rows (ΣN, 2C), x (M, d) float64, grids, which (M,) or None) → (M, C): ``read_grids``, differentiable in x."""
 
     @staticmethod
-    def forward(ctx, values: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.Tensor | None) -> torch.Tensor:
-        value, dv = read_grids(values, x, grids, which, gradient=ctx.needs_input_grad[1])
+    def forward(ctx, rows: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.Tensor | None) -> torch.Tensor:
+        value, dv = read_grids(rows, x, grids, which, gradient=ctx.needs_input_grad[1])
         if dv is not None:
             ctx.save_for_backward(dv)
         return value
 
     @staticmethod
     def backward(ctx, grad_out: torch.Tensor):
-        (dv,) = ctx.saved_tensors  # (d, C, M)
-        return None, (dv * grad_out.to(dv.dtype)).sum(1).T, None, None
+        (dv,) = ctx.saved_tensors  # (M, d, C)
+        return None, last_sum(dv * grad_out.to(dv.dtype).unsqueeze(1)), None, None
 
 
-def grids_read(values: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.Tensor | None = None) -> torch.Tensor:
-    """``read_grids`` (C, M) with autograd in x (M, d) float64: the read of a table that keeps its ``Grids``."""
-    return GridRead.apply(values, x, grids, which)
+def grids_read(rows: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.Tensor | None = None) -> torch.Tensor:
+    """``read_grids`` (M, C) with autograd in x (M, d) float64: the read of a table that keeps its rows and ``Grids``."""
+    return GridRead.apply(rows, x, grids, which)
 
 
 def grid_read(values: torch.Tensor, x: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor,
               shape: Sequence[int]) -> torch.Tensor:
-    """The multilinear read (C, M) of ``values`` (C, ΠN) on the nodes of ``shape`` over [lo, hi] at
-    x (M, d), differentiable in x (module doc)."""
+    """The multilinear read (M, C) of ``values`` (C, ΠN) on the nodes of ``shape`` over [lo, hi] at
+    x (M, d), differentiable in x (module doc; a table read many times keeps its ``successor_rows``)."""
     if values.dim() != 2 or values.shape[1] != int(torch.tensor(list(shape)).prod()):
         raise ValueError(f"values must be (C, {'·'.join(map(str, shape))}), got {tuple(values.shape)}")
     if x.dim() != 2 or x.shape[1] != len(shape):
         raise ValueError(f"points must be (M, {len(shape)}), got {tuple(x.shape)}")
     if min(shape) < 2:
         raise ValueError(f"every axis needs 2 or more nodes, got {tuple(shape)}")
-    return grids_read(values, x.to(torch.float64), Grids.of([(lo, hi, shape)]))
+    return grids_read(successor_rows(values), x.to(torch.float64), Grids.of([(lo, hi, shape)]))

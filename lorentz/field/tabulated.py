@@ -39,7 +39,7 @@ from collections.abc import Callable, Sequence
 
 import torch
 
-from lorentz.field.grid_read import Grids, grids_read, read_grids
+from lorentz.field.grid_read import Grids, grids_read, read_grids, successor_rows
 
 
 def node_coordinates(lo: torch.Tensor, hi: torch.Tensor, shape: Sequence[int]) -> torch.Tensor:
@@ -64,8 +64,15 @@ class TabulatedMetric:
         if not bool(torch.isfinite(values).all()):
             raise ValueError("the table holds a value that is not finite")
         self.values, self.d, self.log_scale = values.contiguous(), d, bool(log_scale)
-        self._flat = self.values.reshape(channels, -1)  # channel-first rows, as grid_read takes them
+        self._rows_cache: torch.Tensor | None = None
         self._grids = Grids.of([(self.lo, self.hi, self.shape)])
+
+    @property
+    def rows(self) -> torch.Tensor:
+        """The table as ``grid_read.successor_rows`` (ΠN, 2·channels), made on the first read."""
+        if self._rows_cache is None:
+            self._rows_cache = successor_rows(self.values.reshape(self.values.shape[0], -1))
+        return self._rows_cache
 
     @classmethod
     def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
@@ -104,8 +111,8 @@ class TabulatedMetric:
         log s and those of g/s (``log_scale``)."""
         if x.shape[-1] != self.d:
             raise ValueError(f"points must have {self.d} coordinates, got shape {tuple(x.shape)}")
-        out = grids_read(self._flat, x.reshape(-1, self.d).to(torch.float64), self._grids)  # (C, M); faces outside
-        return out.to(torch.float64).T.reshape(*x.shape[:-1], -1)
+        out = grids_read(self.rows, x.reshape(-1, self.d).to(torch.float64), self._grids)  # (M, C); faces outside
+        return out.to(torch.float64).reshape(*x.shape[:-1], -1)
 
     def metric_and_gradient(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(ĝ (M, d, d), ∂ĝ/∂x (M, d, d, d) float64, the derivative's axis first) at x (M, d), without
@@ -113,7 +120,7 @@ class TabulatedMetric:
         with ``log_scale`` (∂(s·ĥ) = s·ĥ·∂log s + s·∂ĥ)."""
         if x.dim() != 2 or x.shape[-1] != self.d:
             raise ValueError(f"points must be (M, {self.d}), got shape {tuple(x.shape)}")
-        return metric_of_read(*read_grids(self._flat, x.to(torch.float64), self._grids, None, gradient=True),
+        return metric_of_read(*read_grids(self.rows, x.to(torch.float64), self._grids, None, gradient=True),
                               self.d, self.log_scale)
 
     def assemble(self, c: torch.Tensor) -> torch.Tensor:
@@ -128,8 +135,8 @@ class TabulatedMetric:
 
 
 def metric_of_read(c: torch.Tensor, dc: torch.Tensor, d: int, log_scale: bool) -> tuple[torch.Tensor, torch.Tensor]:
-    """(ĝ (M, d, d), ∂ĝ/∂x (M, d, d, d)) float64 of a read's channels c (C, M) and their derivative dc (d, C, M)."""
-    c, dc = c.to(torch.float64).T, dc.permute(2, 0, 1)  # (M, C), (M, d, C)
+    """(ĝ (M, d, d), ∂ĝ/∂x (M, d, d, d)) float64 of a read's channels c (M, C) and their derivative dc (M, d, C)."""
+    c = c.to(torch.float64)
     if not log_scale:
         return symmetric_from_components(c, d), symmetric_from_components(dc, d)
     scale = c[:, :1, None].exp()  # (M, 1, 1)
@@ -162,8 +169,8 @@ class TableStack:
         if len({t.values.dtype for t in tables}) != 1:
             raise ValueError("a table stack needs tables of one dtype")
         self.tables, self.d = list(tables), tables[0].d
-        # the tables' values side by side: every point read in one pass (grid_read.read_grids)
-        self._flat = torch.cat([t._flat for t in self.tables], dim=1)
+        # the tables' rows one after the other: every point read in one pass (grid_read.read_grids)
+        self._rows = torch.cat([successor_rows(t.values.reshape(t.values.shape[0], -1)) for t in self.tables])
         self._grids = Grids.of([(t.lo, t.hi, t.shape) for t in self.tables])
 
     def which(self, flat: torch.Tensor) -> torch.Tensor | None:
@@ -178,14 +185,14 @@ class TableStack:
     def components(self, x: torch.Tensor) -> torch.Tensor:
         """The interpolated channels (..., channels) float64, each point from its table."""
         flat = x.reshape(-1, self.d).to(torch.float64)
-        out = grids_read(self._flat, flat, self._grids, self.which(flat))
-        return out.to(torch.float64).T.reshape(*x.shape[:-1], -1)
+        out = grids_read(self._rows, flat, self._grids, self.which(flat))
+        return out.to(torch.float64).reshape(*x.shape[:-1], -1)
 
     def metric_and_gradient(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(ĝ (..., d, d), ∂ĝ/∂x (..., d, d, d)) float64, each point from its table, without autograd
         (``TabulatedMetric.metric_and_gradient``)."""
         flat, d = x.reshape(-1, self.d).to(torch.float64), self.d
-        g, dg = metric_of_read(*read_grids(self._flat, flat, self._grids, self.which(flat), gradient=True), d,
+        g, dg = metric_of_read(*read_grids(self._rows, flat, self._grids, self.which(flat), gradient=True), d,
                                self.tables[0].log_scale)
         return g.reshape(*x.shape[:-1], d, d), dg.reshape(*x.shape[:-1], d, d, d)
 
