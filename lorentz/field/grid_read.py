@@ -17,8 +17,9 @@ of a cell's last-axis edge and a point reads its 2ᵈ corners with 2ᵈ⁻¹ gat
 Why not ``grid_sample``: torch's CPU kernel for 3D reads 140–160 ns a point here (6 channels, float32)
 and its backward more.  Why these rows: against a channel-first table (C, N) gathered corner by corner
 (2ᵈ ``index_select`` of C scattered entries each, merged by sub and addcmul) they read the planner's 225,456
-points in 0.75–0.93× the time and a refinement call's 2,816 with the gradient in 0.71–0.75×
-(``benchmarks/bench_grid_read.py``, interleaved in one process, three runs on a host whose load drifts).
+points in 0.61–0.81× the time and a refinement call's 2,816 with the gradient in 0.48–0.62×
+(``benchmarks/bench_grid_read.py``, 40 interleaved rounds in one process, three runs; the smaller gains when
+the host is quiet, the larger when other work contends for memory).
 
 Several grids (``Grids``, ``read_grids``): their rows one after the other in one buffer, each point reads
 the grid it is given with the same gathers, so a stack of tables (``lorentz.field.tabulated.TableStack``: a
@@ -97,14 +98,12 @@ def read_grids(rows: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.T
     index = [base]  # the 2ᵈ⁻¹ last-axis edges in binary order (axis 0 the highest bit), by doubling
     for a in range(d - 1):
         index = [j for i in index for j in (i, i + step[a])]
-    fa = f[:, d - 1:]
-    nodes = []  # each (value (M, C), {axis: ∂/∂f_a (M, C)}) after the last axis' merge
-    for i in index:
-        edge = rows.index_select(0, i)
-        v0, v1 = edge[:, :C], edge[:, C:]
-        nodes.append((torch.lerp(v0, v1, fa), {d - 1: v1 - v0} if gradient else {}))
-    for a in range(d - 2, -1, -1):  # merge pairs along axis a
-        fa = f[:, a:a + 1]
+    # merge the edges' whole rows (both ends at once) along axes d − 2 … 0, then split the one row left along
+    # the last axis: contiguous (M, 2C) operands with a weight expanded once an axis, where halves of rows
+    # (strided) or a (M, 1) weight broadcast over a short last axis run several times slower
+    nodes = [(rows.index_select(0, i), {}) for i in index]  # each (value row, {axis: ∂/∂f_a row})
+    for a in range(d - 2, -1, -1):
+        fa = f[:, a:a + 1].expand(-1, 2 * C).contiguous()
         merged = []
         for (v0, g0), (v1, g1) in zip(nodes[0::2], nodes[1::2]):
             grads = {}
@@ -113,9 +112,13 @@ def read_grids(rows: torch.Tensor, x: torch.Tensor, grids: Grids, which: torch.T
                 grads[a] = v1 - v0
             merged.append((torch.lerp(v0, v1, fa), grads))
         nodes = merged
-    value, grads = nodes[0]
+    row, grads = nodes[0]
+    fa = f[:, d - 1:].expand(-1, C).contiguous()
+    value = torch.lerp(row[:, :C], row[:, C:], fa)
     if not gradient:
         return value, None
+    grads = {b: torch.lerp(g[:, :C], g[:, C:], fa) for b, g in grads.items()}
+    grads[d - 1] = row[:, C:] - row[:, :C]
     scale = (per_h * inside).unsqueeze(-1)  # (M, d, 1): 0 along a clamped axis
     return value, torch.stack([grads[a] for a in range(d)], dim=1).to(scale.dtype) * scale
 
