@@ -284,7 +284,7 @@ def test_refine_levels_sets_the_coarse_to_fine_segment_counts():
         return w[..., None, None] * torch.eye(6, dtype=x.dtype)
 
     start, goal = np.array([-1.5, -1.0, 0.5, 1.0, 0.0, 0.3]), np.array([1.5, 1.2, -0.5, -1.0, 0.5, 0.0])
-    base = dict(search="via", via=16, via_pieces=4, segments=32, iterations=5, via_seed=1)
+    base = dict(search="via", via=16, via_pieces=4, segments=32, iterations=5, via_seed=1, via_stages=1)
     plans, sizes = {}, {}
     for levels in (1, 4):
         plans[levels] = plan_joint_path(bump, start, goal, PlanConfig(**base, refine_levels=levels))
@@ -331,3 +331,52 @@ def test_a_metric_with_its_own_quadratic_form_plans_as_through_g():
         assert fast.refined and ref.refined
         assert math.isclose(fast.cost, ref.cost, rel_tol=1e-9)
         np.testing.assert_allclose(fast.points, ref.points, rtol=0, atol=1e-6)
+
+
+@pytest.mark.parametrize("stages", [2, 3, 4, 7])
+def test_bounded_pricing_keeps_the_cheapest_exact_and_drops_only_dearer_ones(stages):
+    """cheapest_polylines against polyline_costs on 60 random polylines of 12 segments under a bumpy metric:
+    the keep cheapest (by the exact lengths) are finite and equal to 1e-12 relative, every finite one is exact,
+    every +inf one is at least the keep-th least length, and never more configurations are priced than all
+    (fewer for the cheapest alone)."""
+    from robotics.common.planning import cheapest_polylines, polyline_costs
+
+    g = torch.Generator().manual_seed(stages)
+    ends = (torch.rand(60, 3, 6, generator=g, dtype=torch.float64) * 2 - 1) * 2.5
+    t = torch.linspace(0, 1, 7, dtype=torch.float64)[None, :, None]
+    paths = torch.cat([ends[:, :1] + (ends[:, 1:2] - ends[:, :1]) * t,
+                       (ends[:, 1:2] + (ends[:, 2:] - ends[:, 1:2]) * t)[:, 1:]], dim=1)  # (60, 13, 6)
+    seen = []
+
+    def counted(x):
+        seen.append(int(np.prod(x.shape[:-1])))
+        return bumpy_metric(x)
+
+    exact = polyline_costs(bumpy_metric, paths)
+    for keep in (1, 4, 10):
+        seen.clear()
+        costs = cheapest_polylines(counted, paths, keep, stages)
+        order = torch.argsort(exact)
+        torch.testing.assert_close(costs[order[:keep]], exact[order[:keep]], rtol=1e-12, atol=0)
+        finite = torch.isfinite(costs)
+        torch.testing.assert_close(costs[finite], exact[finite], rtol=1e-12, atol=0)
+        assert bool((exact[~finite] >= exact[order[keep - 1]]).all())
+        assert sum(seen) <= 60 * 12 and (keep > 1 or sum(seen) < 60 * 12)  # the cheapest alone: fewer priced
+    assert torch.equal(cheapest_polylines(bumpy_metric, paths, 60, stages), exact)  # keep all: priced at once
+    with pytest.raises(ValueError, match="keep"):
+        cheapest_polylines(bumpy_metric, paths, 0)
+
+
+def test_the_via_search_chooses_the_same_candidates_with_bounded_pricing():
+    from robotics.manipulator6d.plan import via_search
+
+    start, goal = np.array([-2.0, -1.0, 0.5, 2.0, 0.0, 0.3]), np.array([2.0, 1.5, -0.5, -2.0, 1.0, 0.0])
+    cfg = dict(search="via", via=64, via_pieces=6, via_seed=5, via_refine=4, via_legs=3)
+    every = via_search(bumpy_metric, start, goal, PlanConfig(**cfg, via_stages=1))
+    for stages in (2, 4):
+        bounded = via_search(bumpy_metric, start, goal, PlanConfig(**cfg, via_stages=stages))
+        assert [s for *_, s in bounded] == [s for *_, s in every]
+        for (c, p, _), (c1, p1, _) in zip(bounded, every):
+            assert c == pytest.approx(c1, rel=1e-12) and np.array_equal(p, p1)
+    with pytest.raises(ValueError, match="via_stages"):
+        PlanConfig(via_stages=0)

@@ -101,8 +101,8 @@ from lorentz.geometry.metric import MIN_EIGENVALUE
 from lorentz.geometry.spd_power import spd_power
 
 from robotics.common.lattice import lattice_shortest_path
-from robotics.common.planning import (Grid, LazyEdgeCosts, astar, distance_heuristic, metric_cost, polyline_cost,
-                                      polyline_costs, quadratic_form, refine_geodesic, refine_geodesics)
+from robotics.common.planning import (Grid, LazyEdgeCosts, astar, cheapest_polylines, distance_heuristic, metric_cost,
+                                      polyline_cost, polyline_costs, quadratic_form, refine_geodesic, refine_geodesics)
 
 LIMIT = math.pi
 SEARCHES = ("via", "astar", "lattice")
@@ -140,6 +140,7 @@ class PlanConfig:
     via_screen_pieces: int = 0  # > 0: first price every candidate with this many pieces a leg (see via_candidates)
     via_screen_keep: int = 64  # candidates the screening keeps for pricing with via_pieces
     via_seed: int = 0
+    via_stages: int = 4  # candidates priced in this many groups of segments, the dearest dropped early (1: all at once)
     refine: bool = True
     refine_screen: int = 0  # > 0 with via_refine > 1: refine each start on 2 levels up to this many segments first
     refine_batched: bool = False  # refine all starts at once (refine_geodesics: one field call per step for all)
@@ -167,8 +168,8 @@ class PlanConfig:
                              f"not {self.search!r}")
         if self.via < 0 or self.via_pieces < 1 or self.via_refine < 1 or self.via_legs < 2:
             raise ValueError("via >= 0, via_pieces >= 1, via_refine >= 1, via_legs >= 2")
-        if self.via_screen_pieces < 0 or self.via_screen_keep < 1:
-            raise ValueError("via_screen_pieces >= 0 (0: no screening) and via_screen_keep >= 1")
+        if self.via_screen_pieces < 0 or self.via_screen_keep < 1 or self.via_stages < 1:
+            raise ValueError("via_screen_pieces >= 0 (0: no screening), via_screen_keep >= 1 and via_stages >= 1")
         if self.heuristic not in ("floor", "local"):
             raise ValueError("heuristic must be 'floor' or 'local'")
         if self.heuristic_weight < 0:
@@ -254,7 +255,7 @@ class ExpansionLimit(Exception):
 
 def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, pieces: int, seed: int,
                    limit: float = LIMIT, legs: int = 2, screen_pieces: int = 0,
-                   screen_keep: int = 64) -> tuple[np.ndarray, np.ndarray]:
+                   screen_keep: int = 64, keep: int = 0, stages: int = 4) -> tuple[np.ndarray, np.ndarray]:
     """The straight segment and ``count`` polylines of ``legs`` legs, start → v_1 → … → v_{legs−1}
     → goal, priced in one call.
 
@@ -269,6 +270,11 @@ def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, piec
     others get cost +inf.  The field then sees (count + 1)·legs·s + keep·legs·pieces points instead
     of (count + 1)·legs·pieces (s = 4, keep = 64 of 513 at 8 pieces: 0.62×); the choice differs
     only where the coarse pricing ranks the finely cheapest candidate below ``screen_keep``.
+
+    Bounded pricing (``keep`` = k > 0, without screening): only the k cheapest candidates need their exact
+    cost, so the segments are priced in ``stages`` groups and a candidate whose partial length already
+    exceeds the k-th least whole one gets +inf (``cheapest_polylines``): the same k cheapest, about half the
+    points.
     Returns paths (count + 1, legs·pieces + 1, 6) and costs (count + 1,) float64."""
     rng = np.random.default_rng(seed)
     j = np.arange(1, legs)[:, None]
@@ -279,6 +285,8 @@ def via_candidates(metric, start: np.ndarray, goal: np.ndarray, count: int, piec
     ends = np.concatenate([np.broadcast_to(start, (len(v), 1, 6)), v, np.broadcast_to(goal, (len(v), 1, 6))], axis=1)
     paths = _leg_polylines(ends, pieces)
     if not 0 < screen_pieces < pieces or screen_keep >= len(paths):
+        if keep > 0:
+            return paths, cheapest_polylines(metric, torch.from_numpy(paths), keep, stages).numpy()
         return paths, polyline_costs(metric, torch.from_numpy(paths)).numpy()
     coarse = polyline_costs(metric, torch.from_numpy(_leg_polylines(ends, screen_pieces))).numpy()
     keep = np.argsort(coarse, kind="stable")[:screen_keep]
@@ -301,9 +309,10 @@ def via_search(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig) -> 
     out = []
     for legs in range(2, cfg.via_legs + 1):
         seed = cfg.via_seed if legs == 2 else [cfg.via_seed, legs]
-        paths, costs = via_candidates(metric, start, goal, cfg.via, cfg.via_pieces, seed, legs=legs,
-                                      screen_pieces=cfg.via_screen_pieces, screen_keep=cfg.via_screen_keep)
         first = 0 if legs == 2 else 1  # the straight segment is priced with the two-leg ones
+        paths, costs = via_candidates(metric, start, goal, cfg.via, cfg.via_pieces, seed, legs=legs,
+                                      screen_pieces=cfg.via_screen_pieces, screen_keep=cfg.via_screen_keep,
+                                      keep=cfg.via_refine + first, stages=cfg.via_stages)
         for k in np.argsort(costs[first:], kind="stable")[:cfg.via_refine] + first:
             if np.isfinite(costs[k]):  # not a candidate the screening dropped (via_refine > via_screen_keep)
                 out.append((float(costs[k]), paths[k], "straight" if k == 0 else "via"))
