@@ -429,11 +429,11 @@ def cheapest_polylines(metric: Metric, paths: torch.Tensor, keep: int, stages: i
     if keep >= count or stages == 1 or K < 2:
         return polyline_costs(metric, paths)
     mid, delta = 0.5 * (paths[:, 1:] + paths[:, :-1]), paths[:, 1:] - paths[:, :-1]  # (P, K, d)
-    groups = [torch.arange(j, K, stages) for j in range(min(stages, K))]
+    groups = [(mid[:, j::stages].contiguous(), delta[:, j::stages].contiguous()) for j in range(min(stages, K))]
 
     def price(rows: torch.Tensor, group: int) -> torch.Tensor:
-        g = groups[group]
-        return quadratic_form(metric, mid[rows][:, g], delta[rows][:, g]).clamp_min(0).sqrt().sum(-1)
+        m, d = groups[group]
+        return quadratic_form(metric, m[rows], d[rows]).clamp_min(0).sqrt().sum(-1)
 
     with torch.no_grad():
         bound = price(torch.arange(count), 0)

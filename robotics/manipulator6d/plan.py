@@ -16,6 +16,12 @@ Screening (``via_screen_pieces`` = s > 0, an option): every candidate is first p
 leg and only the ``via_screen_keep`` = 64 cheapest there with ``via_pieces``; with s = 4 the field sees
 0.62× the points, and on the suite's 91 queries the planner took 0.58–0.60× the time with the same passes.
 
+Bounded pricing (``via_stages`` = 4, the default; 1 prices every segment of every candidate).  Only the
+``via_refine`` cheapest candidates of each leg count are kept, so their segments are priced in four
+interleaved groups and a candidate is dropped once its partial length (a lower bound of its whole one)
+reaches the ``via_refine``-th least whole length found (``cheapest_polylines``): the same candidates are
+kept, with about 0.57 of the configurations priced (18 dev queries).
+
 Lattice search (search 'lattice').  The same grid, tabulated whole: G at every node in
 chunked field calls (8⁶ = 262 144 nodes when the start is off the symmetric grid, up to
 9⁶), edge weights by the node-averaged rule sqrt(δᵀ ½(G_p + G_q) δ), and scipy's Dijkstra
@@ -75,6 +81,14 @@ metric from the scene, ``robotics.manipulator6d.encoding.scene_metric``): the wo
 once per scene, N³ nodes over the voxel box and ``table_spacing`` over the arm's reach, and every field call
 is then the readout points' Jacobians, trilinear reads of g and Σ JᵀgJ (``PullbackField.tabulated``); the
 planner itself is unchanged.  The table's build counts as the scene's encoding.
+
+Preconditioned refinement (``refine_precondition``, with ``refine_batched``): L-BFGS's initial inverse
+Hessian is that of the energy under a constant metric c̄·I, (2K c̄ L)⁻¹ with L the path Laplacian
+(``refine_geodesics``): the first step is the whole straightening of a constant-metric path, and the path
+Laplacian's condition ~K², which the coarse-to-fine levels were there to work around, no longer slows the
+long wavelengths.  With one level (64 segments, 5 iterations) instead of three, on the dev set (both
+checkpoints, 91 queries each, interleaved) 177 of 182 query runs pass as with three levels, in 0.81× the
+plan time; the refined costs end a median 4% above converged ones against 6% (16 queries).
 
 Quadratic forms.  Candidates and refinement need only δᵀ G^p(m) δ, never G itself: a metric that offers
 ``quadratic_form(x, v)`` (and ``power_quadratic_form(x, v, p)`` for ``metric_power``) is priced by it
