@@ -580,23 +580,26 @@ def refine_geodesics(metric: Metric, paths: list[np.ndarray], lo: np.ndarray | f
             inner = torch.maximum(torch.minimum(z.reshape(len(rows), *shape[1:]), hi_t), lo_t)
             return torch.cat([a[rows], inner, b[rows]], dim=1)
 
+        start_energy: list[torch.Tensor] = []  # E of every path at the level's start (batched_lbfgs' first call)
+
         def energy(z: torch.Tensor, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
             with torch.enable_grad():
                 z = z.detach().requires_grad_(True)
                 E = K * _segment_q(metric, full(z, rows)).sum(-1)
                 (grad,) = torch.autograd.grad(E.sum(), z)  # separable: row b's gradient is ∂E_b/∂z_b
+            if not start_energy:
+                start_energy.append(E.detach())
             return E.detach(), grad
 
         h0 = None
         if precondition:
-            with torch.no_grad():
-                delta = P[:, 1:] - P[:, :-1]
-                c = _segment_q(metric, P).sum(-1) / (delta * delta).sum((-1, -2)).clamp_min(1e-300)  # (B,)
+            delta = P[:, 1:] - P[:, :-1]
+            length2 = (delta * delta).sum((-1, -2)).clamp_min(1e-300)  # (B,) Σ|δ|²
             Linv = laplacian_inverse(K, P.dtype) / (2 * K)
-            scale = 1.0 / c.clamp_min(1e-300)
 
-            def h0(g: torch.Tensor) -> torch.Tensor:
-                return (Linv @ g.reshape(shape)).reshape(g.shape) * scale[:, None]
+            def h0(g: torch.Tensor) -> torch.Tensor:  # c̄ = Σ δᵀGδ / Σ|δ|² = E / (K Σ|δ|²)
+                c = (start_energy[0] / (K * length2)).clamp_min(1e-300)
+                return (Linv @ g.reshape(shape)).reshape(g.shape) / c[:, None]
 
         res = batched_lbfgs(energy, P[:, 1:-1].reshape(len(P), -1), iterations=iterations, tol=tol, h0=h0)
         count += res.evaluations
