@@ -1,14 +1,16 @@
-"""Interleaved in one process: the planner of commit e386d49 (before the quadratic forms; its packages renamed
-old_lorentz, old_robotics) against the working tree's, on the same checkpoint, scenes and queries, each plan checked
-by the suite's dense test.  The old packages are made by
+"""Interleaved in one process: the planner of an older commit (e386d49, before the quadratic forms, for
+``s0_p{1,2}.txt``; 6d281c5 for ``../bench_precondition/``; its packages renamed old_lorentz, old_robotics) against
+the working tree's, on the same checkpoint, scenes and queries, each plan checked by the suite's dense test.  The
+old packages are made by
 
-    mkdir -p /tmp/oldpkg && git archive e386d49 lorentz robotics | tar -x -C /tmp/oldpkg && cd /tmp/oldpkg &&
+    mkdir -p /tmp/oldpkg && git archive COMMIT lorentz robotics | tar -x -C /tmp/oldpkg && cd /tmp/oldpkg &&
     mv lorentz old_lorentz && mv robotics old_robotics && grep -rl "lorentz\|robotics" --include=*.py . | xargs sed -i -E
       's/(^|[^_a-zA-Z])lorentz\./\1old_lorentz./g; s/(^|[^_a-zA-Z])robotics\./\1old_robotics./g;
        s/^from lorentz import/from old_lorentz import/; s/^import lorentz$/import old_lorentz/;
        s/^from robotics import/from old_robotics import/'
 
-then   python reports/manipulator6d_refine/bench_quadratic_form/oldnew.py CKPT SUITE_JSON POWER LIMIT   (LIMIT 0: all)."""
+then   python reports/manipulator6d_refine/bench_quadratic_form/oldnew.py CKPT SUITE_JSON POWER LIMIT [OLD [NEW]]
+(LIMIT 0: all; OLD and NEW: more planner overrides for each, space-separated, e.g. "refine_levels=3")."""
 import json, sys, time, statistics
 import numpy as np, torch
 sys.path.insert(0, "/work/main"); sys.path.insert(0, "/tmp/oldpkg")
@@ -28,10 +30,12 @@ import old_lorentz.train.regime as oreg
 from old_robotics.manipulator6d.plugin import MANIPULATOR6D as OLD_M6D
 oreg.register_regime(OLD_M6D)
 ckpt, suite_json, power, limit = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+old_extra, new_extra = (sys.argv[5:7] + ["", ""])[:2]
 sets = ("via_refine=4 refine_batched=true via_legs=3 table_nodes=63 segments=64 iterations=5 metric_power=" + power).split()
 new_field = load_manipulator_field(ckpt)[0].eval()
 old_field = orep.load_manipulator_field(ckpt)[0].eval()
-cfg_new, cfg_old = apply_overrides(PlanConfig(), sets), oconf.apply_overrides(oplan.PlanConfig(), sets)
+cfg_new = apply_overrides(PlanConfig(), sets + new_extra.split())
+cfg_old = oconf.apply_overrides(oplan.PlanConfig(), sets + old_extra.split())
 ev_new = Evaluator6D(new_field, SuiteOptions6D(plan=cfg_new))
 ev_old = osuite.Evaluator6D(old_field, osuite.SuiteOptions6D(plan=cfg_old))
 rows = json.loads(open(suite_json).read())["rows"][:limit or None]
@@ -49,7 +53,8 @@ for i, row in enumerate(rows):
         passes[key] += bool(p.points is not None and checker.dense_free(torch.from_numpy(p.points)))
         cost[key] = p.cost
     rel.append(abs(cost["new"] - cost["old"]) / cost["old"])
-print(f"{len(rows)} queries of {suite_json}, checkpoint {ckpt}, G^{power}, {' '.join(sets)}")
+print(f"{len(rows)} queries of {suite_json}, checkpoint {ckpt}, G^{power}, {' '.join(sets)}; old +[{old_extra}], "
+      f"new +[{new_extra}]")
 for k in ("old", "new"):
     med = np.round(1e3 * np.median(np.array(out[k]), 0), 1)
     print(f"{k}: pass {passes[k]}/{len(rows)}, plan ms median {med[0]} (pricing {med[1]}, refinement {med[2]})")
