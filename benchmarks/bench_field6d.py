@@ -56,6 +56,19 @@ def load_field(ckpt: str | None, readout: str):
     return field, cfg
 
 
+def load_pullback(ckpt: str | None):
+    """(field, cfg) of a ``field.readout=pullback`` checkpoint (None: an untrained one), or None after one line
+    of error on stderr (a missing or wrong checkpoint)."""
+    try:
+        field, cfg = load_field(ckpt, "pullback")
+        if not hasattr(field, "tabulated"):
+            raise ValueError("this benchmark needs a pull-back checkpoint (field.readout=pullback)")
+    except (CheckpointError, OSError, ValueError, KeyError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return None
+    return field, cfg
+
+
 def head_flops(head: torch.nn.Sequential, rows: int) -> int:
     """2·Σ in·out over the head's linear layers, for ``rows`` configurations."""
     return 2 * rows * sum(m.in_features * m.out_features for m in head if isinstance(m, torch.nn.Linear))

@@ -28,9 +28,8 @@ import torch
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lorentz.field.grid_read import read_grids  # noqa: E402
-from lorentz.train.files import CheckpointError  # noqa: E402
 
-from bench_field6d import load_field  # noqa: E402  (the checkpoint, eval, no weight gradients)
+from bench_field6d import load_pullback  # noqa: E402  (the checkpoint, eval, no weight gradients)
 
 
 def channel_first_read(values: torch.Tensor, x: torch.Tensor, grids, which, gradient: bool = False):
@@ -75,13 +74,10 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=15, help="rounds (default 15)")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    try:
-        field, cfg = load_field(args.ckpt, "pullback")
-        if not hasattr(field, "tabulated"):
-            raise ValueError("this benchmark needs a pull-back checkpoint (field.readout=pullback)")
-    except (CheckpointError, OSError, ValueError, KeyError) as e:  # a missing or wrong checkpoint: one line
-        print(f"error: {e}", file=sys.stderr)
+    loaded = load_pullback(args.ckpt)
+    if loaded is None:
         return 2
+    field, cfg = loaded
     from robotics.manipulator6d.regime import run_scene
     from robotics.manipulator6d.scene import scene_grid
 

@@ -27,10 +27,9 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from lorentz.train.files import CheckpointError  # noqa: E402
 
 from bench_conv import median_ms  # noqa: E402  (this directory: the median of timed runs after warm-up)
-from bench_field6d import add_batch_arguments, load_field  # noqa: E402  (the checkpoint, eval, no weight gradients)
+from bench_field6d import add_batch_arguments, load_pullback  # noqa: E402  (the checkpoint, eval, no weight gradients)
 
 
 def refine_call(metric, x0: torch.Tensor):
@@ -59,13 +58,10 @@ def main() -> int:
     add_batch_arguments(ap, repeats=9)
     args = ap.parse_args()
     torch.set_num_threads(1)
-    try:
-        field, cfg = load_field(args.ckpt, "pullback")
-        if not hasattr(field, "tabulated"):
-            raise ValueError("this benchmark needs a pull-back checkpoint (field.readout=pullback)")
-    except (CheckpointError, OSError, ValueError, KeyError) as e:  # a missing or wrong checkpoint: one line
-        print(f"error: {e}", file=sys.stderr)
+    loaded = load_pullback(args.ckpt)
+    if loaded is None:
         return 2
+    field, cfg = loaded
     from robotics.manipulator6d.pullback import pullback_metric
     from robotics.manipulator6d.regime import run_scene
     from robotics.manipulator6d.scene import scene_grid

@@ -59,6 +59,10 @@ ROWS = (  # (label, directory of per-seed suites)
      HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5_l3"),
     ("the same, three refinement levels, G (faster machine)",
      HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_l3"),
+    ("the same, one preconditioned level, bounded pricing, G² (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5_pc"),
+    ("the same, one preconditioned level, bounded pricing, G (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_pc"),
 )
 
 
