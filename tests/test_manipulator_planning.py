@@ -380,3 +380,18 @@ def test_the_via_search_chooses_the_same_candidates_with_bounded_pricing():
             assert c == pytest.approx(c1, rel=1e-12) and np.array_equal(p, p1)
     with pytest.raises(ValueError, match="via_stages"):
         PlanConfig(via_stages=0)
+
+
+def test_a_preconditioned_refinement_of_one_path_straightens_a_constant_metric_path_in_one_step():
+    """refine_precondition routes even a single path (no refine_batched) through the preconditioned batched
+    refinement: under G = 2·I one iteration on one level makes a bent path the straight segment (1e-10)."""
+    from robotics.manipulator6d.plan import refinements
+
+    metric = constant_metric(2.0 * torch.eye(6, dtype=torch.float64))
+    a, b = np.full(6, -1.0), np.full(6, 1.0)
+    bent = np.array([a, [0.5, -0.5, 0.2, 0.9, -0.3, 0.0], b])
+    cfg = dict(refine_levels=1, iterations=1, segments=16)
+    (pre,) = refinements(metric, [bent], PlanConfig(**cfg, refine_precondition=True), 16, 1)
+    (plain,) = refinements(metric, [bent], PlanConfig(**cfg), 16, 1)
+    np.testing.assert_allclose(pre.points, np.linspace(a, b, 17), rtol=0, atol=1e-10)
+    assert np.abs(plain.points - np.linspace(a, b, 17)).max() > 1e-2

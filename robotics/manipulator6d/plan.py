@@ -82,7 +82,7 @@ once per scene, N³ nodes over the voxel box and ``table_spacing`` over the arm'
 is then the readout points' Jacobians, trilinear reads of g and Σ JᵀgJ (``PullbackField.tabulated``); the
 planner itself is unchanged.  The table's build counts as the scene's encoding.
 
-Preconditioned refinement (``refine_precondition``, with ``refine_batched``): L-BFGS's initial inverse
+Preconditioned refinement (``refine_precondition``, by ``refine_geodesics`` alone): L-BFGS's initial inverse
 Hessian is that of the energy under a constant metric c̄·I, (2K c̄ L)⁻¹ with L the path Laplacian
 (``refine_geodesics``): the first step is the whole straightening of a constant-metric path, and the path
 Laplacian's condition ~K², which the coarse-to-fine levels were there to work around, no longer slows the
@@ -158,7 +158,7 @@ class PlanConfig:
     refine: bool = True
     refine_screen: int = 0  # > 0 with via_refine > 1: refine each start on 2 levels up to this many segments first
     refine_batched: bool = False  # refine all starts at once (refine_geodesics: one field call per step for all)
-    refine_precondition: bool = False  # with refine_batched: L-BFGS's H₀ the path Laplacian's inverse (refine_geodesics)
+    refine_precondition: bool = False  # L-BFGS's H₀ the path Laplacian's inverse (refine_geodesics, batched even for one)
     segments: int = 128
     iterations: int = 10  # L-BFGS iterations per level (few: a short, local correction)
     refine_levels: int = 4  # coarse-to-fine levels segments/2^(levels−1) … segments (refinement_levels)
@@ -424,8 +424,9 @@ def refinement_starts(metric, cands: list[tuple[float, np.ndarray, str]], cfg: P
 
 
 def refinements(metric, paths: list[np.ndarray], cfg: PlanConfig, segments: int, levels: int = 4):
-    """Each path refined (``refine_geodesic``), or all at once with ``refine_batched`` (``refine_geodesics``)."""
-    if cfg.refine_batched and len(paths) > 1:
+    """Each path refined (``refine_geodesic``), or all at once with ``refine_batched`` (``refine_geodesics``, which
+    alone has the preconditioner: ``refine_precondition`` refines there whatever the number of paths)."""
+    if (cfg.refine_batched and len(paths) > 1) or cfg.refine_precondition:
         return refine_geodesics(metric, paths, -LIMIT, LIMIT, segments=segments, iterations=cfg.iterations,
                                 levels=levels, precondition=cfg.refine_precondition)
     with torch.enable_grad():
