@@ -63,6 +63,10 @@ ROWS = (  # (label, directory of per-seed suites)
      HERE / "hinge_tight_pullback_k4_legs3_batched_p2_table63_seg64_it5_pc"),
     ("the same, one preconditioned level, bounded pricing, G (faster machine)",
      HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_pc"),
+    ("the same, G, run again beside the next (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_pc_again"),
+    ("the same, G, three iterations (faster machine)",
+     HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_pc_it3"),
 )
 
 
@@ -83,7 +87,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default=str(HERE / "rows.png"))
     args = ap.parse_args(argv)
-    fig, ax = plt.subplots(figsize=(11, 5))
+    fig, ax = plt.subplots(figsize=(11, max(5.0, 1.0 + 0.2 * len(ROWS))))  # tall enough for the legend
     for k, (label, directory) in enumerate(ROWS):
         got = row_figures(directory)
         if got is None:
@@ -92,8 +96,8 @@ def main(argv=None) -> int:
         passes, ms = got
         mean = statistics.fmean(passes)
         lo, hi = bootstrap_interval(passes) or (mean, mean)
-        colour = plt.cm.tab20(k % 20)
-        ax.errorbar([ms], [mean], yerr=[[mean - lo], [hi - mean]], fmt="o", color=colour, capsize=4, label=label)
+        colour, marker = plt.cm.tab20(k % 20), "os^D"[(k // 20) % 4]  # past 20 rows the colours repeat, the marker not
+        ax.errorbar([ms], [mean], yerr=[[mean - lo], [hi - mean]], fmt=marker, color=colour, capsize=4, label=label)
         ax.scatter([ms] * len(passes), passes, s=10, color=colour, alpha=0.4)
     ax.axhline(95, color="k", ls="--", lw=0.8)
     ax.axhline(98, color="k", ls=":", lw=0.8)
