@@ -4,7 +4,7 @@ Nodes x_i = lo + i·h on each axis (h = (hi − lo)/(N − 1)); a point x reads 
 
     v(x) = Σ_c Π_a (f_a if c_a = 1 else 1 − f_a) V_c,      f = u − ⌊u⌋,  u = (x − lo)/h,
 
-as d successive linear interpolations (the last axis first).  Points outside the box read its faces
+as d successive linear interpolations (the last axis last, see Layout).  Points outside the box read its faces
 (u clamped to [0, N − 1], as torch's ``grid_sample`` with border padding), with no gradient along a
 clamped axis.  The gradient ∂v/∂x_a = (1/h_a)·∂v/∂f_a is carried through the same interpolations
 (dual-number style: merging two nodes along axis a gives ∂/∂f_a = V_1 − V_0 and interpolates the
