@@ -88,7 +88,9 @@ Hessian is that of the energy under a constant metric c̄·I, (2K c̄ L)⁻¹ wi
 Laplacian's condition ~K², which the coarse-to-fine levels were there to work around, no longer slows the
 long wavelengths.  With one level (64 segments, 5 iterations) instead of three, on the dev set (both
 checkpoints, 91 queries each, interleaved) 177 of 182 query runs pass as with three levels, in 0.81× the
-plan time; the refined costs end a median 4% above converged ones against 6% (16 queries).
+plan time; the refined costs end a median 4% above converged ones against 6% (16 queries).  On the test suite
+under G it keeps 437 of 455 query runs (one lost) in 0.645× the three-level planner's time (interleaved, dev
+queries); under G² it loses 12, so the G² rows keep three levels (``reports/manipulator6d_refine/budget.md``).
 
 Quadratic forms.  Candidates and refinement need only δᵀ G^p(m) δ, never G itself: a metric that offers
 ``quadratic_form(x, v)`` (and ``power_quadratic_form(x, v, p)`` for ``metric_power``) is priced by it
