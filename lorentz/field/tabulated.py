@@ -64,15 +64,12 @@ class TabulatedMetric:
         if not bool(torch.isfinite(values).all()):
             raise ValueError("the table holds a value that is not finite")
         self.values, self.d, self.log_scale = values.contiguous(), d, bool(log_scale)
-        self._rows_cache: torch.Tensor | None = None
         self._grids = Grids.of([(self.lo, self.hi, self.shape)])
 
-    @property
+    @functools.cached_property
     def rows(self) -> torch.Tensor:
         """The table as ``grid_read.successor_rows`` (ΠN, 2·channels), made on the first read."""
-        if self._rows_cache is None:
-            self._rows_cache = successor_rows(self.values.reshape(self.values.shape[0], -1))
-        return self._rows_cache
+        return successor_rows(self.values.flatten(1))
 
     @classmethod
     def of(cls, metric: Callable[[torch.Tensor], torch.Tensor], lo, hi, shape: Sequence[int],
@@ -170,7 +167,7 @@ class TableStack:
             raise ValueError("a table stack needs tables of one dtype")
         self.tables, self.d = list(tables), tables[0].d
         # the tables' rows one after the other: every point read in one pass (grid_read.read_grids)
-        self._rows = torch.cat([successor_rows(t.values.reshape(t.values.shape[0], -1)) for t in self.tables])
+        self._rows = torch.cat([successor_rows(t.values.flatten(1)) for t in self.tables])  # not each table's cache
         self._grids = Grids.of([(t.lo, t.hi, t.shape) for t in self.tables])
 
     def which(self, flat: torch.Tensor) -> torch.Tensor | None:
