@@ -170,6 +170,9 @@ class PlanConfig:
     table_nodes: int = 0
     table_spacing: float = 0.05
     table_log_scale: bool = False  # the table reads g's scale det(g)^{1/3} geometrically (lorentz.field.tabulated)
+    # a pull-back's workspace metric raised to this power, g^k = exp(2kH̃) (PullbackField.workspace_metric), read by
+    # whoever builds the metric from the scene (robotics.manipulator6d.encoding); 1: g itself
+    workspace_power: float = 1
 
     @property
     def searches(self) -> tuple[str, ...]:
@@ -193,6 +196,9 @@ class PlanConfig:
         if (not isinstance(self.metric_power, (int, float)) or isinstance(self.metric_power, bool)
                 or not math.isfinite(self.metric_power) or self.metric_power < 1):
             raise ValueError(f"metric_power must be a number >= 1, not {self.metric_power!r}")
+        if (not isinstance(self.workspace_power, (int, float)) or isinstance(self.workspace_power, bool)
+                or not math.isfinite(self.workspace_power) or self.workspace_power <= 0):
+            raise ValueError(f"workspace_power must be a number > 0, not {self.workspace_power!r}")
         if self.table_nodes < 0 or self.table_nodes == 1 or not self.table_spacing > 0:
             raise ValueError("table_nodes must be 0 (the field itself) or >= 2, table_spacing > 0")
         if self.refine_screen < 0 or (self.refine_screen and not 2 <= self.refine_screen < self.segments):

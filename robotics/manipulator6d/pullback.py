@@ -100,12 +100,20 @@ class PullbackField(nn.Module):
         """Feature map (feature_dim, N, N, N) of a voxel scene (default: the field's own)."""
         return self.encoder(self.scene if scene is None else scene.to(self.network_dtype))
 
-    def workspace_metric(self, p: torch.Tensor, fmap: torch.Tensor, closed_form_3x3: bool | None = None) -> torch.Tensor:
+    def workspace_metric(self, p: torch.Tensor, fmap: torch.Tensor, closed_form_3x3: bool | None = None,
+                         power: float = 1.0) -> torch.Tensor:
         """g: (..., 3, 3) float64 at workspace points p: (..., 3); ``closed_form_3x3``: which
-        eigendecomposition the Cartan exponential takes (``cartan_exp``; None: its default)."""
+        eigendecomposition the Cartan exponential takes (``cartan_exp``; None: its default).
+
+        ``power`` = k (a planner's option, ``PlanConfig.workspace_power``): g^k = exp(2kH̃), the clamped
+        log-spectrum stretched by k, so that the cost of the workspace near an obstacle rises k times as
+        steeply against free space.  Exact at no cost: the clamp's factor c = tanh(s/L)/(s/L) depends on
+        s/L only, so (kH)~ = k·H̃ for the bound k·L; the eigenvalue floor 0.05 applies to g^k."""
         t = positive_trace(self.head(self.readout(fmap, p)).to(torch.float64))
         H = assemble(t, WORKSPACE_DIM)
         L = self.cfg.clamp.scale(p.to(torch.float64).norm(dim=-1))
+        if power != 1:
+            H, L = power * H, power * L
         E, mu, _ = cartan_exp(H, L, closed_form_3x3)
         return assemble_metric(E, mu, self.workspace_sig)
 
@@ -121,7 +129,8 @@ class PullbackField(nn.Module):
         p, tangents = torch.func.jvp(self.points, (q.repeat(n, 1),), (eye.repeat_interleave(B, dim=0),))
         return p[:B], tangents.reshape(n, B, *tangents.shape[1:]).movedim(0, -1)
 
-    def evaluate(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> PullbackSample:
+    def evaluate(self, x: torch.Tensor, fmap: torch.Tensor | None = None, power: float = 1.0) -> PullbackSample:
+        """G, g, J and the points at x: (..., 6); ``power``: the pull-back of g^power (``workspace_metric``)."""
         if x.shape[-1] != self.cfg.n:
             raise ValueError(f"points must have {self.cfg.n} coordinates, got shape {tuple(x.shape)}")
         if fmap is None:
@@ -129,21 +138,21 @@ class PullbackField(nn.Module):
         batch = x.shape[:-1]
         q = x.reshape(-1, self.cfg.n).to(torch.float64)
         p, J = self.jacobians(q)
-        g = self.workspace_metric(p, fmap)
+        g = self.workspace_metric(p, fmap, power=power)
         G = pullback_metric(J, g)
         P = p.shape[-2]
         return PullbackSample(G.reshape(*batch, self.cfg.n, self.cfg.n), g.reshape(*batch, P, 3, 3),
                               J.reshape(*batch, P, 3, self.cfg.n), p.reshape(*batch, P, 3))
 
-    def forward(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> torch.Tensor:
-        """G(x): (..., 6, 6) float64."""
-        return self.evaluate(x, fmap).G
+    def forward(self, x: torch.Tensor, fmap: torch.Tensor | None = None, power: float = 1.0) -> torch.Tensor:
+        """G(x): (..., 6, 6) float64 (of g^power, ``workspace_metric``)."""
+        return self.evaluate(x, fmap, power).G
 
     def tabulated(self, fmap: torch.Tensor, nodes: int, outer_spacing: float,
-                  log_scale: bool = False) -> "TabulatedPullback":
+                  log_scale: bool = False, power: float = 1.0) -> "TabulatedPullback":
         """The pull-back of g tabulated for one scene's feature map: ``nodes`` per axis over the voxel
         box and a spacing of ``outer_spacing`` (m) over ``reach`` (module doc); ``log_scale``: g's scale
-        read geometrically (``lorentz.field.tabulated``)."""
+        read geometrically (``lorentz.field.tabulated``); ``power``: g^power tabulated (``workspace_metric``)."""
         if self.reach is None:
             raise ValueError("tabulating the pull-back needs the field's reach (a box holding every readout point)")
         if nodes < 2 or not outer_spacing > 0:
@@ -153,7 +162,7 @@ class PullbackField(nn.Module):
         box = self.cfg.box
 
         def g(p: torch.Tensor) -> torch.Tensor:  # the closed-form 3×3 eigh: a third of LAPACK's time here
-            return self.workspace_metric(p, fmap, closed_form_3x3=True)
+            return self.workspace_metric(p, fmap, closed_form_3x3=True, power=power)
 
         with torch.no_grad():
             fine = TabulatedMetric.of(g, [box[0]] * WORKSPACE_DIM, [box[1]] * WORKSPACE_DIM, [nodes] * WORKSPACE_DIM,

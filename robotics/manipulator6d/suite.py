@@ -52,7 +52,7 @@ from lorentz.field.metric_field import MetricField
 from lorentz.geometry.cost import path_costs, separation, straight_paths
 
 from robotics.manipulator6d.collision import ArmCollision, joint_path_length
-from robotics.manipulator6d.encoding import check_table_option, scene_metric
+from robotics.manipulator6d.encoding import check_encoding_options, scene_metric
 from robotics.manipulator6d.paths import random_free
 from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
 from robotics.common.planning import polyline_cost
@@ -159,7 +159,7 @@ class Evaluator6D:
 
     def __init__(self, field: MetricField, opts: SuiteOptions6D):
         self.field, self.opts = field, opts
-        check_table_option(field, opts.plan)  # before any case is certified
+        check_encoding_options(field, opts.plan)  # before any case is certified
         self.plans: dict[tuple[str, int], dict] = {}
 
     def case(self, level: Level, index: int) -> Case6D:
