@@ -89,6 +89,39 @@ def test_a_pullback_run_trains_and_its_checkpoint_rebuilds_it(tmp_path):
         torch.testing.assert_close(field(q), state.field(q), rtol=0, atol=0)
 
 
+def test_a_power_of_the_workspace_metric_is_its_log_spectrum_stretched():
+    """g^k by the stretched Cartan exponential (k·H, bound k·L) equals the matrix power of g by an
+    eigendecomposition (spd_power) where neither meets the eigenvalue floor, k = 2 also the product g g;
+    the field's G of power k is the pull-back of g^k; the planner's option is validated."""
+    from lorentz.geometry.spd_power import spd_power
+    from robotics.manipulator6d.encoding import scene_metric
+    from robotics.manipulator6d.plan import PlanConfig
+    f = _field()
+    q = _configs(40, 5)
+    with torch.no_grad():
+        fmap = f.encode()
+        p = arm_points(q).reshape(-1, 3)
+        g = f.workspace_metric(p, fmap)
+        for k in (0.5, 1.5, 2.0, 3.0):
+            gk = f.workspace_metric(p, fmap, power=k)
+            free = (torch.linalg.eigvalsh(g)[:, 0] > EPS) & (torch.linalg.eigvalsh(gk)[:, 0] > EPS)
+            assert int(free.sum()) > 100
+            torch.testing.assert_close(gk[free], spd_power(g[free], k), rtol=1e-9, atol=1e-12)
+        g2 = f.workspace_metric(p, fmap, power=2.0)
+        free = torch.linalg.eigvalsh(g)[:, 0] > EPS
+        torch.testing.assert_close(g2[free], (g @ g)[free], rtol=1e-9, atol=1e-12)
+        sample = f.evaluate(q, fmap, power=2.0)
+        torch.testing.assert_close(sample.G, f(q, fmap, 2.0), rtol=0, atol=0)
+        torch.testing.assert_close(sample.g, g2.reshape(sample.g.shape), rtol=0, atol=0)
+        metric, _ = scene_metric(f, f.scene, PlanConfig(workspace_power=2.0))
+        torch.testing.assert_close(metric(q), f(q, fmap, 2.0), rtol=1e-12, atol=0)
+    for bad in (0, -1.0, float("nan"), True):
+        with pytest.raises(ValueError, match="workspace_power"):
+            PlanConfig(workspace_power=bad)
+    with pytest.raises(ValueError, match="workspace_power needs"):
+        scene_metric(make_field(manipulator6d()), f.scene, PlanConfig(workspace_power=2.0))
+
+
 def test_the_readout_is_validated():
     with pytest.raises(ValueError, match="readout"):
         apply_overrides(manipulator6d(), ["field.readout=grid"])
