@@ -1,7 +1,8 @@
 """A scene encoded once for planning: the CNN's pass over its voxels and, with the planner's
 ``table_nodes`` > 0, the pull-back's workspace metric tabulated over the arm's reach
-(``PullbackField.tabulated``); with ``workspace_power`` = k ≠ 1 the pull-back of g^k (either way).  The suite and ``plan6d`` build the planner's metric here, so both
-count the same work as the scene's encoding, apart from each query's plan."""
+(``PullbackField.tabulated``); with ``workspace_power`` = k ≠ 1 the pull-back of g^k, tabulated or not.
+The suite and ``plan6d`` build the planner's metric here, so both count the same work as the scene's
+encoding, apart from each query's plan."""
 
 from __future__ import annotations
 
