@@ -1,6 +1,7 @@
 """A scene encoded once for planning: the CNN's pass over its voxels and, with the planner's
 ``table_nodes`` > 0, the pull-back's workspace metric tabulated over the arm's reach
-(``PullbackField.tabulated``); with ``workspace_power`` = k ≠ 1 the pull-back of g^k, tabulated or not.
+(``PullbackField.tabulated``, through ``readout_density`` times as many points a link); with
+``workspace_power`` = k ≠ 1 the pull-back of g^k, tabulated or not.
 The suite and ``plan6d`` build the planner's metric here, so both count the same work as the scene's
 encoding, apart from each query's plan."""
 
@@ -27,7 +28,7 @@ def scene_metric(field, grid: torch.Tensor, plan: PlanConfig):
         fmap = field.encode(grid)
         if plan.table_nodes:
             return field.tabulated(fmap, plan.table_nodes, plan.table_spacing, plan.table_log_scale,
-                                   plan.workspace_power), fmap
+                                   plan.workspace_power, plan.readout_density), fmap
     if plan.workspace_power != 1:
         return (lambda x: field(x, fmap, plan.workspace_power)), fmap
     return (lambda x: field(x, fmap)), fmap

@@ -125,6 +125,23 @@ class LinkPoints:
         return dot(z, first) + dot(omega, second)
 
 
+def subdivided_links(links: tuple, m: int) -> tuple[tuple, torch.Tensor]:
+    """(links, weights (P,)): each link's points at fractions j/n (j = 1 … n) replaced by j/(mn) (j = 1 … mn),
+    each of weight 1/m, so that a sum Σ_k w_k f(p_k) over the points is the same right-endpoint rule of
+    ∫ f along each link on an m times finer partition (``LinkPoints`` of the result; m = 1: the links as
+    given, weights 1).  ValueError for a link whose fractions are not j/n, j = 1 … n."""
+    if isinstance(m, bool) or not isinstance(m, int) or m < 1:
+        raise ValueError(f"the subdivision must be an integer >= 1, not {m!r}")
+    out, weights = [], []
+    for k, fractions in links:
+        n = len(fractions)
+        if any(abs(f - (j + 1) / n) > 1e-12 for j, f in enumerate(fractions)):
+            raise ValueError(f"link {k}'s points {fractions} are not at j/{n}, j = 1 … {n}: no finer partition of them")
+        out.append((k, tuple((j + 1) / (m * n) for j in range(m * n))))
+        weights += [1.0 / m] * (m * n)
+    return tuple(out), torch.tensor(weights, dtype=torch.float64)
+
+
 def _cross(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """a × b over the last axis, broadcasting (``linalg.cross`` wants equal ranks)."""
     if a.dim() != b.dim():

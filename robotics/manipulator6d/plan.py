@@ -173,6 +173,9 @@ class PlanConfig:
     # a pull-back's workspace metric raised to this power, g^k = exp(2kH̃) (PullbackField.workspace_metric), read by
     # whoever builds the metric from the scene (robotics.manipulator6d.encoding); 1: g itself
     workspace_power: float = 1
+    # with table_nodes: the pull-back through this many times as many points on each link, each of weight 1/m
+    # (PullbackField.tabulated's density), so that a sphere between two of the field's points is seen; 1: its own
+    readout_density: int = 1
 
     @property
     def searches(self) -> tuple[str, ...]:
@@ -199,6 +202,10 @@ class PlanConfig:
         if (not isinstance(self.workspace_power, (int, float)) or isinstance(self.workspace_power, bool)
                 or not math.isfinite(self.workspace_power) or self.workspace_power <= 0):
             raise ValueError(f"workspace_power must be a number > 0, not {self.workspace_power!r}")
+        if isinstance(self.readout_density, bool) or not isinstance(self.readout_density, int) or self.readout_density < 1:
+            raise ValueError(f"readout_density must be an integer >= 1, not {self.readout_density!r}")
+        if self.readout_density > 1 and not self.table_nodes:
+            raise ValueError("readout_density > 1 needs table_nodes (the pull-back on its per-scene table)")
         if self.table_nodes < 0 or self.table_nodes == 1 or not self.table_spacing > 0:
             raise ValueError("table_nodes must be 0 (the field itself) or >= 2, table_spacing > 0")
         if self.refine_screen < 0 or (self.refine_screen and not 2 <= self.refine_screen < self.segments):

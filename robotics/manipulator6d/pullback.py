@@ -42,6 +42,8 @@ from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
 from lorentz.geometry.signature import from_name
 from lorentz.geometry.symexp import cartan_exp
 
+from robotics.manipulator6d.link_motion import LinkPoints, subdivided_links
+
 WORKSPACE_DIM = 3
 
 
@@ -149,10 +151,15 @@ class PullbackField(nn.Module):
         return self.evaluate(x, fmap, power).G
 
     def tabulated(self, fmap: torch.Tensor, nodes: int, outer_spacing: float,
-                  log_scale: bool = False, power: float = 1.0) -> "TabulatedPullback":
+                  log_scale: bool = False, power: float = 1.0, density: int = 1) -> "TabulatedPullback":
         """The pull-back of g tabulated for one scene's feature map: ``nodes`` per axis over the voxel
         box and a spacing of ``outer_spacing`` (m) over ``reach`` (module doc); ``log_scale``: g's scale
-        read geometrically (``lorentz.field.tabulated``); ``power``: g^power tabulated (``workspace_metric``)."""
+        read geometrically (``lorentz.field.tabulated``); ``power``: g^power tabulated (``workspace_metric``);
+        ``density`` = m > 1: pulled back through m times as many points on each link, each of weight 1/m
+        (``subdivided_links``; needs the field's ``motion``), the same sum along the links on a finer partition,
+        so that a sphere between two of the field's points is seen."""
+        if density != 1 and self.motion is None:
+            raise ValueError("a denser pull-back needs the field's points on links (motion)")
         if self.reach is None:
             raise ValueError("tabulating the pull-back needs the field's reach (a box holding every readout point)")
         if nodes < 2 or not outer_spacing > 0:
@@ -168,7 +175,11 @@ class PullbackField(nn.Module):
             fine = TabulatedMetric.of(g, [box[0]] * WORKSPACE_DIM, [box[1]] * WORKSPACE_DIM, [nodes] * WORKSPACE_DIM,
                                       dtype=self.network_dtype, log_scale=log_scale)
             coarse = TabulatedMetric.of(g, lo, hi, outer, dtype=self.network_dtype, log_scale=log_scale)
-        return TabulatedPullback(self, TableStack([fine, coarse]))
+        table = TableStack([fine, coarse])
+        if density == 1:
+            return TabulatedPullback(self, table)
+        links, weights = subdivided_links(self.motion.links, density)
+        return TabulatedPullback(self, table, LinkPoints(self.motion.arm, links), weights)
 
 
 def pullback_metric(J: torch.Tensor, g: torch.Tensor) -> torch.Tensor:
@@ -187,10 +198,25 @@ class TabulatedPullback:
     forming G, where the field has the
     points' ``motion``: G w = Jᵀ (g (J w)) + ε w by the twist and the wrench of
     ``robotics.manipulator6d.link_motion``, applied ⌊power/2⌋ times, then |w|² (even power) or
-    wᵀ G w = Σ_k u_kᵀ g_k u_k + ε|w|², u = J w (odd)."""
+    wᵀ G w = Σ_k u_kᵀ g_k u_k + ε|w|², u = J w (odd).
 
-    def __init__(self, field: PullbackField, table: TableStack):
+    ``points`` and ``weights`` (P,) (``PullbackField.tabulated``'s ``density``): G = Σ_k w_k J_kᵀ g_k J_k + ε·I
+    over those points instead of the field's own (weights 1)."""
+
+    def __init__(self, field: PullbackField, table: TableStack, points: LinkPoints | None = None,
+                 weights: torch.Tensor | None = None):
+        if (points is None) != (weights is None) or (points is not None and weights.shape != (points.count,)):
+            raise ValueError("points and their weights (one each) come together")
         self.field, self.table = field, table
+        self.motion = field.motion if points is None else points
+        self.weights = None if weights is None else weights.to(torch.float64)
+
+    def _weighted(self, g: torch.Tensor) -> torch.Tensor:
+        """g (..., P, 3, 3) times each point's weight."""
+        return g if self.weights is None else g * self.weights[:, None, None]
+
+    def _jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.field.jacobians(q) if self.weights is None else self.motion.jacobians(q)
 
     def _flat(self, x: torch.Tensor) -> torch.Tensor:
         n = self.field.cfg.n
@@ -200,8 +226,8 @@ class TabulatedPullback:
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
         n = self.field.cfg.n
-        p, J = self.field.jacobians(self._flat(x))
-        return pullback_metric(J, self.table(p)).reshape(*x.shape[:-1], n, n)
+        p, J = self._jacobians(self._flat(x))
+        return pullback_metric(J, self._weighted(self.table(p))).reshape(*x.shape[:-1], n, n)
 
     def quadratic_form(self, x: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
         """vᵀ G(x) v: (...,) float64 of x, v (..., n)."""
@@ -211,7 +237,7 @@ class TabulatedPullback:
         """vᵀ G(x)^power v: (...,) float64 of x, v (..., n); power an integer ≥ 1 (class doc)."""
         if isinstance(power, bool) or not isinstance(power, int) or power < 1:
             raise ValueError(f"power must be an integer >= 1, not {power!r}")
-        if self.field.motion is None:  # no twist for these points: through G itself
+        if self.motion is None:  # no twist for these points: through G itself
             G = torch.linalg.matrix_power(self(x), power)
             return torch.einsum("...i,...ij,...j->...", v, G, v)
         q, w = self._flat(x), v.reshape(-1, self.field.cfg.n).to(torch.float64)
@@ -228,13 +254,15 @@ class TabulatedPullback:
 
         the first two the kinematics' second derivative (``LinkPoints.velocity_gradient``), the last the
         table's gradient along J_k e_j (``TableStack.metric_and_gradient``, then a wrench)."""
-        motion = self.field.motion
+        motion = self.motion
         frames = motion.frames(q)
         if gradient:
             g, dg = self.table.metric_and_gradient(frames.points.reshape(-1, 3))
             g, dg = g.reshape(*frames.points.shape, 3), dg.reshape(*frames.points.shape, 3, 3)
+            if self.weights is not None:
+                g, dg = self._weighted(g), dg * self.weights[:, None, None, None]
         else:
-            g = self.table(frames.points)  # (B, P, 3, 3)
+            g = self._weighted(self.table(frames.points))  # (B, P, 3, 3)
 
         def g_times(u: torch.Tensor) -> torch.Tensor:
             return last_sum(g * u.unsqueeze(-2))
