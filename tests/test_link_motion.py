@@ -15,7 +15,7 @@ import torch
 from lorentz.train.config import apply_overrides
 
 from robotics.manipulator6d.kinematics import PAPER_ARM
-from robotics.manipulator6d.link_motion import LinkPoints
+from robotics.manipulator6d.link_motion import LinkPoints, subdivided_links
 from robotics.manipulator6d.regime import DENSE_READOUT_LINKS, READOUT_LINKS, make_field, manipulator6d
 
 torch.set_num_threads(1)
@@ -70,12 +70,49 @@ def test_links_outside_the_arm_are_refused():
         LinkPoints(PAPER_ARM, ((6, (0.5,)),))
 
 
-@pytest.fixture(scope="module")
-def tabulated():
+def test_subdivided_links_are_a_finer_partition_of_each_link():
+    """Each link's n points j/n become mn points j/(mn) of weight 1/m; with a constant workspace metric the
+    weighted pull-back Σ_k w_k J_kᵀ J_k is a right-endpoint rule of ∫ JᵀJ along the links (J linear in the
+    fraction), so its error against a fine partition halves with each doubling of m."""
+    links, w = subdivided_links(READOUT_LINKS, 1)
+    assert links == READOUT_LINKS and torch.equal(w, torch.ones(11, dtype=torch.float64))
+    links, w = subdivided_links(READOUT_LINKS, 2)
+    assert links[0] == (1, tuple(j / 8 for j in range(1, 9))) and links[3] == (5, (0.5, 1.0))
+    assert w.shape == (22,) and bool((w == 0.5).all())
+    q = _q(20, 8)
+
+    def pulled(m):
+        lk, wt = subdivided_links(READOUT_LINKS, m)
+        J = LinkPoints(PAPER_ARM, lk).jacobians(q)[1]
+        return torch.einsum("p,bpcn,bpcm->bnm", wt, J, J)
+
+    fine = pulled(256)
+    errors = [float((pulled(m) - fine).abs().max()) for m in (1, 2, 4, 8)]
+    assert all(0.4 < b / a < 0.6 for a, b in zip(errors, errors[1:])), errors
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="subdivision"):
+            subdivided_links(READOUT_LINKS, bad)
+    with pytest.raises(ValueError, match="j/2"):
+        subdivided_links(((1, (0.3, 1.0)),), 2)
+
+
+@pytest.fixture(scope="module", params=[1, 2], ids=["own points", "density 2"])
+def tabulated(request):
     torch.manual_seed(0)
     f = make_field(apply_overrides(manipulator6d(), SMALL_NET + ["field.network_dtype=float64"]))
     with torch.no_grad():
-        return f.tabulated(f.encode(), 9, 0.4)
+        return f.tabulated(f.encode(), 9, 0.4, density=request.param)
+
+
+def test_the_denser_pullback_is_the_weighted_sum_written_out(tabulated):
+    q = _q(6, 9)
+    with torch.no_grad():
+        p, J = tabulated.motion.jacobians(q)
+        w = torch.ones(p.shape[1], dtype=torch.float64) if tabulated.weights is None else tabulated.weights
+        g = tabulated.table(p)
+        want = torch.einsum("p,bpcn,bpcd,bpdm->bnm", w, J, g, J) + 0.05 * torch.eye(6, dtype=torch.float64)
+        torch.testing.assert_close(tabulated(q), want, rtol=1e-12, atol=1e-14)
+    assert p.shape[1] == (11 if tabulated.weights is None else 22)
 
 
 @pytest.mark.parametrize("power", [1, 2, 3])
@@ -100,11 +137,11 @@ def test_without_the_points_motion_the_formed_metric_prices(tabulated):
     x, v = _q(7, 4), _q(7, 5)
     with torch.no_grad():
         fast = tabulated.power_quadratic_form(x, v, 2)
-        motion, tabulated.field.motion = tabulated.field.motion, None
+        motion, tabulated.motion = tabulated.motion, None
         try:
             formed = tabulated.power_quadratic_form(x, v, 2)
         finally:
-            tabulated.field.motion = motion
+            tabulated.motion = motion
     torch.testing.assert_close(fast, formed, rtol=1e-12, atol=0)
     for bad in (0, 1.5, True):
         with pytest.raises(ValueError, match="power"):

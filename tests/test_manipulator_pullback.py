@@ -122,6 +122,24 @@ def test_a_power_of_the_workspace_metric_is_its_log_spectrum_stretched():
         scene_metric(make_field(manipulator6d()), f.scene, PlanConfig(workspace_power=2.0))
 
 
+def test_the_planner_reads_a_denser_pullback_on_its_table():
+    """readout_density = 2 tabulates the same g and pulls it back through 22 points of weight ½ (11 of weight
+    1 by default); without a table, or not an integer >= 1, it is refused."""
+    from robotics.manipulator6d.encoding import scene_metric
+    from robotics.manipulator6d.plan import PlanConfig
+    f = _field()
+    one, _ = scene_metric(f, f.scene, PlanConfig(table_nodes=5))
+    two, _ = scene_metric(f, f.scene, PlanConfig(table_nodes=5, readout_density=2))
+    assert one.weights is None and one.motion.count == 11
+    assert two.motion.count == 22 and bool((two.weights == 0.5).all())
+    torch.testing.assert_close(two.table.tables[0].values, one.table.tables[0].values, rtol=0, atol=0)
+    for bad in (0, 2.0, True):
+        with pytest.raises(ValueError, match="readout_density"):
+            PlanConfig(table_nodes=5, readout_density=bad)
+    with pytest.raises(ValueError, match="needs table_nodes"):
+        PlanConfig(readout_density=2)
+
+
 def test_the_readout_is_validated():
     with pytest.raises(ValueError, match="readout"):
         apply_overrides(manipulator6d(), ["field.readout=grid"])

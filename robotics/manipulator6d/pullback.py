@@ -207,8 +207,8 @@ class TabulatedPullback:
                  weights: torch.Tensor | None = None):
         if (points is None) != (weights is None) or (points is not None and weights.shape != (points.count,)):
             raise ValueError("points and their weights (one each) come together")
-        self.field, self.table = field, table
-        self.motion = field.motion if points is None else points
+        self.field, self.table, self.points = field, table, points
+        self.motion = field.motion if points is None else points  # the fast forms' twist and wrench, if any
         self.weights = None if weights is None else weights.to(torch.float64)
 
     def _weighted(self, g: torch.Tensor) -> torch.Tensor:
@@ -216,7 +216,7 @@ class TabulatedPullback:
         return g if self.weights is None else g * self.weights[:, None, None]
 
     def _jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        return self.field.jacobians(q) if self.weights is None else self.motion.jacobians(q)
+        return self.field.jacobians(q) if self.points is None else self.points.jacobians(q)
 
     def _flat(self, x: torch.Tensor) -> torch.Tensor:
         n = self.field.cfg.n
