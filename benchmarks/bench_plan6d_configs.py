@@ -8,7 +8,7 @@ SUITE_JSON is a ``suite6d`` run's ``suite.json``: its rows give every query's sc
 checkpoint.  Each configuration is ``PlanConfig()`` with its KEY=VALUE overrides (``--a`` default:
 refine=false, the planner without refinement; ``--b`` default: the same with via_screen_pieces=4).  The
 two share the scene's encoding where they ask for the same one (``table_nodes``, ``table_spacing``,
-``table_log_scale``, ``workspace_power``): each scene's table is then built once and both plan on it;
+``table_log_scale``, ``workspace_power``, ``readout_density``): each scene's table is then built once and both plan on it;
 otherwise each configuration encodes the scene its own way (timed apart, both).
 
 Per query the scene is encoded once (timed apart, as the suite does), then both configurations plan
@@ -57,7 +57,8 @@ def main(argv=None) -> int:
     if args.limit:
         rows = rows[:args.limit]
     cfgs = {"A": apply_overrides(PlanConfig(), args.a), "B": apply_overrides(PlanConfig(), args.b)}
-    encoding = ("table_nodes", "table_spacing", "table_log_scale", "workspace_power")  # what the encoding reads
+    # what the scene's encoding reads (robotics.manipulator6d.encoding.scene_metric)
+    encoding = ("table_nodes", "table_spacing", "table_log_scale", "workspace_power", "readout_density")
     shared = all(getattr(cfgs["A"], k) == getattr(cfgs["B"], k) for k in encoding)
     out = {k: {"pass": [], "field": [], "search": [], "refine": [], "total": [], "points": [], "length": []}
            for k in cfgs}
