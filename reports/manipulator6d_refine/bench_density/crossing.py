@@ -1,5 +1,5 @@
 """Where the G table row's path of one test-suite query collides, and what the learned workspace metric g is there:
-the deepest configuration's clearance per link and sphere, g's eigenvalues at the readout points with their distance
+the deepest configuration's clearance per link and sphere, how many of the dense configurations collide, g's eigenvalues at the readout points with their distance
 to the nearest sphere's surface, the metric lengths of the planned and RRTConnect's paths.
 
     python reports/manipulator6d_refine/bench_density/crossing.py SEED QUERY      (e.g. 0 L5#26)
@@ -50,6 +50,8 @@ def main() -> int:
         for i in range(len(pts)):
             print(f"  readout point {i}: {float(surface[i]):+.3f} from the nearest sphere's surface, "
                   f"g's eigenvalues {lam[i].numpy().round(2).tolist()}")
+        inside = checker.clearance(path) < 0
+        print(f"configurations in collision: {int(inside.sum())} of {len(path)} (dense check)")
         print(f"metric length: planned {plan.cost:.2f}, RRTConnect's {row.get('rrt_cost'):.2f}")
     return 0
 
