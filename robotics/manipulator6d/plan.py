@@ -92,6 +92,12 @@ plan time; the refined costs end a median 4% above converged ones against 6% (16
 under G it keeps 437 of 455 query runs (one lost) in 0.645× the three-level planner's time (interleaved, dev
 queries); under G² it loses 12, so the G² rows keep three levels (``reports/manipulator6d_refine/budget.md``).
 
+Two options of the scene's encoding, read by ``robotics.manipulator6d.encoding`` (a pull-back field only):
+``workspace_power`` = k prices under the pull-back of g^k (``PullbackField.workspace_metric``), and
+``readout_density`` = m (with ``table_nodes``) pulls the table back through m times as many points a link, each of
+weight 1/m.  On the dev set neither gained a pass (k = 2: 162 of 182 against 177; m = 2: 177 in 1.44× the time;
+``reports/manipulator6d_refine/budget.md``).
+
 Quadratic forms.  Candidates and refinement need only δᵀ G^p(m) δ, never G itself: a metric that offers
 ``quadratic_form(x, v)`` (and ``power_quadratic_form(x, v, p)`` for ``metric_power``) is priced by it
 (``planning.quadratic_form``), as the tabulated pull-back is, by the readout points' twist and wrench and
