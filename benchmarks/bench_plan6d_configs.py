@@ -7,8 +7,7 @@ SUITE_JSON is a ``suite6d`` run's ``suite.json``: its rows give every query's sc
 (the 91 certified queries), so no certification or RRTConnect runs here.  CKPT is a manipulator6d
 checkpoint.  Each configuration is ``PlanConfig()`` with its KEY=VALUE overrides (``--a`` default:
 refine=false, the planner without refinement; ``--b`` default: the same with via_screen_pieces=4).  The
-two share the scene's encoding where they ask for the same one (``table_nodes``, ``table_spacing``,
-``table_log_scale``, ``workspace_power``, ``readout_density``): each scene's table is then built once and both plan on it;
+two share the scene's encoding where they ask for the same one (``encoding.ENCODING_KEYS``): each scene's table is then built once and both plan on it;
 otherwise each configuration encodes the scene its own way (timed apart, both).
 
 Per query the scene is encoded once (timed apart, as the suite does), then both configurations plan
@@ -35,6 +34,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from lorentz.train.config import apply_overrides  # noqa: E402
 from robotics.manipulator6d.collision import ArmCollision, joint_path_length  # noqa: E402
+from robotics.manipulator6d.encoding import ENCODING_KEYS  # noqa: E402
 from robotics.manipulator6d.plan import PlanConfig, plan_joint_path  # noqa: E402
 from robotics.manipulator6d.reproduce import load_manipulator_field  # noqa: E402
 from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
@@ -57,9 +57,7 @@ def main(argv=None) -> int:
     if args.limit:
         rows = rows[:args.limit]
     cfgs = {"A": apply_overrides(PlanConfig(), args.a), "B": apply_overrides(PlanConfig(), args.b)}
-    # what the scene's encoding reads (robotics.manipulator6d.encoding.scene_metric)
-    encoding = ("table_nodes", "table_spacing", "table_log_scale", "workspace_power", "readout_density")
-    shared = all(getattr(cfgs["A"], k) == getattr(cfgs["B"], k) for k in encoding)
+    shared = all(getattr(cfgs["A"], k) == getattr(cfgs["B"], k) for k in ENCODING_KEYS)
     out = {k: {"pass": [], "field": [], "search": [], "refine": [], "total": [], "points": [], "length": []}
            for k in cfgs}
     encode = []

@@ -11,6 +11,9 @@ import torch
 
 from robotics.manipulator6d.plan import PlanConfig
 
+# the PlanConfig keys that ``scene_metric`` reads: configurations that agree on them can share one encoded scene
+ENCODING_KEYS = ("table_nodes", "table_spacing", "table_log_scale", "workspace_power", "readout_density")
+
 
 def check_encoding_options(field, plan: PlanConfig) -> None:
     """ValueError where the planner asks for a table (``table_nodes``) or a power of the workspace metric

@@ -146,6 +146,11 @@ def neighbour_offsets(kind: str, d: int = 6) -> np.ndarray:
     raise ValueError(f"unknown neighbour set {kind!r}; known: axis, pairs, full")
 
 
+def _finite_number(x) -> bool:
+    """x is a finite int or float, not a bool."""
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
 @dataclass(frozen=True)
 class PlanConfig:
     nodes: int = 9  # per axis over [−π, π]
@@ -202,11 +207,9 @@ class PlanConfig:
             raise ValueError("heuristic must be 'floor' or 'local'")
         if self.heuristic_weight < 0:
             raise ValueError("heuristic_weight must be >= 0")
-        if (not isinstance(self.metric_power, (int, float)) or isinstance(self.metric_power, bool)
-                or not math.isfinite(self.metric_power) or self.metric_power < 1):
+        if not _finite_number(self.metric_power) or self.metric_power < 1:
             raise ValueError(f"metric_power must be a number >= 1, not {self.metric_power!r}")
-        if (not isinstance(self.workspace_power, (int, float)) or isinstance(self.workspace_power, bool)
-                or not math.isfinite(self.workspace_power) or self.workspace_power <= 0):
+        if not _finite_number(self.workspace_power) or self.workspace_power <= 0:
             raise ValueError(f"workspace_power must be a number > 0, not {self.workspace_power!r}")
         if isinstance(self.readout_density, bool) or not isinstance(self.readout_density, int) or self.readout_density < 1:
             raise ValueError(f"readout_density must be an integer >= 1, not {self.readout_density!r}")

@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[3]
 sys.path.insert(0, str(ROOT))
 torch.set_num_threads(1)
 from lorentz.train.config import apply_overrides  # noqa: E402
-from robotics.manipulator6d.plan import PlanConfig, via_search, TimedMetric, powered_metric, LIMIT  # noqa: E402
+from robotics.manipulator6d.plan import PlanConfig, via_search, TimedMetric, LIMIT  # noqa: E402
 from robotics.manipulator6d.reproduce import load_manipulator_field  # noqa: E402
 from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
 from robotics.manipulator6d.suite import Evaluator6D, SuiteOptions6D  # noqa: E402
@@ -31,7 +31,7 @@ cfg = apply_overrides(PlanConfig(), "via_refine=4 refine_batched=true via_legs=3
 ev = Evaluator6D(field, SuiteOptions6D(plan=cfg))
 res = {i: [] for i in range(len(variants))}
 for row in rows:
-    tm = TimedMetric(powered_metric(ev.metric_of(scene_from_dict(row["scene"]))[0], 1))
+    tm = TimedMetric(ev.metric_of(scene_from_dict(row["scene"]))[0])
     with torch.no_grad():
         paths = [c[1] for c in via_search(tm, np.asarray(row["start"]), np.asarray(row["goal"]), cfg)]
     best = min(r.cost for r in refine_geodesics(tm, paths, -LIMIT, LIMIT, segments=64, iterations=60, levels=3))
