@@ -395,3 +395,64 @@ def test_a_preconditioned_refinement_of_one_path_straightens_a_constant_metric_p
     (plain,) = refinements(metric, [bent], PlanConfig(**cfg), 16, 1)
     np.testing.assert_allclose(pre.points, np.linspace(a, b, 17), rtol=0, atol=1e-10)
     assert np.abs(plain.points - np.linspace(a, b, 17)).max() > 1e-2
+
+
+def test_fine_pricing_sees_a_thin_wall_that_a_long_segment_steps_over():
+    """``finely_priced`` cuts a polyline into about N pieces (its vertices kept) and prices it by the midpoint
+    rule, so its price converges to the metric length ∫ sqrt(γ'ᵀ G γ') dt.  G(x) = (1 + A exp(−(x₀ − ½)²/2σ²)) I on the segment
+    x₀ ∈ [0, 1]: its length is ∫₀¹ sqrt(1 + A exp(−(s − ½)²/2σ²)) ds (scipy's quad).  Priced at its own two
+    segments (midpoints 0.25, 0.75, far from the wall at ½) it costs ~1; finely, the wall's price; on a
+    constant metric c·I a bent polyline's fine price is sqrt(c)·its length (its corners kept)."""
+    from scipy.integrate import quad
+    from robotics.common.planning import polyline_cost
+    from robotics.manipulator6d.plan import fine_polyline, finely_priced
+
+    A, sigma = 400.0, 0.02
+
+    def wall(x):
+        w = 1 + A * torch.exp(-(x[..., 0] - 0.5).square() / (2 * sigma ** 2))
+        return w[..., None, None] * torch.eye(6, dtype=x.dtype)
+
+    path = np.zeros((3, 6))
+    path[:, 0] = [0.0, 0.5, 1.0]
+    exact = quad(lambda s: math.sqrt(1 + A * math.exp(-(s - 0.5) ** 2 / (2 * sigma ** 2))), 0, 1,
+                 points=[0.5], epsabs=1e-12)[0]
+    coarse = polyline_cost(wall, path)
+    assert coarse == pytest.approx(1.0, abs=1e-6)  # both midpoints ~12σ from the wall
+    assert exact > 1.5
+    fine = finely_priced(wall, [path], 4097)
+    assert fine.shape == (1,) and fine[0] == pytest.approx(exact, rel=1e-5)  # float64, midpoint rule O(h²)
+    c = 2.5
+    bent = np.random.default_rng(0).uniform(-1, 1, (5, 6))
+    length = float(np.linalg.norm(np.diff(bent, axis=0), axis=-1).sum())
+    np.testing.assert_allclose(finely_priced(constant_metric(c * np.eye(6)), [bent, path], 257),
+                               [math.sqrt(c) * length, math.sqrt(c)], rtol=1e-12)
+    cut = fine_polyline(bent, 257)  # every vertex kept, in order, the pieces of a segment equal
+    assert 257 <= len(cut) <= 257 + 4
+    kept = [int(np.flatnonzero((cut == v).all(-1))[0]) for v in bent]
+    assert kept == sorted(kept) and kept[0] == 0 and kept[-1] == len(cut) - 1
+
+
+def test_select_points_reports_the_fine_price_of_the_path_it_returns():
+    """With ``select_points`` = N the plan's cost is its returned path's price at N points, and no option
+    the planner had is finely cheaper: the straight segment (always a candidate) costs at least as much.
+    On a constant metric the fine prices are the coarse ones, so the same path is chosen as without."""
+    from robotics.manipulator6d.plan import finely_priced
+
+    def wall(x):  # a thin wall across the straight segment's middle, which its own pieces step over
+        w = 1 + 400 * torch.exp(-(x[..., 0]).square() / (2 * 0.02 ** 2))
+        return w[..., None, None] * torch.eye(6, dtype=x.dtype)
+
+    start, goal = np.array([-1.0, 0.2, 0.0, 0.0, 0.0, 0.0]), np.array([1.0, -0.2, 0.0, 0.0, 0.0, 0.0])
+    base = dict(search="via", via=16, via_pieces=2, segments=8, iterations=3, via_refine=2)
+    plan = plan_joint_path(wall, start, goal, PlanConfig(**base, select_points=1025))
+    assert plan.cost == pytest.approx(float(finely_priced(wall, [plan.points], 1025)[0]), rel=1e-12)
+    assert plan.cost <= float(finely_priced(wall, [np.stack([start, goal])], 1025)[0]) + 1e-12
+    flat = constant_metric(np.diag([1.0, 2.0, 0.5, 1.5, 1.0, 3.0]))
+    a = plan_joint_path(flat, start, goal, PlanConfig(**base))
+    b = plan_joint_path(flat, start, goal, PlanConfig(**base, select_points=1025))
+    np.testing.assert_array_equal(a.points, b.points)
+    assert b.cost == pytest.approx(a.cost, rel=1e-12)
+    for bad in (-1, 1):
+        with pytest.raises(ValueError, match="select_points"):
+            PlanConfig(select_points=bad)

@@ -1,6 +1,8 @@
 """A short manipulator6d training run on small pools: the pools (cache, labels), the loss
 going down, a held-out separation above 1, and the checkpoint rebuilding the same field."""
 
+import math
+
 import numpy as np
 import pytest
 import torch
@@ -78,6 +80,11 @@ def test_suite6d_end_to_end_with_two_searches(small_run, tmp_path):
     assert row["pass"] == (row["min_clearance"] >= 0) and ("penetration" in row) == (not row["pass"])
     assert "lattice alone: pass (%)" in (out / "table.txt").read_text()
     assert row["test_pos"] + row["test_neg"] == 40
+    # the fine prices: finite, and no path is cheaper than its length at the metric's eigenvalue floor
+    from lorentz.geometry.metric import MIN_EIGENVALUE
+    assert row["straight_fine_cost"] >= math.sqrt(MIN_EIGENVALUE) * row["straight_length"] * (1 - 1e-9)
+    assert row["learned_fine_cost"] >= math.sqrt(MIN_EIGENVALUE) * row["learned_length"] * (1 - 1e-9)
+    assert math.isfinite(row["rrt_fine_cost"]) and row["rrt_pass"]
     page = (out / "report.html").read_text()
     assert "lattice alone: pass (%)" in page and "python -m robotics suite6d" in page
 

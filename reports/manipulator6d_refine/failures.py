@@ -1,17 +1,25 @@
 #!/usr/bin/env python3
 """Whose failure is a failing suite query: the planner's search, or the learned metric's?
 
-    python reports/manipulator6d_refine/failures.py [--segments 128] [--iterations 10] CKPT SUITE_DIR
+    python reports/manipulator6d_refine/failures.py CKPT SUITE_DIR [--plan KEY=VALUE ...] [--fine 2048]
 
-SUITE_DIR: a ``python -m robotics suite6d`` output (its ``rows.jsonl``) of the checkpoint CKPT.  For every
-failing query, RRTConnect's collision-free path (the suite's own baseline, ``rrt_baseline``) is refined under the learned metric exactly as the planner refines its own
-candidates (``refine_geodesic``: the same segments and iterations), and its metric length and least
-clearance are set beside the planner's final path.  A free path of lower metric length than the
-planner's colliding one means the metric prices a free way cheaper and the search missed it (**search**);
-a refined RRTConnect path that collides, or a free one that costs more, means the metric's cheap way
-through this query collides (**metric**).  Priced with the planner's midpoint rule; the RRTConnect path
-is planned with the collision checker, which the learned planner never sees: this is a diagnosis, not a
-planner.  Prints one line per failing query and the count of each kind.
+SUITE_DIR: a ``python -m robotics suite6d`` output of the checkpoint CKPT (its ``rows.jsonl``, or the
+``suite.json`` a sweep's suite leaves).  ``--plan``: the planner the suite ran (``PlanConfig`` overrides, the
+scene's encoding included, e.g. ``table_nodes=63``); default the suite's default planner.  For every failing
+query, RRTConnect's collision-free path (the suite's own baseline, ``rrt_baseline``) is refined under the
+learned metric exactly as that planner refines its own candidates (``plan.refinements``: the same segments,
+iterations, levels and preconditioning), and the planner's path is planned again (deterministic).  Both are
+then priced alike, finely: resampled to ``--fine`` points at equal joint-space spacing and summed by the
+midpoint rule, so that neither cost is the coarse price of a few long segments.  A free refined RRTConnect
+path of lower metric length than the planner's colliding one means the metric prices a free way cheaper and
+the search missed it (**search**); a refined RRTConnect path that collides, or a free one that costs more, means
+the metric's cheap way through this query collides (**metric**).  The RRTConnect path is planned with the
+collision checker, which the learned planner never sees: this is a diagnosis, not a planner.  Prints one
+line per failing query and the count of each kind.
+
+Why the fine price (2026-12-25): the suite's ``rrt_cost`` was, before that day, the midpoint rule on the
+simplified path's own few segments (5 on L3#1), which can sit far from the path's metric length: on L3#1
+(the L = 5 row, seed 3) it gave 12.1 where the refined path, which only shortens, costs 18.7.
 """
 
 from __future__ import annotations
@@ -26,34 +34,47 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
-from robotics.common.planning import polyline_cost, refine_geodesic  # noqa: E402
+from lorentz.train.config import apply_overrides  # noqa: E402
+from robotics.common.planning import polyline_cost, resample_polyline  # noqa: E402
 from robotics.manipulator6d.collision import ArmCollision  # noqa: E402
-from robotics.manipulator6d.plan import LIMIT  # noqa: E402
+from robotics.manipulator6d.plan import PlanConfig, plan_joint_path, refinements  # noqa: E402
 from robotics.manipulator6d.reproduce import load_manipulator_field  # noqa: E402
 from robotics.manipulator6d.scene import scene_from_dict  # noqa: E402
 from robotics.manipulator6d.suite import Evaluator6D, SuiteOptions6D, rrt_baseline  # noqa: E402
 
 
-def classify(field, rows: list[dict], segments: int, iterations: int) -> list[dict]:
-    ev = Evaluator6D(field, SuiteOptions6D())
+def suite_rows(suite_dir: str | Path) -> list[dict]:
+    """The query rows of a suite directory: ``rows.jsonl`` if it has one, else ``suite.json``'s."""
+    d = Path(suite_dir)
+    if (d / "rows.jsonl").exists():
+        return [json.loads(line) for line in (d / "rows.jsonl").read_text().splitlines() if line]
+    return json.loads((d / "suite.json").read_text())["rows"]
+
+
+def classify(field, rows: list[dict], cfg: PlanConfig, fine: int) -> list[dict]:
+    ev = Evaluator6D(field, SuiteOptions6D(plan=cfg))
     out = []
     for r in rows:
         if r["pass"]:
             continue
+        query = f"{r['level']}#{r['index']}"
         checker = ArmCollision(scene_from_dict(r["scene"]))
         metric, _ = ev.metric_of(checker.scene)
-        rrt = rrt_baseline(checker, r["seed"], np.asarray(r["start"]), np.asarray(r["goal"]))
+        start, goal = np.asarray(r["start"]), np.asarray(r["goal"])
+        rrt = rrt_baseline(checker, r["seed"], start, goal)
         if not rrt.solved:
-            out.append({"query": f"{r['level']}#{r['index']}", "kind": "no RRTConnect path"})
+            out.append({"query": query, "kind": "no RRTConnect path"})
             continue
         with torch.no_grad():
-            raw = polyline_cost(metric, rrt.path)
-        with torch.enable_grad():
-            ref = refine_geodesic(metric, rrt.path, -LIMIT, LIMIT, segments=segments, iterations=iterations)
+            plan = plan_joint_path(metric, start, goal, cfg)
+        ref = refinements(metric, [rrt.path], cfg, cfg.segments, cfg.refine_levels)[0]
+        with torch.no_grad():
+            priced = {k: polyline_cost(metric, resample_polyline(p, fine))
+                      for k, p in (("learned", plan.points), ("rrt", rrt.path), ("refined_rrt", ref.points))}
         clearance = checker.min_clearance(torch.from_numpy(ref.points))
-        search = clearance >= 0 and ref.cost < r["learned_cost"]
-        out.append({"query": f"{r['level']}#{r['index']}", "learned_cost": r["learned_cost"],
-                    "learned_clearance": r["min_clearance"], "rrt_cost": raw, "refined_rrt_cost": ref.cost,
+        search = clearance >= 0 and priced["refined_rrt"] < priced["learned"]
+        out.append({"query": query, "learned_cost": priced["learned"], "learned_clearance": r["min_clearance"],
+                    "rrt_cost": priced["rrt"], "refined_rrt_cost": priced["refined_rrt"],
                     "refined_rrt_clearance": clearance, "kind": "search" if search else "metric"})
     return out
 
@@ -62,14 +83,15 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("ckpt")
     ap.add_argument("suite_dir")
-    ap.add_argument("--segments", type=int, default=128, help="refinement segments (the planner's default)")
-    ap.add_argument("--iterations", type=int, default=10, help="L-BFGS iterations a level (the planner's default)")
+    ap.add_argument("--plan", nargs="*", default=[], metavar="KEY=VALUE",
+                    help="the suite's planner: PlanConfig overrides (default: the suite's default planner)")
+    ap.add_argument("--fine", type=int, default=2048, help="points each path is resampled to for its price")
     args = ap.parse_args(argv)
     torch.set_num_threads(1)
     field, _, _ = load_manipulator_field(args.ckpt)
-    rows = [json.loads(line) for line in Path(args.suite_dir, "rows.jsonl").read_text().splitlines() if line]
-    found = classify(field, rows, args.segments, args.iterations)
-    print("| query | planner: length / clearance | RRTConnect: length, refined / clearance | kind |")
+    found = classify(field.eval(), suite_rows(args.suite_dir), apply_overrides(PlanConfig(), args.plan), args.fine)
+    print(f"| query | planner: length / clearance | RRTConnect: length, refined / clearance (at {args.fine} points) "
+          "| kind |")
     print("|---|---|---|---|")
     for f in found:
         if "rrt_cost" not in f:

@@ -187,6 +187,9 @@ class PlanConfig:
     # with table_nodes: the pull-back through this many times as many points on each link, each of weight 1/m
     # (PullbackField.tabulated's density), so that a sphere between two of the field's points is seen; 1: its own
     readout_density: int = 1
+    # > 0: the final path is the option (initial or refined) of least metric length priced at this many points
+    # at equal joint spacing, not at its own segments (``finely_priced``); 0: each at its own segments
+    select_points: int = 0
 
     @property
     def searches(self) -> tuple[str, ...]:
@@ -223,6 +226,8 @@ class PlanConfig:
             raise ValueError("segments >= 2, iterations >= 1, max_expansions >= 1, batch >= 1")
         if self.refine_levels < 1:
             raise ValueError("refine_levels must be >= 1")
+        if self.select_points < 0 or self.select_points == 1:
+            raise ValueError("select_points must be 0 (off) or >= 2")
 
 
 def query_grid(start: np.ndarray, nodes: int, limit: float = LIMIT) -> Grid:
@@ -238,7 +243,7 @@ def query_grid(start: np.ndarray, nodes: int, limit: float = LIMIT) -> Grid:
 @dataclass
 class Plan6D:
     points: np.ndarray | None  # (K+1, 6) final path, start → goal
-    cost: float  # metric length of the final path
+    cost: float  # metric length of the final path (priced at select_points points where that is > 0)
     astar_points: np.ndarray | None  # the initial path the final one came from (A* or via polyline)
     astar_cost: float  # its metric length (midpoint rule)
     refined: bool  # the refined path was kept
@@ -458,6 +463,31 @@ def refinements(metric, paths: list[np.ndarray], cfg: PlanConfig, segments: int,
                 for p in paths]
 
 
+def finely_priced(metric, paths: list[np.ndarray], points: int) -> np.ndarray:
+    """Metric lengths (P,) of polylines (K_p+1, 6), each cut finely and priced by the midpoint rule in one call.
+
+    Every vertex is kept and each segment is cut into pieces in proportion to its joint length, at least one
+    (``fine_polyline``: about ``points`` points a path), so a polyline's price under a constant metric is exact
+    and, on any smooth G, converges to its metric length ∫ sqrt(γ'ᵀ G γ') as O(1/points²).  A path's price at its
+    own segments is what its refinement lowered, and it can sit far below its metric length where the segments
+    are longer than the learned features they cross; priced alike and finely, paths compare by what they cost."""
+    fine = [fine_polyline(np.asarray(p, dtype=np.float64), points) for p in paths]
+    n = max(len(f) for f in fine)  # paths padded with their end point: zero-length segments cost nothing
+    stacked = np.stack([np.concatenate([f, np.repeat(f[-1:], n - len(f), axis=0)]) for f in fine])
+    return polyline_costs(metric, torch.from_numpy(stacked)).numpy()
+
+
+def fine_polyline(path: np.ndarray, points: int) -> np.ndarray:
+    """The polyline (K+1, d) with each segment i cut into max(1, ⌈(points − 1)·ℓ_i/ℓ⌉) equal pieces (ℓ_i its
+    length, ℓ the path's): its vertices kept, (M, d) with M ≤ points + K."""
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=-1)
+    total = seg.sum()
+    pieces = np.ones(len(seg), dtype=np.int64) if total <= 0 else np.maximum(1, np.ceil((points - 1) * seg / total - 1e-9).astype(np.int64))
+    i = np.repeat(np.arange(len(seg)), pieces)
+    t = (np.arange(len(i)) - np.repeat(np.cumsum(pieces) - pieces, pieces)) / np.repeat(pieces, pieces)
+    return np.concatenate([path[i] + t[:, None] * (path[i + 1] - path[i]), path[-1:]])
+
+
 def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig = PlanConfig()) -> Plan6D:
     """Initial paths under ``metric`` (x (..., 6) → G (..., 6, 6)), then refinement; the path of
     least metric length wins.  search 'astar': the grid A* path; 'via': the ``via_refine``
@@ -501,6 +531,11 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
                 options.append((ref.cost, ref.points, c0, p0, True, src))
         t_ref = time.perf_counter() - t1
         field_refine = tm.seconds - f0
+    if cfg.select_points:
+        t2 = time.perf_counter()
+        fine = finely_priced(tm, [o[1] for o in options], cfg.select_points)
+        options = [(float(c), *o[1:]) for c, o in zip(fine, options)]
+        t_ref += time.perf_counter() - t2
     cost, final, init_cost, init_pts, refined, source = min(options, key=lambda o: o[0])
     best: dict[str, tuple[float, np.ndarray]] = {}
     for c, pts, *_, src in options:  # the best final path of each search, for comparing searches

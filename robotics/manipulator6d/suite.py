@@ -54,13 +54,14 @@ from lorentz.geometry.cost import path_costs, separation, straight_paths
 from robotics.manipulator6d.collision import ArmCollision, joint_path_length
 from robotics.manipulator6d.encoding import check_encoding_options, scene_metric
 from robotics.manipulator6d.paths import random_free
-from robotics.manipulator6d.plan import PlanConfig, plan_joint_path
+from robotics.manipulator6d.plan import PlanConfig, finely_priced, plan_joint_path
 from robotics.common.planning import polyline_cost
 from robotics.common.suites import Level, Stat, TABLE1, level_seed, select_levels
 from robotics.manipulator6d import suite_defaults as defaults
 from robotics.manipulator6d.scene import SphereScene, level_scene, scene_grid
 
 CERTIFY_CAP_SECONDS = 600.0  # only stops a runaway search when certifying by checks
+FINE_POINTS = 2048  # pieces a path is cut into for the rows' *_fine_cost (its metric length)
 
 LEVELS = (Level("L0", "baseline", 1), Level("L1", "perturbation", 10), Level("L2", "position", 10),
           Level("L3", "count", 10), Level("L4", "size", 10), Level("L5", "random", 50))
@@ -195,6 +196,11 @@ class Evaluator6D:
         row["pass_astar"] = bool(ok and checker.dense_free(torch.from_numpy(plan.astar_points)))
         row["refined"] = bool(plan.refined)
         row["learned_cost"], row["astar_cost"] = plan.cost, plan.astar_cost
+        # every *_fine_cost: the path cut into about FINE_POINTS pieces, its vertices kept (plan.finely_priced);
+        # learned_cost is the planner's own price, at the segments it refined, rrt_cost RRTConnect's simplified
+        # path priced at its own few segments: neither is the path's metric length where a segment is long
+        with torch.no_grad():
+            row["learned_fine_cost"] = float(finely_priced(metric, [plan.points], FINE_POINTS)[0]) if ok else math.nan
         row["learned_length"] = joint_path_length(torch.from_numpy(plan.points)) if ok else math.nan
         row["expanded"] = plan.expanded
         row["plan_reason"] = plan.reason
@@ -214,6 +220,7 @@ class Evaluator6D:
         row["straight_length"] = float(np.linalg.norm(case.goal - case.start))
         with torch.no_grad():
             row["straight_cost"] = polyline_cost(metric, np.stack([case.start, case.goal]))
+            row["straight_fine_cost"] = float(finely_priced(metric, [np.stack([case.start, case.goal])], FINE_POINTS)[0])
         rrt = rrt_baseline(checker, case.seed, case.start, case.goal, self.opts.rrt_seconds)
         row["rrt_pass"] = bool(rrt.solved and checker.dense_free(torch.from_numpy(rrt.path)))
         row["rrt_ms"] = 1e3 * rrt.solve_seconds
@@ -223,6 +230,7 @@ class Evaluator6D:
         if rrt.solved:
             with torch.no_grad():
                 row["rrt_cost"] = polyline_cost(metric, rrt.path)
+                row["rrt_fine_cost"] = float(finely_priced(metric, [rrt.path], FINE_POINTS)[0])
         for kind in self.opts.compare:
             with torch.no_grad():
                 alt = plan_joint_path(metric, case.start, case.goal,

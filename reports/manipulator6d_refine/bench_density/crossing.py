@@ -2,7 +2,10 @@
 the deepest configuration's clearance per link and sphere, how many of the dense configurations collide, g's eigenvalues at the readout points with their distance
 to the nearest sphere's surface, the metric lengths of the planned and RRTConnect's paths.
 
-    python reports/manipulator6d_refine/bench_density/crossing.py SEED QUERY      (e.g. 0 L5#26)
+    python reports/manipulator6d_refine/bench_density/crossing.py SEED QUERY [ROW]      (e.g. 0 L5#26)
+
+ROW (default: the base pull-back row): the NAME of runs/m6d_hinge_tight24_pullback_NAME/sweep and of its suites
+../hinge_tight_pullback_NAME_k4_legs3_batched_table63_seg64_it5_pc (e.g. graze, clamp5).
 """
 import json
 import sys
@@ -27,8 +30,10 @@ from query_density import ROW, SUITES  # noqa: E402
 
 def main() -> int:
     seed, name = sys.argv[1], sys.argv[2]
-    field = load_manipulator_field(ROOT / f"runs/m6d_hinge_tight24_pullback/sweep/s{seed}/ckpt.pt")[0].eval()
-    rows = json.loads((SUITES / f"s{seed}/suite/suite.json").read_text())["rows"]
+    variant = f"_{sys.argv[3]}" if len(sys.argv) > 3 else ""
+    field = load_manipulator_field(ROOT / f"runs/m6d_hinge_tight24_pullback{variant}/sweep/s{seed}/ckpt.pt")[0].eval()
+    suites = SUITES.with_name(SUITES.name.replace("pullback_", f"pullback{variant}_", 1))
+    rows = json.loads((suites / f"s{seed}/suite/suite.json").read_text())["rows"]
     row = next(r for r in rows if f"{r['level']}#{r['index']}" == name)
     cfg = apply_overrides(PlanConfig(), ROW)
     scene = scene_from_dict(row["scene"])
