@@ -248,7 +248,7 @@ class Plan6D:
     astar_cost: float  # its metric length (midpoint rule)
     refined: bool  # the refined path was kept
     expanded: int
-    seconds: dict = dc_field(default_factory=dict)  # field, search (incl. graph), graph, refine, refine_field, total
+    seconds: dict = dc_field(default_factory=dict)  # field, search (incl. graph), graph, refine, refine_field, select, total
     reason: str = ""
     priced: int = 0  # grid nodes whose moves were priced (≥ expanded with speculative prefetch)
     field_calls: int = 0
@@ -531,11 +531,12 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
                 options.append((ref.cost, ref.points, c0, p0, True, src))
         t_ref = time.perf_counter() - t1
         field_refine = tm.seconds - f0
+    t_select = 0.0
     if cfg.select_points:
         t2 = time.perf_counter()
         fine = finely_priced(tm, [o[1] for o in options], cfg.select_points)
         options = [(float(c), *o[1:]) for c, o in zip(fine, options)]
-        t_ref += time.perf_counter() - t2
+        t_select = time.perf_counter() - t2
     cost, final, init_cost, init_pts, refined, source = min(options, key=lambda o: o[0])
     best: dict[str, tuple[float, np.ndarray]] = {}
     for c, pts, *_, src in options:  # the best final path of each search, for comparing searches
@@ -543,5 +544,5 @@ def plan_joint_path(metric, start: np.ndarray, goal: np.ndarray, cfg: PlanConfig
         if key not in best or c < best[key][0]:
             best[key] = (c, pts)
     secs = {"field": field_search, "search": t_search - field_search, "graph": lattice_secs.get("graph", 0.0),
-            "refine": t_ref, "refine_field": field_refine, "total": time.perf_counter() - t_all}
+            "refine": t_ref, "refine_field": field_refine, "select": t_select, "total": time.perf_counter() - t_all}
     return Plan6D(final, cost, init_pts, init_cost, refined, expanded, secs, "", priced, calls, source, best)

@@ -215,6 +215,7 @@ class Evaluator6D:
         row["field_ms"] = 1e3 * plan.seconds["field"]
         row["search_ms"] = 1e3 * plan.seconds["search"]
         row["refine_ms"] = 1e3 * plan.seconds["refine"]
+        row["select_ms"] = 1e3 * plan.seconds.get("select", 0.0)  # select_points' fine pricing of the options
         row["plan_ms"] = 1e3 * plan.seconds["total"]  # the query, the scene's encoding not counted
         row["straight_pass"] = bool(checker.dense_free(torch.from_numpy(np.stack([case.start, case.goal]))))
         row["straight_length"] = float(np.linalg.norm(case.goal - case.start))
