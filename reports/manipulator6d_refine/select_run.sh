@@ -10,5 +10,5 @@ P="--plan via_refine=4 --plan via_legs=3 --plan refine_batched=true --plan table
 P="$P --plan iterations=5 --plan refine_levels=1 --plan refine_precondition=true --plan select_points=1024"
 for name in ${*:-graze clamp5 graze_clamp5}; do
   reports/manipulator6d_refine/rows_run.sh "runs/m6d_hinge_tight24_pullback_$name/sweep" \
-    "reports/manipulator6d_refine/hinge_tight_pullback_${name}_k4_legs3_batched_table63_seg64_it5_pc_sel1024" $P
+    "runs/m6d_refine/hinge_tight_pullback_${name}_k4_legs3_batched_table63_seg64_it5_pc_sel1024" $P
 done
