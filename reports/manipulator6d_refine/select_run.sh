@@ -3,7 +3,8 @@
 # ../manipulator6d_seeds/scenes24_pullback_variant_run.sh) with the final path chosen by its fine price
 # (--plan select_points=1024: every option, initial or refined, priced at about 1,024 points, vertices kept), on the
 # 91 certified queries and the checkpoints of the pull-back variants named (default: graze clamp5 graze_clamp5),
-# into hinge_tight_pullback_NAME_k4_legs3_batched_table63_seg64_it5_pc_sel1024/ (each suite skipped if done).
+# into runs/m6d_refine/hinge_tight_pullback_NAME_k4_legs3_batched_table63_seg64_it5_pc_sel1024/ (each suite skipped
+# if done), which are then copied beside this script under the same name.
 # The value 1,024 and the option were fixed on the dev set before this ran (select.md).
 cd "$(dirname "$0")/../.." || exit 1
 P="--plan via_refine=4 --plan via_legs=3 --plan refine_batched=true --plan table_nodes=63 --plan segments=64"
