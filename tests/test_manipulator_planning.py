@@ -399,8 +399,8 @@ def test_a_preconditioned_refinement_of_one_path_straightens_a_constant_metric_p
 
 def test_fine_pricing_sees_a_thin_wall_that_a_long_segment_steps_over():
     """``finely_priced`` cuts a polyline into about N pieces (its vertices kept) and prices it by the midpoint
-    rule, so its price converges to the metric length ∫ sqrt(γ'ᵀ G γ') dt.  G(x) = (1 + A exp(−(x₀ − ½)²/2σ²)) I on the segment
-    x₀ ∈ [0, 1]: its length is ∫₀¹ sqrt(1 + A exp(−(s − ½)²/2σ²)) ds (scipy's quad).  Priced at its own two
+    rule, so its price converges to the metric length ∫ sqrt(γ'ᵀ G γ') dt.  G(x) = (1 + A exp(−(x₀ − ½)²/2σ²)) I
+    on the segment x₀ ∈ [0, 1]: its length is ∫₀¹ sqrt(1 + A exp(−(s − ½)²/2σ²)) ds (scipy's quad).  Priced at its own two
     segments (midpoints 0.25, 0.75, far from the wall at ½) it costs ~1; finely, the wall's price; on a
     constant metric c·I a bent polyline's fine price is sqrt(c)·its length (its corners kept)."""
     from scipy.integrate import quad

@@ -98,6 +98,16 @@ Two options of the scene's encoding, read by ``robotics.manipulator6d.encoding``
 weight 1/m.  On the dev set neither gained a pass (k = 2: 162 of 182 against 177; m = 2: 177 in 1.44× the time;
 ``reports/manipulator6d_refine/budget.md``).
 
+Fine selection (``select_points`` = N > 0, an option).  The refinement lowers a path's price at its own
+segments (64 of about 0.1–0.3 rad on the suite's queries), and where the learned metric's walls are thinner than
+a segment it can move the points off the wall while the segments between them cross it: on a failing query of
+the L = 5 row (seed 3, L5#41) the final path priced 22.4 at its 64 segments and 84.5 cut into 2,048 pieces,
+while RRTConnect's path, refined, costs 17.6 and is free (``reports/manipulator6d_refine/failures.py``).  With N
+every option, initial or refined, is priced at about N points (``finely_priced``: vertices kept) and the finely
+cheapest wins; the plan's cost is then that price.  On the dev set (three checkpoints, 91 queries each,
+interleaved) N = 1,024 passed 266 of 273 query runs against 260, none lost, in 1.17–1.21× the time
+(``reports/manipulator6d_refine/select.md``).
+
 Quadratic forms.  Candidates and refinement need only δᵀ G^p(m) δ, never G itself: a metric that offers
 ``quadratic_form(x, v)`` (and ``power_quadratic_form(x, v, p)`` for ``metric_power``) is priced by it
 (``planning.quadratic_form``), as the tabulated pull-back is, by the readout points' twist and wrench and
@@ -187,8 +197,8 @@ class PlanConfig:
     # with table_nodes: the pull-back through this many times as many points on each link, each of weight 1/m
     # (PullbackField.tabulated's density), so that a sphere between two of the field's points is seen; 1: its own
     readout_density: int = 1
-    # > 0: the final path is the option (initial or refined) of least metric length priced at this many points
-    # at equal joint spacing, not at its own segments (``finely_priced``); 0: each at its own segments
+    # > 0: the final path is the option (initial or refined) of least metric length when each is cut into about this
+    # many pieces, its vertices kept (``finely_priced``), not priced at its own segments; 0: at its own segments
     select_points: int = 0
 
     @property
@@ -248,7 +258,8 @@ class Plan6D:
     astar_cost: float  # its metric length (midpoint rule)
     refined: bool  # the refined path was kept
     expanded: int
-    seconds: dict = dc_field(default_factory=dict)  # field, search (incl. graph), graph, refine, refine_field, select, total
+    # field, search (incl. graph), graph, refine, refine_field, select, total
+    seconds: dict = dc_field(default_factory=dict)
     reason: str = ""
     priced: int = 0  # grid nodes whose moves were priced (≥ expanded with speculative prefetch)
     field_calls: int = 0
@@ -478,11 +489,14 @@ def finely_priced(metric, paths: list[np.ndarray], points: int) -> np.ndarray:
 
 
 def fine_polyline(path: np.ndarray, points: int) -> np.ndarray:
-    """The polyline (K+1, d) with each segment i cut into max(1, ⌈(points − 1)·ℓ_i/ℓ⌉) equal pieces (ℓ_i its
-    length, ℓ the path's): its vertices kept, (M, d) with M ≤ points + K."""
+    """The polyline (K+1, d) with each segment i cut into max(1, ⌈(points − 1)·ℓ_i/ℓ⌉) equal pieces
+    (ℓ_i its length, ℓ the path's): its vertices kept, (M, d) with M ≤ points + K."""
     seg = np.linalg.norm(np.diff(path, axis=0), axis=-1)
     total = seg.sum()
-    pieces = np.ones(len(seg), dtype=np.int64) if total <= 0 else np.maximum(1, np.ceil((points - 1) * seg / total - 1e-9).astype(np.int64))
+    if total <= 0:
+        pieces = np.ones(len(seg), dtype=np.int64)
+    else:  # the 1e-9: a segment of exactly k pieces' length is not cut into k + 1 by rounding
+        pieces = np.maximum(1, np.ceil((points - 1) * seg / total - 1e-9).astype(np.int64))
     i = np.repeat(np.arange(len(seg)), pieces)
     t = (np.arange(len(i)) - np.repeat(np.cumsum(pieces) - pieces, pieces)) / np.repeat(pieces, pieces)
     return np.concatenate([path[i] + t[:, None] * (path[i + 1] - path[i]), path[-1:]])

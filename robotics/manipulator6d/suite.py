@@ -221,7 +221,8 @@ class Evaluator6D:
         row["straight_length"] = float(np.linalg.norm(case.goal - case.start))
         with torch.no_grad():
             row["straight_cost"] = polyline_cost(metric, np.stack([case.start, case.goal]))
-            row["straight_fine_cost"] = float(finely_priced(metric, [np.stack([case.start, case.goal])], FINE_POINTS)[0])
+            straight = np.stack([case.start, case.goal])
+            row["straight_fine_cost"] = float(finely_priced(metric, [straight], FINE_POINTS)[0])
         rrt = rrt_baseline(checker, case.seed, case.start, case.goal, self.opts.rrt_seconds)
         row["rrt_pass"] = bool(rrt.solved and checker.dense_free(torch.from_numpy(rrt.path)))
         row["rrt_ms"] = 1e3 * rrt.solve_seconds
