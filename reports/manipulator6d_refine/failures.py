@@ -17,9 +17,9 @@ the metric's cheap way through this query collides (**metric**).  The RRTConnect
 collision checker, which the learned planner never sees: this is a diagnosis, not a planner.  Prints one
 line per failing query and the count of each kind.
 
-Why the fine price (2026-12-25): the suite's ``rrt_cost`` was, before that day, the midpoint rule on the
-simplified path's own few segments (5 on L3#1), which can sit far from the path's metric length: on L3#1
-(the L = 5 row, seed 3) it gave 12.1 where the refined path, which only shortens, costs 18.7.
+Why the fine price (2026-12-25): the suite's ``rrt_cost`` is the midpoint rule on the simplified path's own few
+segments (5 on L3#1), which can sit far from the path's metric length: on L3#1 (the L = 5 row, seed 3) it gave 12.1
+for a path that costs 29.6 cut into 2,048 pieces.  Suites run since then also carry ``rrt_fine_cost``.
 """
 
 from __future__ import annotations
