@@ -217,11 +217,11 @@ class Evaluator6D:
         row["refine_ms"] = 1e3 * plan.seconds["refine"]
         row["select_ms"] = 1e3 * plan.seconds.get("select", 0.0)  # select_points' fine pricing of the options
         row["plan_ms"] = 1e3 * plan.seconds["total"]  # the query, the scene's encoding not counted
-        row["straight_pass"] = bool(checker.dense_free(torch.from_numpy(np.stack([case.start, case.goal]))))
+        straight = np.stack([case.start, case.goal])
+        row["straight_pass"] = bool(checker.dense_free(torch.from_numpy(straight)))
         row["straight_length"] = float(np.linalg.norm(case.goal - case.start))
         with torch.no_grad():
-            row["straight_cost"] = polyline_cost(metric, np.stack([case.start, case.goal]))
-            straight = np.stack([case.start, case.goal])
+            row["straight_cost"] = polyline_cost(metric, straight)
             row["straight_fine_cost"] = float(finely_priced(metric, [straight], FINE_POINTS)[0])
         rrt = rrt_baseline(checker, case.seed, case.start, case.goal, self.opts.rrt_seconds)
         row["rrt_pass"] = bool(rrt.solved and checker.dense_free(torch.from_numpy(rrt.path)))
