@@ -12,7 +12,8 @@ import torch
 from robotics.manipulator6d.plan import PlanConfig
 
 # the PlanConfig keys that ``scene_metric`` reads: configurations that agree on them can share one encoded scene
-ENCODING_KEYS = ("table_nodes", "table_spacing", "table_log_scale", "workspace_power", "readout_density")
+ENCODING_KEYS = ("table_nodes", "table_spacing", "table_log_scale", "workspace_power", "readout_density",
+                 "compiled_form")
 
 
 def check_encoding_options(field, plan: PlanConfig) -> None:
@@ -31,7 +32,7 @@ def scene_metric(field, grid: torch.Tensor, plan: PlanConfig):
         fmap = field.encode(grid)
         if plan.table_nodes:
             return field.tabulated(fmap, plan.table_nodes, plan.table_spacing, plan.table_log_scale,
-                                   plan.workspace_power, plan.readout_density), fmap
+                                   plan.workspace_power, plan.readout_density, plan.compiled_form), fmap
     if plan.workspace_power != 1:
         return (lambda x: field(x, fmap, plan.workspace_power)), fmap
     return (lambda x: field(x, fmap)), fmap

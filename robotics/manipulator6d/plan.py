@@ -200,6 +200,9 @@ class PlanConfig:
     # > 0: the final path is the option (initial or refined) of least metric length when each is cut into about this
     # many pieces, its vertices kept (``finely_priced``), not priced at its own segments; 0: at its own segments
     select_points: int = 0
+    # with table_nodes: the table's quadratic form by one compiled loop (robotics.manipulator6d.compiled_form), the
+    # same prices to rounding in 0.3–0.5× the time; false: by tensor operations (TabulatedPullback)
+    compiled_form: bool = True
 
     @property
     def searches(self) -> tuple[str, ...]:

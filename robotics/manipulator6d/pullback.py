@@ -42,6 +42,7 @@ from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
 from lorentz.geometry.signature import from_name
 from lorentz.geometry.symexp import cartan_exp
 
+from robotics.manipulator6d.compiled_form import form_data, quadratic_forms
 from robotics.manipulator6d.link_motion import LinkPoints, subdivided_links
 
 WORKSPACE_DIM = 3
@@ -150,14 +151,15 @@ class PullbackField(nn.Module):
         """G(x): (..., 6, 6) float64 (of g^power, ``workspace_metric``)."""
         return self.evaluate(x, fmap, power).G
 
-    def tabulated(self, fmap: torch.Tensor, nodes: int, outer_spacing: float,
-                  log_scale: bool = False, power: float = 1.0, density: int = 1) -> "TabulatedPullback":
+    def tabulated(self, fmap: torch.Tensor, nodes: int, outer_spacing: float, log_scale: bool = False,
+                  power: float = 1.0, density: int = 1, compiled: bool = True) -> "TabulatedPullback":
         """The pull-back of g tabulated for one scene's feature map: ``nodes`` per axis over the voxel
         box and a spacing of ``outer_spacing`` (m) over ``reach`` (module doc); ``log_scale``: g's scale
         read geometrically (``lorentz.field.tabulated``); ``power``: g^power tabulated (``workspace_metric``);
         ``density`` = m > 1: pulled back through m times as many points on each link, each of weight 1/m
         (``subdivided_links``; needs the field's ``motion``), the same sum along the links on a finer partition,
-        so that a sphere between two of the field's points is seen."""
+        so that a sphere between two of the field's points is seen; ``compiled``: the quadratic form by the compiled
+        loop (``TabulatedPullback``)."""
         if density != 1 and self.motion is None:
             raise ValueError("a denser pull-back needs the field's points on links (motion)")
         if self.reach is None:
@@ -177,9 +179,9 @@ class PullbackField(nn.Module):
             coarse = TabulatedMetric.of(g, lo, hi, outer, dtype=self.network_dtype, log_scale=log_scale)
         table = TableStack([fine, coarse])
         if density == 1:
-            return TabulatedPullback(self, table)
+            return TabulatedPullback(self, table, compiled=compiled)
         links, weights = subdivided_links(self.motion.links, density)
-        return TabulatedPullback(self, table, LinkPoints(self.motion.arm, links), weights)
+        return TabulatedPullback(self, table, LinkPoints(self.motion.arm, links), weights, compiled)
 
 
 def pullback_metric(J: torch.Tensor, g: torch.Tensor) -> torch.Tensor:
@@ -201,15 +203,24 @@ class TabulatedPullback:
     wᵀ G w = Σ_k u_kᵀ g_k u_k + ε|w|², u = J w (odd).
 
     ``points`` and ``weights`` (P,) (``PullbackField.tabulated``'s ``density``): G = Σ_k w_k J_kᵀ g_k J_k + ε·I
-    over those points instead of the field's own (weights 1)."""
+    over those points instead of the field's own (weights 1).
+
+    ``compiled`` (the default): at power 1, with the points' motion and a table of g's components (not
+    ``log_scale``), s, ∂s/∂q and ∂s/∂v come from one compiled loop over the configurations
+    (``robotics.manipulator6d.compiled_form``), equal to the tensor operations below to rounding; at the planner's
+    batches 0.3–0.5× their time.  Otherwise, and with ``compiled=False``, from the tensor operations."""
 
     def __init__(self, field: PullbackField, table: TableStack, points: LinkPoints | None = None,
-                 weights: torch.Tensor | None = None):
+                 weights: torch.Tensor | None = None, compiled: bool = True):
         if (points is None) != (weights is None) or (points is not None and weights.shape != (points.count,)):
             raise ValueError("points and their weights (one each) come together")
         self.field, self.table, self.points = field, table, points
         self.motion = field.motion if points is None else points  # the fast forms' twist and wrench, if any
         self.weights = None if weights is None else weights.to(torch.float64)
+        self.compiled = None
+        if compiled and self.motion is not None and table.d == 3 and not table.tables[0].log_scale:
+            self.compiled = form_data(self.motion.arm, self.motion.weights, self.motion._body, self.weights, table,
+                                      MIN_EIGENVALUE)
 
     def _weighted(self, g: torch.Tensor) -> torch.Tensor:
         """g (..., P, 3, 3) times each point's weight."""
@@ -254,6 +265,8 @@ class TabulatedPullback:
 
         the first two the kinematics' second derivative (``LinkPoints.velocity_gradient``), the last the
         table's gradient along J_k e_j (``TableStack.metric_and_gradient``, then a wrench)."""
+        if power == 1 and self.compiled is not None:
+            return quadratic_forms(self.compiled, q, v, gradient)
         motion = self.motion
         frames = motion.frames(q)
         if gradient:
