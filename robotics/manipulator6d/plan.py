@@ -115,7 +115,9 @@ with its derivatives written out (``TabulatedPullback``); any other metric throu
 before (commit e386d49, interleaved in one process on 91 dev queries, the table rows with segments=64
 iterations=5) the plans took 0.668× (G²) and 0.597× (G) the time with the same passes; the final costs differ
 by a median 5e-6 relative and at most 5.7% (the arithmetic differs in rounding only, which can send the line
-search elsewhere; ``reports/manipulator6d_refine/budget.md``).
+search elsewhere; ``reports/manipulator6d_refine/budget.md``).  The tabulated pull-back's form is by default one
+compiled loop over the configurations (``compiled_form``, ``robotics.manipulator6d.compiled_form``), the same
+prices to rounding without the tensor operations' per-call overhead.
 """
 
 from __future__ import annotations
