@@ -5,7 +5,8 @@ Facts checked, two implementations agreeing: s = vᵀ G v, ∂s/∂q and ∂s/�
 the largest entry: the same arithmetic up to its order) and on the planner's float32 tables (1e-6: the tensor
 path interpolates in float32, the loop widens the nodes to float64), through the field's own points and twice
 as many of weight 1/2, with points in the fine table, in the coarse one only and outside both (the faces, no
-gradient along an axis outside); without gradient the value is the gradient call's; a log-scale table and
+gradient along an axis outside); without gradient (J v by the twist, not by J's columns) the value is the
+gradient call's to 1e-14; a log-scale table and
 powers above 1 take the tensor path; a plan on the compiled form chooses the tensor path's path.
 """
 
@@ -77,7 +78,7 @@ def test_the_compiled_form_is_the_tensor_form(density, dtype, rtol):
         for a, b in zip(got, want):
             torch.testing.assert_close(a, b, rtol=0, atol=rtol * float(b.abs().max()))
         with torch.no_grad():  # without gradient: the value alone, the same as with it
-            torch.testing.assert_close(compiled.quadratic_form(q, v), got[0], rtol=0, atol=0)
+            torch.testing.assert_close(compiled.quadratic_form(q, v), got[0], rtol=1e-14, atol=0)
     # the small stack: some points in the inner table, some in the outer only, some outside both
     p = field.motion.frames(q).points.reshape(-1, 3)
     inner, outer = (t.contains(p) for t in tables[1].tables)

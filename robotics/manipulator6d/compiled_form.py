@@ -18,7 +18,9 @@ batch: the twist and the wrench (``link_motion``), the table's gathers (``grid_r
 call.  Why compiled: at the planner's batches (a few hundred to 30,000 configurations, 11 points each) those
 kernels' per-call overhead and intermediate tensors are most of the plan's time, while this loop keeps one
 configuration's frames in registers and reads each point's eight corners directly.  numba (a JIT compiler for
-numpy loops, cached on disk) compiles it once per installation.
+numpy loops, cached on disk) compiles it once per installation, a few seconds, and loads it in each process when
+``form_data`` is made, so that this time falls to the scene's encoding, not to a plan.  Without gradient J v is
+the twist's ω × p + ν (``link_motion``), with it J's columns, which ∂s/∂q needs.
 
 Arithmetic: float64 throughout, the table's float32 values widened as read (``grid_read`` interpolates in the
 table's dtype), so s agrees with the tensor path to about 1e-7 relative, not bit for bit
@@ -45,7 +47,9 @@ class FormData(NamedTuple):
     dh_a: np.ndarray  # (n,) DH lengths a
     cos_alpha: np.ndarray  # (n,)
     sin_alpha: np.ndarray  # (n,)
-    on_links: np.ndarray  # (P, n + 1) W: p_k = Σ_m W_km o_m
+    link_start: np.ndarray  # (P + 1,) int64: W's nonzero entries of row k are link_start[k] … link_start[k + 1] − 1
+    link_frame: np.ndarray  # (nnz,) int64 their frame m
+    link_weight: np.ndarray  # (nnz,) their value W_km: p_k = Σ_m W_km o_m
     moved_by: np.ndarray  # (P,) int64 b_k: joints 0 … b_k − 1 move point k
     weights: np.ndarray  # (P,) w_k
     nodes: np.ndarray  # (ΣN, 6) in the tables' dtype: every table's nodes, one after the other, upper-triangle components
@@ -66,19 +70,24 @@ def form_data(arm, on_links: torch.Tensor, moved_by: torch.Tensor, weights: torc
     if table.d != 3 or table.tables[0].log_scale:
         raise ValueError("the compiled form reads 3D tables of g's components (not log_scale)")
     P = on_links.shape[0]
+    W = on_links.detach().to(torch.float64).numpy()
+    rows, frames = np.nonzero(W)  # row-major: each row's entries together, in order
+    start = np.searchsorted(rows, np.arange(P + 1)).astype(np.int64)
     nodes = np.ascontiguousarray(torch.cat([t.values.flatten(1) for t in table.tables], dim=1).T.numpy())
     grids = table._grids
 
     def f64(t: torch.Tensor) -> np.ndarray:
         return np.ascontiguousarray(t.detach().to(torch.float64).numpy())
 
-    return FormData(np.asarray(arm.d, dtype=np.float64), np.asarray(arm.a, dtype=np.float64),
+    data = FormData(np.asarray(arm.d, dtype=np.float64), np.asarray(arm.a, dtype=np.float64),
                     np.cos(np.asarray(arm.alpha, dtype=np.float64)), np.sin(np.asarray(arm.alpha, dtype=np.float64)),
-                    f64(on_links), np.ascontiguousarray(moved_by.numpy().astype(np.int64) + 1),
+                    start, frames.astype(np.int64), np.ascontiguousarray(W[rows, frames]), np.ascontiguousarray(moved_by.numpy().astype(np.int64) + 1),
                     np.ones(P) if weights is None else f64(weights), nodes,
                     f64(torch.stack([t.lo for t in table.tables])), f64(torch.stack([t.hi for t in table.tables])),
                     f64(grids.per_h), f64(grids.sizes).astype(np.int64), f64(grids.strides).astype(np.int64),
                     f64(grids.offsets).astype(np.int64), float(epsilon))
+    _forms(np.zeros((1, arm.dof)), np.zeros((1, arm.dof)), *data, True)  # compiled (or loaded) now, with the table
+    return data
 
 
 def quadratic_forms(data: FormData, q: torch.Tensor, v: torch.Tensor, gradient: bool):
@@ -92,13 +101,14 @@ def quadratic_forms(data: FormData, q: torch.Tensor, v: torch.Tensor, gradient: 
 
 
 @numba.njit(cache=True)
-def _forms(q, v, dh_d, dh_a, cos_alpha, sin_alpha, on_links, moved_by, weights, nodes, box_lo, box_hi, per_h,
-           sizes, strides, offsets, epsilon, gradient):
+def _forms(q, v, dh_d, dh_a, cos_alpha, sin_alpha, link_start, link_frame, link_weight, moved_by, weights, nodes,
+           box_lo, box_hi, per_h, sizes, strides, offsets, epsilon, gradient):
     B, n = q.shape
-    P, T = on_links.shape[0], box_lo.shape[0]
+    P, T = moved_by.shape[0], box_lo.shape[0]
     s = np.zeros(B)
     dq = np.zeros((B, n))
     dv = np.zeros((B, n))
+    twist = np.zeros((n + 1, 6))
     o = np.zeros((n + 1, 3))
     z = np.zeros((n + 1, 3))
     J = np.zeros((n, 3))
@@ -128,22 +138,37 @@ def _forms(q, v, dh_d, dh_a, cos_alpha, sin_alpha, on_links, moved_by, weights, 
                                       ca * z0 - sa * w0, ca * z1 - sa * w1, ca * z2 - sa * w2)
             o[i + 1, 0], o[i + 1, 1], o[i + 1, 2] = px, py, pz
             z[i + 1, 0], z[i + 1, 1], z[i + 1, 2] = z0, z1, z2
+        if not gradient:  # twist[j] = (ω, ν) = Σ_{i<j} v_i (z_i, o_i × z_i)
+            for j in range(n):
+                zx, zy, zz, ox, oy, oz, vj = z[j, 0], z[j, 1], z[j, 2], o[j, 0], o[j, 1], o[j, 2], v[b, j]
+                twist[j + 1, 0] = twist[j, 0] + vj * zx
+                twist[j + 1, 1] = twist[j, 1] + vj * zy
+                twist[j + 1, 2] = twist[j, 2] + vj * zz
+                twist[j + 1, 3] = twist[j, 3] + vj * (oy * zz - oz * zy)
+                twist[j + 1, 4] = twist[j, 4] + vj * (oz * zx - ox * zz)
+                twist[j + 1, 5] = twist[j, 5] + vj * (ox * zy - oy * zx)
         total = 0.0
         for k in range(P):
-            for a in range(3):
-                acc = 0.0
-                for m in range(n + 1):
-                    acc += on_links[k, m] * o[m, a]
-                p[a] = acc
+            p[0], p[1], p[2] = 0.0, 0.0, 0.0
+            for e in range(link_start[k], link_start[k + 1]):  # W's nonzero entries in row k
+                m, wm = link_frame[e], link_weight[e]
+                p[0] += wm * o[m, 0]
+                p[1] += wm * o[m, 1]
+                p[2] += wm * o[m, 2]
             nb = moved_by[k]
-            u[0], u[1], u[2] = 0.0, 0.0, 0.0
-            for j in range(nb):
-                r0, r1, r2 = p[0] - o[j, 0], p[1] - o[j, 1], p[2] - o[j, 2]
-                J[j, 0] = z[j, 1] * r2 - z[j, 2] * r1
-                J[j, 1] = z[j, 2] * r0 - z[j, 0] * r2
-                J[j, 2] = z[j, 0] * r1 - z[j, 1] * r0
-                for a in range(3):
-                    u[a] += v[b, j] * J[j, a]
+            if gradient:  # the Jacobian's columns, for ∂s/∂q and ∂s/∂v
+                u[0], u[1], u[2] = 0.0, 0.0, 0.0
+                for j in range(nb):
+                    r0, r1, r2 = p[0] - o[j, 0], p[1] - o[j, 1], p[2] - o[j, 2]
+                    J[j, 0] = z[j, 1] * r2 - z[j, 2] * r1
+                    J[j, 1] = z[j, 2] * r0 - z[j, 0] * r2
+                    J[j, 2] = z[j, 0] * r1 - z[j, 1] * r0
+                    for a in range(3):
+                        u[a] += v[b, j] * J[j, a]
+            else:  # u = ω × p + ν of the twist of the joints that move p
+                u[0] = twist[nb, 1] * p[2] - twist[nb, 2] * p[1] + twist[nb, 3]
+                u[1] = twist[nb, 2] * p[0] - twist[nb, 0] * p[2] + twist[nb, 4]
+                u[2] = twist[nb, 0] * p[1] - twist[nb, 1] * p[0] + twist[nb, 5]
             # the read (TableStack): the finest table whose box holds p, the last where none does; trilinear,
             # faces outside, the gradient 0 along an axis outside.  Written out here: a call with array arguments
             # costs their reference counts, several times the read itself
