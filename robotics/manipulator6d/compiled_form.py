@@ -11,7 +11,7 @@ and with ``gradient``
 
     ∂s/∂v = 2 (Σ_k J_kᵀ y_k + ε v),                 y_k = w_k g_k u_k,
     ∂s/∂q_j = Σ_k 2 ⟨∂_j u_k, y_k⟩ + w_k Σ_a J_k[a, j] u_kᵀ (∂_a ĝ) u_k,
-    ∂_j u_k = z_j × Σ_{i≥j} v_i J_k[:, i] + (Σ_{i<j} v_i z_i) × J_k[:, j]    (∂_j J[:, i] = z_min × J[:, max]),
+    ∂_j u_k = z_j × Σ_{i≥j} v_i J_k[:, i] + (Σ_{i<j} v_i z_i) × J_k[:, j]   (∂_j J[:, i] = z_min × J[:, max]),
 
 the same quantities as ``TabulatedPullback._form`` at power 1, which gets them from tensor operations over the
 batch: the twist and the wrench (``link_motion``), the table's gathers (``grid_read``), tens of small kernels a
@@ -52,7 +52,8 @@ class FormData(NamedTuple):
     link_weight: np.ndarray  # (nnz,) their value W_km: p_k = Σ_m W_km o_m
     moved_by: np.ndarray  # (P,) int64 b_k: joints 0 … b_k − 1 move point k
     weights: np.ndarray  # (P,) w_k
-    nodes: np.ndarray  # (ΣN, 6) in the tables' dtype: every table's nodes, one after the other, upper-triangle components
+    nodes: np.ndarray  # (ΣN, 6) in the tables' dtype: the tables' nodes one after the other (the last axis
+    # contiguous), g's upper-triangle components
     box_lo: np.ndarray  # (T, 3) each table's box
     box_hi: np.ndarray  # (T, 3)
     per_h: np.ndarray  # (T, 3) nodes per unit length
@@ -65,7 +66,7 @@ class FormData(NamedTuple):
 def form_data(arm, on_links: torch.Tensor, moved_by: torch.Tensor, weights: torch.Tensor | None, table,
               epsilon: float) -> FormData:
     """The loop's arrays of an arm (``DHArm``), its points' combination W (P, n + 1) of the frame origins and
-    bodies b_k − 1 (``LinkPoints.weights``, ``LinkPoints._body``), their weights (None: 1) and a ``TableStack`` of
+    bodies b_k − 1 (``LinkPoints.weights``, ``LinkPoints.bodies``), their weights (None: 1) and a ``TableStack`` of
     3D tables of g's six components (not ``log_scale``)."""
     if table.d != 3 or table.tables[0].log_scale:
         raise ValueError("the compiled form reads 3D tables of g's components (not log_scale)")
@@ -81,7 +82,8 @@ def form_data(arm, on_links: torch.Tensor, moved_by: torch.Tensor, weights: torc
 
     data = FormData(np.asarray(arm.d, dtype=np.float64), np.asarray(arm.a, dtype=np.float64),
                     np.cos(np.asarray(arm.alpha, dtype=np.float64)), np.sin(np.asarray(arm.alpha, dtype=np.float64)),
-                    start, frames.astype(np.int64), np.ascontiguousarray(W[rows, frames]), np.ascontiguousarray(moved_by.numpy().astype(np.int64) + 1),
+                    start, frames.astype(np.int64), np.ascontiguousarray(W[rows, frames]),
+                    np.ascontiguousarray(moved_by.numpy().astype(np.int64) + 1),
                     np.ones(P) if weights is None else f64(weights), nodes,
                     f64(torch.stack([t.lo for t in table.tables])), f64(torch.stack([t.hi for t in table.tables])),
                     f64(grids.per_h), f64(grids.sizes).astype(np.int64), f64(grids.strides).astype(np.int64),
@@ -131,7 +133,8 @@ def _forms(q, v, dh_d, dh_a, cos_alpha, sin_alpha, link_start, link_frame, link_
             ci, si = math.cos(q[b, i]), math.sin(q[b, i])
             u0, u1, u2 = ci * x0 + si * y0, ci * x1 + si * y1, ci * x2 + si * y2
             w0, w1, w2 = ci * y0 - si * x0, ci * y1 - si * x1, ci * y2 - si * x2
-            px, py, pz = px + dh_d[i] * z0 + dh_a[i] * u0, py + dh_d[i] * z1 + dh_a[i] * u1, pz + dh_d[i] * z2 + dh_a[i] * u2
+            di, ai = dh_d[i], dh_a[i]
+            px, py, pz = px + di * z0 + ai * u0, py + di * z1 + ai * u1, pz + di * z2 + ai * u2
             ca, sa = cos_alpha[i], sin_alpha[i]
             x0, x1, x2 = u0, u1, u2
             y0, y1, y2, z0, z1, z2 = (ca * w0 + sa * z0, ca * w1 + sa * z1, ca * w2 + sa * z2,
@@ -213,7 +216,8 @@ def _forms(q, v, dh_d, dh_a, cos_alpha, sin_alpha, link_start, link_frame, link_
                 continue
             for a in range(3):  # w_k uᵀ (∂_a ĝ) u
                 h[a] = wk * (dcomp[a, 0] * u[0] * u[0] + dcomp[a, 3] * u[1] * u[1] + dcomp[a, 5] * u[2] * u[2]
-                             + 2.0 * (dcomp[a, 1] * u[0] * u[1] + dcomp[a, 2] * u[0] * u[2] + dcomp[a, 4] * u[1] * u[2]))
+                             + 2.0 * (dcomp[a, 1] * u[0] * u[1] + dcomp[a, 2] * u[0] * u[2]
+                                      + dcomp[a, 4] * u[1] * u[2]))
                 R[a] = u[a]  # Σ_{i ≥ j} v_i J[:, i], from j = 0
                 omega[a] = 0.0  # Σ_{i < j} v_i z_i
             for j in range(nb):

@@ -52,6 +52,11 @@ class LinkPoints:
         self._moved_by = torch.tensor([[float(b > i) for b in bodies] for i in range(arm.dof)], dtype=torch.float64)
         self._body = torch.tensor([b - 1 for b in bodies])
 
+    @property
+    def bodies(self) -> torch.Tensor:
+        """(P,) long: b_k − 1, the last of the joints 0 … b_k − 1 that move point k."""
+        return self._body
+
     @functools.cached_property
     def weights(self) -> torch.Tensor:
         """W: (P, n + 1) with p = W o over the frame origins o_0 … o_n (``link_points`` of each unit origin)."""

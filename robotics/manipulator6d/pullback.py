@@ -219,7 +219,7 @@ class TabulatedPullback:
         self.weights = None if weights is None else weights.to(torch.float64)
         self.compiled = None
         if compiled and self.motion is not None and table.d == 3 and not table.tables[0].log_scale:
-            self.compiled = form_data(self.motion.arm, self.motion.weights, self.motion._body, self.weights, table,
+            self.compiled = form_data(self.motion.arm, self.motion.weights, self.motion.bodies, self.weights, table,
                                       MIN_EIGENVALUE)
 
     def _weighted(self, g: torch.Tensor) -> torch.Tensor:
