@@ -5,8 +5,8 @@ dot) against the planner's median time per query, with the targets (≥ 95% mean
     python reports/manipulator6d_refine/plot_rows.py [--out reports/manipulator6d_refine/rows.png]
 
 Reads each row's suites (DIR/s<seed>/suite/suite.json, the directories of this page); a row's time is the median over its seeds of each seed's median plan_ms
-(scene encoding apart), measured with two suites sharing the two cores; the last three rows ran on a faster machine,
-two of them beside other jobs, so their times compare with no other row's."""
+(scene encoding apart), measured with two suites sharing the two cores; the rows marked "faster machine" ran on
+one, some beside other jobs, and those marked "loaded" beside other jobs, so their times compare with no other row's."""
 
 from __future__ import annotations
 
@@ -67,6 +67,14 @@ ROWS = (  # (label, directory of per-seed suites)
      HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_pc_again"),
     ("the same, G, three iterations (faster machine)",
      HERE / "hinge_tight_pullback_k4_legs3_batched_table63_seg64_it5_pc_it3"),
+    ("pull-back trained with grazing negatives, the G planner of one level (loaded)",
+     HERE / "hinge_tight_pullback_graze_k4_legs3_batched_table63_seg64_it5_pc"),
+    ("the same, fine selection at 1,024 points (loaded)",
+     HERE / "hinge_tight_pullback_graze_k4_legs3_batched_table63_seg64_it5_pc_sel1024"),
+    ("grazing + clamp bound 4, fine selection at 1,024 (3-5 processes on two cores)",
+     HERE / "hinge_tight_pullback_graze_clamp4_k4_legs3_batched_table63_seg64_it5_pc_sel1024"),
+    ("grazing + clamp bound 4, fine selection at 256, compiled form",
+     HERE / "hinge_tight_pullback_graze_clamp4_k4_legs3_batched_table63_seg64_it5_pc_sel256_compiled"),
 )
 
 
