@@ -775,18 +775,19 @@ def strict(obj):
 
 @contextmanager
 def corner_gathers():
-    """Within it, the readout interpolates by the 2^d corner gathers.  The library's CSR product
-    (points without gradient on 3-, 4- and 6-axis grids) cannot run under a dispatch mode
+    """Within it, the readout interpolates by the 2^d corner gathers.  The library's compiled loops (training) and
+    its CSR product (points without gradient on 3-, 4- and 6-axis grids) are not seen or cannot run under a dispatch mode
     (FlopCounterMode, OpCounter): the steps are *counted* by the gathers, which do the same 2^d·C
     multiply-adds per point from the same corner indices and weights, and *timed* as the library
     runs them.  ``interpolation_check`` compares the two."""
     import lorentz.field.encoders as enc
 
-    saved, enc.SPARSE_PRODUCT = enc.SPARSE_PRODUCT, False
+    saved = enc.SPARSE_PRODUCT, enc.COMPILED
+    enc.SPARSE_PRODUCT = enc.COMPILED = False
     try:
         yield
     finally:
-        enc.SPARSE_PRODUCT = saved
+        enc.SPARSE_PRODUCT, enc.COMPILED = saved
 
 
 def interpolation_check(field, lr, scene, pos, neg, clip, repeats: int) -> dict:

@@ -1,8 +1,9 @@
-"""The readout's n-linear interpolation, forward and backward to the feature map, by its three code
-paths in one run: the 2^d corner gathers, the CSR product, and torch's grid_sample (2D and 3D), at
+"""The readout's n-linear interpolation, forward and backward to the feature map, by its code paths in one
+run: the 2^d corner gathers, the CSR product, torch's grid_sample (2D and 3D) and the compiled loops (training,
+``lorentz.field.compiled_interpolation``), at
 each regime's training batch (2D: 64² grid, 15,360 points; 3D: 12³, 9,600; 4D: 12⁴, 9,600), 20
 features, points without gradient: forward and backward to the feature map (training; the library
-takes grid_sample in 2D, the CSR product in 3D and 4D), then forward alone at the training batch and
+takes the compiled loops), then forward alone at the training batch and
 at 448 points, what one call of the horizon finder evaluates (validation, planning, recording; the
 library takes grid_sample in 2D and 3D).  Prints each path's median time and its ratio to the
 gathers, and the largest difference between the paths' outputs.
@@ -26,11 +27,14 @@ def interpolate(path: str, fmap: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
     """One path, whatever the library's choice for this grid would be."""
     if path == "grid_sample":
         return enc._grid_sample(fmap, x, -1.0, 1.0)
-    enc.GRID_SAMPLE, enc.SPARSE_PRODUCT = False, path == "csr"
+    if path == "compiled":
+        from lorentz.field.compiled_interpolation import CompiledInterpolation
+        return CompiledInterpolation.apply(fmap, x, -1.0, 1.0)
+    enc.GRID_SAMPLE, enc.SPARSE_PRODUCT, enc.COMPILED = False, path == "csr", False
     try:
         return enc.multilinear_interpolate(fmap, x, -1.0, 1.0)
     finally:
-        enc.GRID_SAMPLE, enc.SPARSE_PRODUCT = True, True
+        enc.GRID_SAMPLE, enc.SPARSE_PRODUCT, enc.COMPILED = True, True, True
 
 
 def main() -> None:
@@ -47,7 +51,8 @@ def main() -> None:
                 g = torch.Generator().manual_seed(0)
                 fmap = torch.randn(*shape, generator=g, requires_grad=backward)
                 x = torch.rand(P, len(shape) - 1, generator=g) * 2.2 - 1.1  # a few points outside the box
-                paths = ["gathers", "csr"] + (["grid_sample"] if len(shape) - 1 in (2, 3) else [])
+                paths = (["gathers", "csr"] + (["grid_sample"] if len(shape) - 1 in (2, 3) else [])
+                         + (["compiled"] if backward else []))
                 ref = interpolate("gathers", fmap, x).detach()
                 base = None
                 for path in paths:

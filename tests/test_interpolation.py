@@ -199,11 +199,20 @@ def test_gradcheck_quadrilinear():
     assert torch.autograd.gradcheck(lambda f, p: multilinear_interpolate(f, p, -1.0, 1.0), (fmap, x))
 
 
+@pytest.mark.parametrize("path", ["csr", "compiled"])
 @pytest.mark.parametrize("d", [2, 3, 4, 6])
-def test_sparse_product_and_corner_gathers_agree(d):
-    """Two implementations: points without gradient go through one CSR product W @ F, points with
-    one through the 2^d corner gathers; the same values and the same feature-map gradient, to
-    float64 rounding, inside, on nodes and faces, and outside the box (clamped)."""
+def test_sparse_product_and_corner_gathers_agree(d, path, monkeypatch):
+    """Two implementations: points without gradient go through one CSR product W @ F (``COMPILED`` off) or
+    the compiled loops (training's path, ``lorentz.field.compiled_interpolation``), points with one through the
+    2^d corner gathers; the same values and the same feature-map gradient, to float64 rounding, inside, on
+    nodes and faces, and outside the box (clamped)."""
+    import lorentz.field.compiled_interpolation as ci
+    import lorentz.field.encoders as enc
+
+    monkeypatch.setattr(enc, "COMPILED", path == "compiled")
+    calls = []
+    real = ci.CompiledInterpolation.apply
+    monkeypatch.setattr(ci.CompiledInterpolation, "apply", lambda *a: calls.append(1) or real(*a))
     shape = {2: (5, 7), 3: (4, 5, 3), 4: (3, 4, 3, 4), 6: (3, 2, 3, 2, 3, 2)}[d]
     rng = np.random.default_rng(200 + d)
     x = np.concatenate([rng.uniform(-1.3, 1.3, (300, d)), special_points(shape, -1.0, 1.0, 210 + d)[:100]])
@@ -218,11 +227,36 @@ def test_sparse_product_and_corner_gathers_agree(d):
         grads.append(fmap.grad)
     torch.testing.assert_close(values[0], values[1], rtol=0, atol=TOL64)
     torch.testing.assert_close(grads[0], grads[1], rtol=0, atol=TOL64)
+    assert len(calls) == (1 if path == "compiled" else 0)
 
 
-def test_a_dispatch_mode_without_sparse_support_falls_back_to_the_gathers():
-    """Under FlopCounterMode (a TorchDispatchMode, which cannot take CSR tensors) the interpolation
-    takes the corner gathers and gives the same values as outside it."""
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_the_compiled_loops_agree_with_the_gathers_in_float32(d, monkeypatch):
+    """Training's float32 maps: the compiled loops' values and feature-map gradient against the gathers' to
+    float32 rounding (TOL32 relative to the feature scale; the loops form u in float64)."""
+    import lorentz.field.encoders as enc
+
+    shape = SHAPES[d]
+    rng = np.random.default_rng(260 + d)
+    x = torch.from_numpy(np.concatenate([rng.uniform(-1.3, 1.3, (300, d)),
+                                         special_points(shape, -1.0, 1.0, 270 + d)[:100]])).float()
+    cot = torch.from_numpy(rng.standard_normal((len(x), 3))).float()
+    out = {}
+    for compiled in (True, False):
+        monkeypatch.setattr(enc, "COMPILED", compiled)
+        monkeypatch.setattr(enc, "SPARSE_PRODUCT", False)
+        monkeypatch.setattr(enc, "GRID_SAMPLE", False)
+        fmap = random_fmap(shape, 3, seed=280 + d, dtype=torch.float32).requires_grad_(True)
+        v = multilinear_interpolate(fmap, x, -1.0, 1.0)
+        (v * cot).sum().backward()
+        out[compiled] = (v.detach(), fmap.grad)
+    for a, b in zip(out[True], out[False]):
+        torch.testing.assert_close(a, b, rtol=0, atol=TOL32 * max(1.0, float(b.abs().max())))
+
+
+def test_a_dispatch_mode_without_sparse_support_falls_back_to_the_gathers(monkeypatch):
+    """Under FlopCounterMode (a TorchDispatchMode, which cannot take CSR tensors and does not see the compiled
+    loops) the interpolation takes the corner gathers and gives the same values as outside it."""
     from torch.utils.flop_counter import FlopCounterMode
 
     fmap = random_fmap(SHAPES[3], 3, seed=9)
@@ -231,14 +265,27 @@ def test_a_dispatch_mode_without_sparse_support_falls_back_to_the_gathers():
     with FlopCounterMode(display=False):
         counted = multilinear_interpolate(fmap, x, -1.0, 1.0)
     torch.testing.assert_close(counted, plain, rtol=0, atol=TOL64)
+    # training's call (a gradient to the map): under the mode the gathers, which it counts, not the compiled loops
+    import lorentz.field.compiled_interpolation as ci
+
+    calls = []
+    real = ci.CompiledInterpolation.apply
+    monkeypatch.setattr(ci.CompiledInterpolation, "apply", lambda *a: calls.append(1) or real(*a))
+    fmap.requires_grad_(True)
+    plain = multilinear_interpolate(fmap, x, -1.0, 1.0)
+    assert calls == [1]
+    with FlopCounterMode(display=False):
+        counted = multilinear_interpolate(fmap, x, -1.0, 1.0)
+    assert calls == [1]
+    torch.testing.assert_close(counted, plain, rtol=0, atol=TOL64)
 
 
 @pytest.mark.parametrize("d", [2, 3])
 def test_grid_sample_agrees_with_the_corner_gathers(d, monkeypatch):
     """A third implementation, torch's grid_sample (the 2D training path; 3D where no gradient reaches
     the feature map): the same values and feature-map gradient as the gathers, to float64 rounding,
-    inside, on nodes and faces, and outside the box (clamped); a 2D point without gradient takes it,
-    and a 3D one unless the feature map needs a gradient (training takes the CSR product there)."""
+    inside, on nodes and faces, and outside the box (clamped); a point without gradient takes it unless the
+    feature map needs a gradient (training takes the compiled loops there, or with them off the CSR product in 3D)."""
     import lorentz.field.encoders as enc
 
     shape = {2: (5, 7), 3: (4, 5, 3)}[d]
@@ -260,6 +307,9 @@ def test_grid_sample_agrees_with_the_corner_gathers(d, monkeypatch):
     monkeypatch.setattr(enc, "_grid_sample", lambda *a: calls.append(1) or real(*a))
     multilinear_interpolate(random_fmap(shape, 3, seed=1), x, -1.0, 1.0)
     assert calls == [1]
+    multilinear_interpolate(random_fmap(shape, 3, seed=1).requires_grad_(True), x, -1.0, 1.0)
+    assert calls == [1]  # the compiled loops
+    monkeypatch.setattr(enc, "COMPILED", False)
     multilinear_interpolate(random_fmap(shape, 3, seed=1).requires_grad_(True), x, -1.0, 1.0)
     assert calls == ([1, 1] if d == 2 else [1])
     with torch.no_grad():

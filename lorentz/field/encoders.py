@@ -157,8 +157,14 @@ class GridCNN(nn.Module):
 # 0.26× at 9,600 points and 0.11× at 448 (one horizon-finder call), CSR 0.31× and 0.47×.
 # SPARSE_PRODUCT = False: the 2^d corner gathers for d ≥ 3 always (a benchmark that must time what a
 # dispatch mode counts sets it).
+# Training (the feature map needs a gradient, the points none) on the CPU: the compiled loops of
+# ``lorentz.field.compiled_interpolation`` (numba), forward and backward 0.19× the CSR product's time at the 3D
+# training batch, 0.32× in 4D, 0.65× grid_sample's in 2D (``benchmarks/bench_interpolation.py``; the training step
+# 0.90×, 0.95× and 0.97×, ``benchmarks/bench_readout_step.py``, ``reports/bench_readout_step.txt``).
+# COMPILED = False: the paths above (the FLOP benchmark counts the gathers, which a dispatch mode sees; a compiled loop it does not).
 GRID_SAMPLE = True
 SPARSE_PRODUCT = True
+COMPILED = True
 
 
 def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> torch.Tensor:
@@ -171,6 +177,12 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
         raise ValueError(f"points have {x.shape[-1]} coordinates, the grid has {d} axes")
     batch = x.shape[:-1]
     xf = x.reshape(-1, d).to(fmap.dtype)
+    if COMPILED and _takes_compiled(fmap, xf):
+        from lorentz.field.compiled_interpolation import CompiledInterpolation
+        try:
+            return CompiledInterpolation.apply(fmap, xf, lo, hi).reshape(*batch, C)
+        except (RuntimeError, TypeError):  # a tensor a transform wraps (torch.func), which has no numpy view
+            pass
     if GRID_SAMPLE and d in (2, 3) and _takes_grid_sample(fmap, xf, lo, hi):
         return _grid_sample(fmap, xf, lo, hi).reshape(*batch, C)
     sizes = torch.tensor(N, device=x.device, dtype=fmap.dtype)
@@ -197,6 +209,16 @@ def multilinear_interpolate(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: 
             wgt = wgt * (frac[:, a] if bit else 1.0 - frac[:, a])
         out = out + wgt.unsqueeze(-1) * flat[:, idx].T
     return out.reshape(*batch, C)
+
+
+def _takes_compiled(fmap: torch.Tensor, x: torch.Tensor) -> bool:
+    """Whether the compiled loops serve a call: training's (a gradient to the feature map, none to the points)
+    on plain CPU tensors, with no dispatch mode active (one that counts or transforms operations must see them)."""
+    if not (fmap.requires_grad and torch.is_grad_enabled()) or x.requires_grad:
+        return False
+    if fmap.device.type != "cpu" or type(fmap) is not torch.Tensor or type(x) is not torch.Tensor:
+        return False
+    return fmap.dtype in (torch.float32, torch.float64) and torch._C._len_torch_dispatch_stack() == 0
 
 
 def _takes_grid_sample(fmap: torch.Tensor, x: torch.Tensor, lo: float, hi: float) -> bool:
