@@ -161,7 +161,8 @@ class GridCNN(nn.Module):
 # ``lorentz.field.compiled_interpolation`` (numba), forward and backward 0.19× the CSR product's time at the 3D
 # training batch, 0.32× in 4D, 0.65× grid_sample's in 2D (``benchmarks/bench_interpolation.py``; the training step
 # 0.90×, 0.95× and 0.97×, ``benchmarks/bench_readout_step.py``, ``reports/bench_readout_step.txt``).
-# COMPILED = False: the paths above (the FLOP benchmark counts the gathers, which a dispatch mode sees; a compiled loop it does not).
+# COMPILED = False: the paths above (the FLOP benchmark counts the gathers, which a dispatch mode sees and a
+# compiled loop it does not).
 GRID_SAMPLE = True
 SPARSE_PRODUCT = True
 COMPILED = True

@@ -42,7 +42,6 @@ from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
 from lorentz.geometry.signature import from_name
 from lorentz.geometry.symexp import cartan_exp
 
-from robotics.manipulator6d.compiled_form import form_data, quadratic_forms
 from robotics.manipulator6d.link_motion import LinkPoints, subdivided_links
 
 WORKSPACE_DIM = 3
@@ -219,6 +218,7 @@ class TabulatedPullback:
         self.weights = None if weights is None else weights.to(torch.float64)
         self.compiled = None
         if compiled and self.motion is not None and table.d == 3 and not table.tables[0].log_scale:
+            from robotics.manipulator6d.compiled_form import form_data  # numba, imported where a table is made
             self.compiled = form_data(self.motion.arm, self.motion.weights, self.motion.bodies, self.weights, table,
                                       MIN_EIGENVALUE)
 
@@ -266,6 +266,7 @@ class TabulatedPullback:
         the first two the kinematics' second derivative (``LinkPoints.velocity_gradient``), the last the
         table's gradient along J_k e_j (``TableStack.metric_and_gradient``, then a wrench)."""
         if power == 1 and self.compiled is not None:
+            from robotics.manipulator6d.compiled_form import quadratic_forms
             return quadratic_forms(self.compiled, q, v, gradient)
         motion = self.motion
         frames = motion.frames(q)
