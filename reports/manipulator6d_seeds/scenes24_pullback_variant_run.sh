@@ -7,7 +7,7 @@
 # trains runs/m6d_hinge_tight24_pullback_NAME/sweep (its own suite cut to the L0 query; the sweep resumes what it
 # wrote), then the suites into runs/m6d_refine/hinge_tight_pullback_NAME_k4_legs3_batched_table63_seg64_it5_pc
 # (each skipped if done); with PLANNER=select the suites of select_run.sh instead (the final path chosen by its fine
-# price).  WORKERS (default 2) tasks at a time, SEEDS (default 0-4), ROW_SEEDS (default 0 1 2 3 4).
+# price), with PLANNER=compiled those of compiled_run.sh (select_points=256 on the compiled form).  WORKERS (default 2) tasks at a time, SEEDS (default 0-4), ROW_SEEDS (default 0 1 2 3 4).
 set -e
 NAME=$1
 shift
@@ -17,6 +17,10 @@ SETS="--set scenes=24 --set paths.clearance=0.05 --set train.epochs=1200 --set p
   $SETS "$@" --workers "${WORKERS:-2}" --eval levels=L0 --eval counts=1 --quiet
 if [ "${PLANNER:-}" = select ]; then  # that planner choosing its final path by the fine price (select_run.sh) instead
   SEEDS="${ROW_SEEDS:-0 1 2 3 4}" reports/manipulator6d_refine/select_run.sh "$NAME"
+  exit
+fi
+if [ "${PLANNER:-}" = compiled ]; then  # that planner at select_points=256 on the compiled form (compiled_run.sh)
+  SEEDS="${ROW_SEEDS:-0 1 2 3 4}" reports/manipulator6d_refine/compiled_run.sh "$NAME"
   exit
 fi
 P="--plan via_refine=4 --plan via_legs=3 --plan refine_batched=true --plan table_nodes=63 --plan segments=64 --plan iterations=5"
