@@ -75,6 +75,8 @@ ROWS = (  # (label, directory of per-seed suites)
      HERE / "hinge_tight_pullback_graze_clamp4_k4_legs3_batched_table63_seg64_it5_pc_sel1024"),
     ("grazing + clamp bound 4, fine selection at 256, compiled form",
      HERE / "hinge_tight_pullback_graze_clamp4_k4_legs3_batched_table63_seg64_it5_pc_sel256_compiled"),
+    ("the same, seeds 5-9 (beside a training and each other)",
+     HERE / "hinge_tight_pullback_graze_clamp4_more_k4_legs3_batched_table63_seg64_it5_pc_sel256_compiled"),
 )
 
 
