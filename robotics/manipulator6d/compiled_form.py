@@ -108,8 +108,9 @@ def _forms(q, v, dh_d, dh_a, cos_alpha, sin_alpha, link_start, link_frame, link_
     B, n = q.shape
     P, T = moved_by.shape[0], box_lo.shape[0]
     s = np.zeros(B)
-    dq = np.zeros((B, n))
-    dv = np.zeros((B, n))
+    rows = B if gradient else 0  # the derivatives' rows, none where no gradient is asked
+    dq = np.zeros((rows, n))
+    dv = np.zeros((rows, n))
     twist = np.zeros((n + 1, 6))
     o = np.zeros((n + 1, 3))
     z = np.zeros((n + 1, 3))
