@@ -20,8 +20,9 @@ is checked against the real one: same loss, same gradients):
             forward kinematics for manipulator6d)
   head      the MLP
   assembly  t ↦ H (positive trace, basis), the clamp scale L(x), the Cartan exp (one eigh,
-            Daleckii–Krein backward)
-  cost      midpoints and steps of the paths, G = E η E, segment and path costs, the loss
+            Daleckii–Krein backward) and G = E η E (``clamped_metric``: for 3×3 under a gradient,
+            one compiled loop, counted as the tensor path it replaces)
+  cost      midpoints and steps of the paths, segment and path costs, the loss
   optimizer zero_grad, clip_grad_norm_, Adam step
 
 FLOPs.  ``torch.utils.flop_counter.FlopCounterMode`` counts matmul (mm, addmm, bmm, baddbmm) and
@@ -264,8 +265,7 @@ def segmented_step(field, opt, scene, pos, neg, clip: float, probe):
     """The same step cut into components, each forward and backward under probe(comp, dir)."""
     from lorentz.geometry.basis import assemble, positive_trace
     from lorentz.geometry.cost import midpoints_and_steps, segment_costs
-    from lorentz.geometry.metric import assemble_metric
-    from lorentz.geometry.symexp import cartan_exp
+    from lorentz.geometry.metric import clamped_metric
     from lorentz.train.loss import causal_contrastive_loss
 
     with probe("optimizer", "step"):
@@ -287,19 +287,17 @@ def segmented_step(field, opt, scene, pos, neg, clip: float, probe):
     with probe("assembly", "fwd"):
         H = assemble(positive_trace(raw_d.to(torch.float64)), field.cfg.n)
         L = field.cfg.clamp.scale(field.spatial_radius(x))
-        E, mu, _ = cartan_exp(H, L)
-    E_d, mu_d = E.detach().requires_grad_(), mu.detach().requires_grad_()
+        G = clamped_metric(H, L, field.sig)[0]
+    G_d = G.detach().requires_grad_()
     with probe("cost", "fwd"):
-        G = assemble_metric(E_d, mu_d, field.sig)
         split = mp.shape[0] * mp.shape[1]
-        cp = segment_costs(G[:split].reshape(mp.shape + (n,)), sp).sum(-1)
-        cn = segment_costs(G[split:].reshape(mn.shape + (n,)), sn).sum(-1)
+        cp = segment_costs(G_d[:split].reshape(mp.shape + (n,)), sp).sum(-1)
+        cn = segment_costs(G_d[split:].reshape(mn.shape + (n,)), sn).sum(-1)
         loss = causal_contrastive_loss(cp, cn)
     with probe("cost", "bwd"):
         loss.backward()
     with probe("assembly", "bwd"):
-        pairs = [(t, td.grad) for t, td in ((E, E_d), (mu, mu_d)) if td.grad is not None]
-        torch.autograd.backward([p[0] for p in pairs], [p[1] for p in pairs])
+        torch.autograd.backward(G, G_d.grad)
     with probe("head", "bwd"):
         torch.autograd.backward(raw, raw_d.grad)
     with probe("readout", "bwd"):

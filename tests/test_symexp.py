@@ -228,8 +228,17 @@ def test_the_3x3_cartan_exp_takes_the_closed_form_only_under_a_gradient():
         out[closed] = (E.detach(), mu.detach(), H.grad, L.grad)
     for a, b in zip(out[True], out[False]):
         torch.testing.assert_close(a, b, rtol=1e-12, atol=1e-12)
-    # and the library's own choice under a gradient is the closed form
-    assert torch.equal(cartan_exp(H0.clone().requires_grad_(True), L0)[0].detach(), out[True][0])
+    # and the library's own choice under a gradient is the closed form: as tensor operations with
+    # ``COMPILED`` off, as compiled loops (tests/test_compiled_cartan.py) otherwise
+    import lorentz.geometry.symexp as se
+
+    se.COMPILED = False
+    try:
+        assert torch.equal(cartan_exp(H0.clone().requires_grad_(True), L0)[0].detach(), out[True][0])
+    finally:
+        se.COMPILED = True
+    torch.testing.assert_close(cartan_exp(H0.clone().requires_grad_(True), L0)[0].detach(), out[True][0],
+                               rtol=1e-12, atol=1e-12)
 
 
 def test_the_3x3_cartan_exp_takes_the_eigendecomposition_it_is_told():

@@ -19,9 +19,8 @@ import torch.nn as nn
 from lorentz.geometry.basis import assemble, positive_trace, sym_dim
 from lorentz.geometry.clamp import ClampConfig
 from lorentz.field.encoders import FourierEncoding, GridCNN, mlp, multilinear_interpolate
-from lorentz.geometry.metric import assemble_metric
+from lorentz.geometry.metric import clamped_metric
 from lorentz.geometry.signature import Signature, from_name
-from lorentz.geometry.symexp import cartan_exp
 from lorentz.geometry.symmetry import SYMMETRIES, radial_direction, radial_point, spherical_part
 
 DTYPES = {"float32": torch.float32, "float64": torch.float64}
@@ -178,8 +177,8 @@ class MetricField(nn.Module):
         else:
             H = assemble(self.coefficients(x, fmap), self.cfg.n)
         L = self.cfg.clamp.scale(self.spatial_radius(x))
-        E, mu, s = cartan_exp(H, L)
-        return MetricSample(assemble_metric(E, mu, self.sig), H, mu, L, s)
+        G, mu, s = clamped_metric(H, L, self.sig)
+        return MetricSample(G, H, mu, L, s)
 
     def forward(self, x: torch.Tensor, fmap: torch.Tensor | None = None) -> torch.Tensor:
         """G(x): (..., n, n) float64."""

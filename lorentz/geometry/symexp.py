@@ -235,6 +235,14 @@ def _cartan_exp_2x2(H: torch.Tensor, L: torch.Tensor | None):
     return E, torch.stack([cf * (m - rho), cf * (m + rho)], -1), s.detach()
 
 
+# Training (a gradient to H) of 3×3 fields on the CPU in float64: the compiled loops of
+# ``lorentz.geometry.compiled_cartan`` (numba), the closed form's arithmetic one matrix at a time, forward and
+# backward in about half the tensor path's time at the btz3d batch (``benchmarks/bench_compiled_step.py``).
+# COMPILED = False: the tensor path (a benchmark that counts operations under a dispatch mode, which sees
+# the tensor path's and not a compiled loop's, sets it).
+COMPILED = True
+
+
 def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None, closed_form_3x3: bool | None = None):
     """E = exp(c·H) for symmetric H: (..., n, n); L: (...) or None (no clamp).
 
@@ -249,7 +257,33 @@ def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None, closed_form_3x3: 
         L = torch.as_tensor(L, dtype=H.dtype, device=H.device).expand(H.shape[:-2]).contiguous()
     if H.shape[-1] == 2:
         return _cartan_exp_2x2(H, L)
+    out = compiled_call(H, L, closed_form_3x3)
+    if out is not None:
+        return out
     return _CartanExp.apply(H, L, closed_form_3x3)
+
+
+def compiled_call(H: torch.Tensor, L: torch.Tensor | None, closed_form_3x3: bool | None = None,
+                  eta: tuple[float, ...] | None = None):
+    """(E: (..., 3, 3), μ, s) by the compiled loops (``lorentz.geometry.compiled_cartan``), or with ``eta`` (the
+    signature's diagonal) (G = E η E, μ, s), where they serve the call (``COMPILED``; 3×3 H under a gradient,
+    ``takes_compiled``; not where LAPACK is asked for); None where they do not.  L: (...) like H's batch, or None."""
+    if not (COMPILED and H.shape[-1] == 3 and closed_form_3x3 is not False and H.dim() >= 3):
+        return None
+    from lorentz.geometry.compiled_cartan import CompiledCartanExp, CompiledCartanMetric, takes_compiled
+
+    if not takes_compiled(H, L):
+        return None
+    batch = H.shape[:-2]
+    flat = (H.reshape(-1, 3, 3), None if L is None else L.reshape(-1))
+    try:
+        if eta is None:
+            E, mu, s = CompiledCartanExp.apply(*flat)
+        else:
+            E, mu, s = CompiledCartanMetric.apply(*flat, tuple(float(v) for v in eta))
+    except (RuntimeError, TypeError):  # a tensor a transform wraps (torch.func), which has no numpy view
+        return None
+    return E.reshape(H.shape), mu.reshape(*batch, 3), s.reshape(batch)
 
 
 def sym_expm(H: torch.Tensor) -> torch.Tensor:

@@ -38,9 +38,8 @@ from lorentz.field.metric_field import DTYPES, FieldConfig
 from lorentz.field.tabulated import TableStack, TabulatedMetric
 from lorentz.geometry.contract import dot, last_sum
 from lorentz.geometry.basis import assemble, positive_trace, sym_dim
-from lorentz.geometry.metric import MIN_EIGENVALUE, assemble_metric
+from lorentz.geometry.metric import MIN_EIGENVALUE, clamped_metric
 from lorentz.geometry.signature import from_name
-from lorentz.geometry.symexp import cartan_exp
 
 from robotics.manipulator6d.link_motion import LinkPoints, subdivided_links
 
@@ -105,7 +104,7 @@ class PullbackField(nn.Module):
     def workspace_metric(self, p: torch.Tensor, fmap: torch.Tensor, closed_form_3x3: bool | None = None,
                          power: float = 1.0) -> torch.Tensor:
         """g: (..., 3, 3) float64 at workspace points p: (..., 3); ``closed_form_3x3``: which
-        eigendecomposition the Cartan exponential takes (``cartan_exp``; None: its default).
+        eigendecomposition the Cartan exponential takes (``clamped_metric``, ``cartan_exp``; None: their default).
 
         ``power`` = k (a planner's option, ``PlanConfig.workspace_power``): g^k = exp(2kH̃), the clamped
         log-spectrum stretched by k, so that the cost of the workspace near an obstacle rises k times as
@@ -116,8 +115,7 @@ class PullbackField(nn.Module):
         L = self.cfg.clamp.scale(p.to(torch.float64).norm(dim=-1))
         if power != 1:
             H, L = power * H, power * L
-        E, mu, _ = cartan_exp(H, L, closed_form_3x3)
-        return assemble_metric(E, mu, self.workspace_sig)
+        return clamped_metric(H, L, self.workspace_sig, closed_form_3x3)[0]
 
     def jacobians(self, q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(points (B, P, 3), J (B, P, 3, n)) of configurations q: (B, n), float64: one forward-mode
