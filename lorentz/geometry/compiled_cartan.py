@@ -11,10 +11,13 @@ backward (Daleckii–Krein, then the clamp's chain rule)
     H̃̄ = U (F ∘ (Uᵀ Ē U) + diag(μ̄)) Uᵀ,   F_ij = e^{max(μ_i, μ_j)}·(1 − e^{−|μ_i − μ_j|})/|μ_i − μ_j|,
     H̄ = c·H̃̄ + (∂c/∂s)⟨H̃̄, H⟩·∂s/∂H,   L̄ = (∂c/∂L)⟨H̃̄, H⟩,
 
-with ∂s/∂H the mean of sign(λ_i) u_i u_iᵀ over the eigenvalues that attain s.  Why: at the training batch
-(9,600 matrices a btz3d step) the tensor path is ~200 launches of small elementwise kernels forward and ~30
-batched 3×3 products backward, each paying its dispatch; here each matrix is a few hundred flops in registers
-(``benchmarks/bench_cartan_step.py``).
+with ∂s/∂H the mean of sign(λ_i) u_i u_iᵀ over the eigenvalues that attain s; ``CompiledCartanMetric`` also forms
+G = E η E and takes Ē = Ḡ E η + η E Ḡ.  Why: at the training batch (9,600 matrices a btz3d step) the tensor path
+is ~200 launches of small elementwise kernels forward and ~30 batched 3×3 products backward, each paying its
+dispatch; here each matrix is a few hundred flops in registers.  The btz3d training step takes 0.85–0.91× the
+time (``python benchmarks/bench_compiled_step.py --switch cartan``).  The exponential, backward and metric loops
+are written for any n, the eigendecomposition only for n = 3: with the 2×2 closed form in front of them the
+planar2d step took 1.01× the time of ``symexp._cartan_exp_2x2``'s tensor operations, so n = 2 keeps those.
 
 Arithmetic: float64 throughout, the operations of the tensor path in its order, so the two agree to rounding
 (the transcendental functions are libm's here and torch's vectorised ones there).  ``tests/test_compiled_cartan.py``
@@ -37,17 +40,19 @@ _TINY = float(np.finfo(np.float64).tiny)
 
 
 class CompiledCartanExp(torch.autograd.Function):
-    """(H (N, 3, 3) float64, L (N,) float64 or None) → (E (N, 3, 3), μ (N, 3), s (N,)); differentiable in H, L."""
+    """(H (N, n, n) float64, L (N,) float64 or None) → (E (N, n, n), μ (N, n), s (N,)); differentiable in H, L.
+    n = 3 (the compiled eigendecomposition's)."""
 
     @staticmethod
     def forward(ctx, H: torch.Tensor, L: torch.Tensor | None):
         Hn = np.ascontiguousarray(H.detach().numpy())
-        N = Hn.shape[0]
+        N, n = Hn.shape[0], Hn.shape[-1]
         has_L = L is not None
         Ln = np.ascontiguousarray(L.detach().numpy()) if has_L else np.ones(N)
-        E, lam, U = np.empty((N, 3, 3)), np.empty((N, 3)), np.empty((N, 3, 3))
-        s, c, mu = np.empty(N), np.empty(N), np.empty((N, 3))
-        _forward(Hn, Ln, has_L, E, lam, U, s, c, mu)
+        E, lam, U = np.empty((N, n, n)), np.empty((N, n)), np.empty((N, n, n))
+        s, c, mu = np.empty(N), np.empty(N), np.empty((N, n))
+        _eigh_3x3(Hn, lam, U)
+        _clamped_exp(Ln, has_L, lam, U, E, s, c, mu)
         ctx.has_L = has_L
         ctx.arrays = (Hn, Ln, lam, U, s, c, mu)
         s_t = torch.from_numpy(s)
@@ -57,10 +62,10 @@ class CompiledCartanExp(torch.autograd.Function):
     @staticmethod
     def backward(ctx, gE, gmu, _gs):
         Hn, Ln, lam, U, s, c, mu = ctx.arrays
-        N = Hn.shape[0]
-        gEn = np.zeros((N, 3, 3)) if gE is None else np.ascontiguousarray(gE.detach().to(torch.float64).numpy())
-        gmun = np.zeros((N, 3)) if gmu is None else np.ascontiguousarray(gmu.detach().to(torch.float64).numpy())
-        gH, gL = np.empty((N, 3, 3)), np.empty(N)
+        N, n = Hn.shape[0], Hn.shape[-1]
+        gEn = np.zeros((N, n, n)) if gE is None else np.ascontiguousarray(gE.detach().to(torch.float64).numpy())
+        gmun = np.zeros((N, n)) if gmu is None else np.ascontiguousarray(gmu.detach().to(torch.float64).numpy())
+        gH, gL = np.empty((N, n, n)), np.empty(N)
         _backward(Hn, Ln, ctx.has_L, lam, U, s, c, mu, gEn, gmun, gH, gL)
         return torch.from_numpy(gH), (torch.from_numpy(gL) if ctx.has_L and ctx.needs_input_grad[1] else None)
 
@@ -103,7 +108,8 @@ def takes_compiled(H: torch.Tensor, L: torch.Tensor | None) -> bool:
 
 
 @numba.njit(cache=True)
-def _forward(H, L, has_L, E, lam_out, U_out, s_out, c_out, mu_out):
+def _eigh_3x3(H, lam_out, U_out):
+    """Smith's closed form, ``symexp._eigh_3x3``'s operations one matrix at a time: λ (N, 3) ascending, U (N, 3, 3)."""
     N = H.shape[0]
     for p in range(N):
         scale = 0.0
@@ -179,58 +185,89 @@ def _forward(H, L, has_L, E, lam_out, U_out, s_out, c_out, mu_out):
         U_out[p, 0, 1], U_out[p, 1, 1], U_out[p, 2, 1] = c1x, c1y, c1z
         U_out[p, 0, 2], U_out[p, 1, 2], U_out[p, 2, 2] = c2x, c2y, c2z
         lam_out[p, 0], lam_out[p, 1], lam_out[p, 2] = lam0, lam1, lam2
-        s = max(max(abs(lam0), abs(lam1)), abs(lam2))
+
+
+@numba.njit(cache=True)
+def _clamped_exp(L, has_L, lam, U, E, s_out, c_out, mu_out):
+    """s = max|λ|, c = tanh(s/L)/(s/L + ε) (1 without a clamp), μ = c·λ, E = U diag(e^μ) Uᵀ."""
+    N, n = lam.shape
+    ex = np.empty(n)
+    for p in range(N):
+        s = 0.0
+        for k in range(n):
+            s = max(s, abs(lam[p, k]))
         if has_L:
             u = s / L[p]
             cf = math.tanh(u) / (u + EPS_CLAMP)
         else:
             cf = 1.0
         s_out[p], c_out[p] = s, cf
-        e0, e1, e2 = math.exp(cf * lam0), math.exp(cf * lam1), math.exp(cf * lam2)
-        mu_out[p, 0], mu_out[p, 1], mu_out[p, 2] = cf * lam0, cf * lam1, cf * lam2
-        for i in range(3):
-            for j in range(i, 3):
-                v = U_out[p, i, 0] * e0 * U_out[p, j, 0] + U_out[p, i, 1] * e1 * U_out[p, j, 1] \
-                    + U_out[p, i, 2] * e2 * U_out[p, j, 2]
+        for k in range(n):
+            mu_out[p, k] = cf * lam[p, k]
+            ex[k] = math.exp(mu_out[p, k])
+        for i in range(n):
+            for j in range(i, n):
+                v = 0.0
+                for k in range(n):
+                    v += U[p, i, k] * ex[k] * U[p, j, k]
                 E[p, i, j] = v
                 E[p, j, i] = v
 
 
 @numba.njit(cache=True)
 def _backward(H, L, has_L, lam, U, s_arr, c_arr, mu, gE, gmu, gH, gL):
-    N = H.shape[0]
-    F = np.empty((3, 3))
-    M = np.empty((3, 3))
-    T = np.empty((3, 3))
-    G = np.empty((3, 3))
+    N, n = lam.shape
+    F = np.empty((n, n))
+    M = np.empty((n, n))
+    T = np.empty((n, n))
+    G = np.empty((n, n))
+    w = np.empty(n)
+    ex = np.empty(n)
     for p in range(N):
-        for i in range(3):  # F: the divided differences of exp at μ
-            for j in range(3):
+        for i in range(n):  # F: the divided differences of exp at μ, e^{max(μ_i, μ_j)} from the diagonal's
+            ex[i] = math.exp(mu[p, i])
+            F[i, i] = ex[i]
+        for i in range(n):
+            for j in range(i + 1, n):
                 dm = abs(mu[p, i] - mu[p, j])
                 qf = 1.0 if dm == 0 else -math.expm1(-dm) / dm
-                F[i, j] = math.exp(max(mu[p, i], mu[p, j])) * qf
-        for i in range(3):  # T = Ē U
-            for j in range(3):
-                T[i, j] = gE[p, i, 0] * U[p, 0, j] + gE[p, i, 1] * U[p, 1, j] + gE[p, i, 2] * U[p, 2, j]
-        for i in range(3):  # M = F ∘ (Uᵀ T) + diag(μ̄)
-            for j in range(3):
-                M[i, j] = F[i, j] * (U[p, 0, i] * T[0, j] + U[p, 1, i] * T[1, j] + U[p, 2, i] * T[2, j])
+                v = (ex[i] if mu[p, i] >= mu[p, j] else ex[j]) * qf
+                F[i, j] = v
+                F[j, i] = v
+        for i in range(n):  # T = Ē U
+            for j in range(n):
+                v = 0.0
+                for k in range(n):
+                    v += gE[p, i, k] * U[p, k, j]
+                T[i, j] = v
+        for i in range(n):  # M = F ∘ (Uᵀ T) + diag(μ̄)
+            for j in range(n):
+                v = 0.0
+                for k in range(n):
+                    v += U[p, k, i] * T[k, j]
+                M[i, j] = F[i, j] * v
             M[i, i] += gmu[p, i]
-        for i in range(3):  # T = U M
-            for j in range(3):
-                T[i, j] = U[p, i, 0] * M[0, j] + U[p, i, 1] * M[1, j] + U[p, i, 2] * M[2, j]
-        for i in range(3):  # H̃̄ = T Uᵀ
-            for j in range(3):
-                G[i, j] = T[i, 0] * U[p, j, 0] + T[i, 1] * U[p, j, 1] + T[i, 2] * U[p, j, 2]
+        for i in range(n):  # T = U M
+            for j in range(n):
+                v = 0.0
+                for k in range(n):
+                    v += U[p, i, k] * M[k, j]
+                T[i, j] = v
+        for i in range(n):  # H̃̄ = T Uᵀ
+            for j in range(n):
+                v = 0.0
+                for k in range(n):
+                    v += T[i, k] * U[p, j, k]
+                G[i, j] = v
         if not has_L:
-            for i in range(3):
-                for j in range(3):
+            for i in range(n):
+                for j in range(n):
                     gH[p, i, j] = G[i, j]
             gL[p] = 0.0
             continue
         proj = 0.0
-        for i in range(3):
-            for j in range(3):
+        for i in range(n):
+            for j in range(n):
                 proj += G[i, j] * H[p, i, j]
         s, cf = s_arr[p], c_arr[p]
         u = s / L[p]
@@ -238,38 +275,45 @@ def _backward(H, L, has_L, lam, U, s_arr, c_arr, mu, gE, gmu, gH, gL):
         dc_du = ((1.0 - th * th) * (u + EPS_CLAMP) - th) / ((u + EPS_CLAMP) * (u + EPS_CLAMP))
         dc_ds, dc_dL = dc_du / L[p], -dc_du * s / (L[p] * L[p])
         tol = 64.0 * _F64_EPS * max(s, _TINY)
-        w0 = (1.0 if abs(lam[p, 0]) >= s - tol else 0.0)
-        w1 = (1.0 if abs(lam[p, 1]) >= s - tol else 0.0)
-        w2 = (1.0 if abs(lam[p, 2]) >= s - tol else 0.0)
-        count = w0 + w1 + w2
-        w0 *= np.sign(lam[p, 0]) / count
-        w1 *= np.sign(lam[p, 1]) / count
-        w2 *= np.sign(lam[p, 2]) / count
-        k = dc_ds * proj
-        for i in range(3):
-            for j in range(3):
-                ds = U[p, i, 0] * w0 * U[p, j, 0] + U[p, i, 1] * w1 * U[p, j, 1] + U[p, i, 2] * w2 * U[p, j, 2]
-                gH[p, i, j] = cf * G[i, j] + k * ds
+        count = 0.0
+        for k in range(n):  # ∂s/∂H: the mean of sign(λ_k) u_k u_kᵀ over the eigenvalues that attain s
+            w[k] = 1.0 if abs(lam[p, k]) >= s - tol else 0.0
+            count += w[k]
+        for k in range(n):
+            w[k] *= np.sign(lam[p, k]) / count
+        kk = dc_ds * proj
+        for i in range(n):
+            for j in range(n):
+                ds = 0.0
+                for k in range(n):
+                    ds += U[p, i, k] * w[k] * U[p, j, k]
+                gH[p, i, j] = cf * G[i, j] + kk * ds
         gL[p] = dc_dL * proj
 
 
 @numba.njit(cache=True)
 def _metric(E, eta, G):
     """G_ij = Σ_k η_k E_ki E_kj."""
-    for p in range(E.shape[0]):
-        for i in range(3):
-            for j in range(i, 3):
-                v = eta[0] * E[p, 0, i] * E[p, 0, j] + eta[1] * E[p, 1, i] * E[p, 1, j] + eta[2] * E[p, 2, i] * E[p, 2, j]
+    N, n = E.shape[0], E.shape[1]
+    for p in range(N):
+        for i in range(n):
+            for j in range(i, n):
+                v = 0.0
+                for k in range(n):
+                    v += eta[k] * E[p, k, i] * E[p, k, j]
                 G[p, i, j] = v
                 G[p, j, i] = v
 
 
 @numba.njit(cache=True)
 def _metric_backward(E, eta, gG, gE):
-    """Ē = Ḡ E η + η E Ḡ:  Ē_kl = Σ_j (Ḡ_kj E_jl η_l + η_k E_kj Ḡ_jl)."""
-    for p in range(E.shape[0]):
-        for k in range(3):
-            for m in range(3):
-                a = gG[p, k, 0] * E[p, 0, m] + gG[p, k, 1] * E[p, 1, m] + gG[p, k, 2] * E[p, 2, m]
-                b = E[p, k, 0] * gG[p, 0, m] + E[p, k, 1] * gG[p, 1, m] + E[p, k, 2] * gG[p, 2, m]
+    """Ē = Ḡ E η + η E Ḡ:  Ē_km = Σ_j (Ḡ_kj E_jm η_m + η_k E_kj Ḡ_jm)."""
+    N, n = E.shape[0], E.shape[1]
+    for p in range(N):
+        for k in range(n):
+            for m in range(n):
+                a, b = 0.0, 0.0
+                for j in range(n):
+                    a += gG[p, k, j] * E[p, j, m]
+                    b += E[p, k, j] * gG[p, j, m]
                 gE[p, k, m] = a * eta[m] + eta[k] * b

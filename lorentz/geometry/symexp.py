@@ -274,8 +274,8 @@ def compiled_call(H: torch.Tensor, L: torch.Tensor | None, closed_form_3x3: bool
 
     if not takes_compiled(H, L):
         return None
-    batch = H.shape[:-2]
-    flat = (H.reshape(-1, 3, 3), None if L is None else L.reshape(-1))
+    batch, n = H.shape[:-2], H.shape[-1]
+    flat = (H.reshape(-1, n, n), None if L is None else L.reshape(-1))
     try:
         if eta is None:
             E, mu, s = CompiledCartanExp.apply(*flat)
@@ -283,7 +283,7 @@ def compiled_call(H: torch.Tensor, L: torch.Tensor | None, closed_form_3x3: bool
             E, mu, s = CompiledCartanMetric.apply(*flat, tuple(float(v) for v in eta))
     except (RuntimeError, TypeError):  # a tensor a transform wraps (torch.func), which has no numpy view
         return None
-    return E.reshape(H.shape), mu.reshape(*batch, 3), s.reshape(batch)
+    return E.reshape(H.shape), mu.reshape(*batch, n), s.reshape(batch)
 
 
 def sym_expm(H: torch.Tensor) -> torch.Tensor:
