@@ -4,7 +4,8 @@
 
 Phases, each a fresh process as a user runs it (one torch thread):
   pure steps     400 training steps in this process: batch, encode, costs, loss, backward, Adam;
-                 no held-out evaluation, no observers (the floor the job is measured against)
+                 no held-out evaluation, no observers (the floor the job is measured against), timed
+                 before the commands and again after them; the baseline is the mean of the two
   train only     ``python -m lorentz train REGIME --no-rerun --no-report`` (steps + evaluation +
                  checkpoints + start-up)
   train          ``python -m lorentz train REGIME`` as the README runs it (+ Rerun recording + report.html)
@@ -81,7 +82,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         bare, full = Path(tmp) / "bare", Path(tmp) / "full"
         ep = ["--set", f"train.epochs={args.epochs}", "--quiet"]
-        rows = {"pure steps": pure_steps(args.regime, args.epochs)}
+        rows = {"pure steps, before": pure_steps(args.regime, args.epochs)}
         if not args.train_only:
             rows["train only"] = timed([py, "-m", "lorentz", "train", args.regime, "--out", str(bare), "--no-rerun",
                                         "--no-report", *ep])
@@ -92,7 +93,10 @@ def main() -> None:
             rows["import torch (one process)"] = sorted(timed([py, "-c", "import torch"]) for _ in range(3))[1]
         steps = step_seconds(full / "ckpt.pt")
         bare_steps = None if args.train_only else step_seconds(bare / "ckpt.pt")
-    base = rows["pure steps"]
+    # the host's speed drifts (by 2× within the hour here): the baseline is the mean of the pure steps
+    # timed before and after the commands, both shown
+    rows["pure steps, after"] = pure_steps(args.regime, args.epochs)
+    rows["pure steps"] = base = 0.5 * (rows["pure steps, before"] + rows["pure steps, after"])
     print(f"{args.regime}, {args.epochs} epochs, one torch thread")
     print(f"{'phase':<34}{'seconds':>9}{'× pure steps':>14}")
     for k, v in rows.items():
