@@ -254,7 +254,13 @@ def test_the_3x3_cartan_exp_takes_the_eigendecomposition_it_is_told():
     torch.testing.assert_close(closed, lapack, rtol=1e-12, atol=1e-12)
     assert torch.equal(cartan_exp(H0, L0, closed_form_3x3=None)[0], lapack)
     assert torch.equal(cartan_exp(H0, L0, closed_form_3x3=False)[0], lapack)
-    graded = cartan_exp(H0.clone().requires_grad_(True), L0, closed_form_3x3=False)[0]
+    import lorentz.geometry.symexp as se
+
+    se.COMPILED = False  # the tensor path; the compiled loops after the same LAPACK call: tests/test_compiled_cartan.py
+    try:
+        graded = cartan_exp(H0.clone().requires_grad_(True), L0, closed_form_3x3=False)[0]
+    finally:
+        se.COMPILED = True
     assert torch.equal(graded.detach(), lapack)
 
 

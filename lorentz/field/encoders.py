@@ -160,7 +160,7 @@ class GridCNN(nn.Module):
 # Training (the feature map needs a gradient, the points none) on the CPU: the compiled loops of
 # ``lorentz.field.compiled_interpolation`` (numba), forward and backward 0.19× the CSR product's time at the 3D
 # training batch, 0.32× in 4D, 0.65× grid_sample's in 2D (``benchmarks/bench_interpolation.py``; the training step
-# 0.90×, 0.95× and 0.97×, ``benchmarks/bench_readout_step.py``, ``reports/bench_readout_step.txt``).
+# 0.90×, 0.95× and 0.97×, ``benchmarks/bench_compiled_step.py``, ``reports/bench_readout_step.txt``).
 # COMPILED = False: the paths above (the FLOP benchmark counts the gathers, which a dispatch mode sees and a
 # compiled loop it does not).
 GRID_SAMPLE = True

@@ -41,17 +41,22 @@ _TINY = float(np.finfo(np.float64).tiny)
 
 class CompiledCartanExp(torch.autograd.Function):
     """(H (N, n, n) float64, L (N,) float64 or None) → (E (N, n, n), μ (N, n), s (N,)); differentiable in H, L.
-    n = 3 (the compiled eigendecomposition's)."""
+    The eigendecomposition compiled for n = 3 (``_eigh_3x3``) unless ``closed_form`` is False, LAPACK's
+    (``torch.linalg.eigh``, as the tensor path takes it) otherwise and for n ≥ 4."""
 
     @staticmethod
-    def forward(ctx, H: torch.Tensor, L: torch.Tensor | None):
+    def forward(ctx, H: torch.Tensor, L: torch.Tensor | None, closed_form: bool = True):
         Hn = np.ascontiguousarray(H.detach().numpy())
         N, n = Hn.shape[0], Hn.shape[-1]
         has_L = L is not None
         Ln = np.ascontiguousarray(L.detach().numpy()) if has_L else np.ones(N)
         E, lam, U = np.empty((N, n, n)), np.empty((N, n)), np.empty((N, n, n))
         s, c, mu = np.empty(N), np.empty(N), np.empty((N, n))
-        _eigh_3x3(Hn, lam, U)
+        if n == 3 and closed_form:
+            _eigh_3x3(Hn, lam, U)
+        else:  # LAPACK's, as the tensor path takes it (symexp.symmetric_eigh)
+            lam_t, U_t = torch.linalg.eigh(H.detach())
+            lam, U = np.ascontiguousarray(lam_t.numpy()), np.ascontiguousarray(U_t.numpy())
         _clamped_exp(Ln, has_L, lam, U, E, s, c, mu)
         ctx.has_L = has_L
         ctx.arrays = (Hn, Ln, lam, U, s, c, mu)
@@ -67,7 +72,7 @@ class CompiledCartanExp(torch.autograd.Function):
         gmun = np.zeros((N, n)) if gmu is None else np.ascontiguousarray(gmu.detach().to(torch.float64).numpy())
         gH, gL = np.empty((N, n, n)), np.empty(N)
         _backward(Hn, Ln, ctx.has_L, lam, U, s, c, mu, gEn, gmun, gH, gL)
-        return torch.from_numpy(gH), (torch.from_numpy(gL) if ctx.has_L and ctx.needs_input_grad[1] else None)
+        return torch.from_numpy(gH), (torch.from_numpy(gL) if ctx.has_L and ctx.needs_input_grad[1] else None), None
 
 
 class CompiledCartanMetric(torch.autograd.Function):
@@ -76,8 +81,8 @@ class CompiledCartanMetric(torch.autograd.Function):
     symmetric, η diagonal), then ``CompiledCartanExp``'s."""
 
     @staticmethod
-    def forward(ctx, H: torch.Tensor, L: torch.Tensor | None, eta: tuple[float, ...]):
-        E_t, mu_t, s_t = CompiledCartanExp.forward(ctx, H, L)
+    def forward(ctx, H: torch.Tensor, L: torch.Tensor | None, eta: tuple[float, ...], closed_form: bool = True):
+        E_t, mu_t, s_t = CompiledCartanExp.forward(ctx, H, L, closed_form)
         E, eta_n = E_t.numpy(), np.asarray(eta, dtype=np.float64)
         G = np.empty_like(E)
         _metric(E, eta_n, G)
@@ -91,15 +96,15 @@ class CompiledCartanMetric(torch.autograd.Function):
             gE = np.empty_like(ctx.E)
             _metric_backward(ctx.E, ctx.eta, np.ascontiguousarray(gG.detach().to(torch.float64).numpy()), gE)
             gE = torch.from_numpy(gE)
-        gH, gL = CompiledCartanExp.backward(ctx, gE, gmu, None)
-        return gH, gL, None
+        gH, gL, _ = CompiledCartanExp.backward(ctx, gE, gmu, None)
+        return gH, gL, None, None
 
 
 def takes_compiled(H: torch.Tensor, L: torch.Tensor | None) -> bool:
     """Whether the compiled loops serve a ``cartan_exp`` call: training's (a gradient to H) on plain CPU float64
-    tensors, H (..., 3, 3), with no dispatch mode active (one that counts or transforms operations must see
-    them)."""
-    if not (H.requires_grad and torch.is_grad_enabled()) or H.dim() < 3 or H.shape[-2:] != (3, 3):
+    tensors, H (..., n, n) with n ≥ 3, with no dispatch mode active (one that counts or transforms operations must
+    see them)."""
+    if not (H.requires_grad and torch.is_grad_enabled()) or H.dim() < 3 or H.shape[-1] < 3:
         return False
     for t in (H,) if L is None else (H, L):
         if t.device.type != "cpu" or type(t) is not torch.Tensor or t.dtype != torch.float64:

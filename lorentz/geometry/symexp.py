@@ -235,9 +235,10 @@ def _cartan_exp_2x2(H: torch.Tensor, L: torch.Tensor | None):
     return E, torch.stack([cf * (m - rho), cf * (m + rho)], -1), s.detach()
 
 
-# Training (a gradient to H) of 3×3 fields on the CPU in float64: the compiled loops of
-# ``lorentz.geometry.compiled_cartan`` (numba), the closed form's arithmetic one matrix at a time, forward and
-# backward in about half the tensor path's time at the btz3d batch (``benchmarks/bench_compiled_step.py``).
+# Training (a gradient to H) of n ≥ 3 fields on the CPU in float64: the compiled loops of
+# ``lorentz.geometry.compiled_cartan`` (numba), the tensor path's arithmetic one matrix at a time after the same
+# eigendecomposition (3×3 in closed form, also compiled), forward and backward in about half the tensor path's
+# time at the btz3d batch (``benchmarks/bench_compiled_step.py``).
 # COMPILED = False: the tensor path (a benchmark that counts operations under a dispatch mode, which sees
 # the tensor path's and not a compiled loop's, sets it).
 COMPILED = True
@@ -265,10 +266,12 @@ def cartan_exp(H: torch.Tensor, L: torch.Tensor | None = None, closed_form_3x3: 
 
 def compiled_call(H: torch.Tensor, L: torch.Tensor | None, closed_form_3x3: bool | None = None,
                   eta: tuple[float, ...] | None = None):
-    """(E: (..., 3, 3), μ, s) by the compiled loops (``lorentz.geometry.compiled_cartan``), or with ``eta`` (the
-    signature's diagonal) (G = E η E, μ, s), where they serve the call (``COMPILED``; 3×3 H under a gradient,
-    ``takes_compiled``; not where LAPACK is asked for); None where they do not.  L: (...) like H's batch, or None."""
-    if not (COMPILED and H.shape[-1] == 3 and closed_form_3x3 is not False and H.dim() >= 3):
+    """(E: (..., n, n), μ, s) by the compiled loops (``lorentz.geometry.compiled_cartan``), or with ``eta`` (the
+    signature's diagonal) (G = E η E, μ, s), where they serve the call (``COMPILED``; n ≥ 3 under a gradient,
+    ``takes_compiled``); None where they do not.  The eigendecomposition is the one the tensor path would take:
+    for n = 3 the closed form unless ``closed_form_3x3`` is False, LAPACK's otherwise.  L: (...) like H's batch,
+    or None."""
+    if not (COMPILED and H.shape[-1] >= 3 and H.dim() >= 3):
         return None
     from lorentz.geometry.compiled_cartan import CompiledCartanExp, CompiledCartanMetric, takes_compiled
 
@@ -276,11 +279,12 @@ def compiled_call(H: torch.Tensor, L: torch.Tensor | None, closed_form_3x3: bool
         return None
     batch, n = H.shape[:-2], H.shape[-1]
     flat = (H.reshape(-1, n, n), None if L is None else L.reshape(-1))
+    closed = closed_form_3x3 is not False
     try:
         if eta is None:
-            E, mu, s = CompiledCartanExp.apply(*flat)
+            E, mu, s = CompiledCartanExp.apply(*flat, closed)
         else:
-            E, mu, s = CompiledCartanMetric.apply(*flat, tuple(float(v) for v in eta))
+            E, mu, s = CompiledCartanMetric.apply(*flat, tuple(float(v) for v in eta), closed)
     except (RuntimeError, TypeError):  # a tensor a transform wraps (torch.func), which has no numpy view
         return None
     return E.reshape(H.shape), mu.reshape(*batch, n), s.reshape(batch)
