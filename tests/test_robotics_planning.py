@@ -188,3 +188,31 @@ def _euclid(grid):
     off = primitive_offsets(2, 1)
     nbr = neighbour_table(grid, off)
     return nbr, edge_table(grid, nbr, euclidean_cost, offsets=off)
+
+
+def test_the_refinement_is_torch_lbfgs_without_the_dynamo_import():
+    """``refine_geodesic``'s optimizer is ``torch.optim.LBFGS`` bit for bit (the same iterates on a curved metric)
+    and constructing it leaves ``torch._dynamo`` unimported (a fresh interpreter)."""
+    import subprocess
+    import sys
+
+    import robotics.common.planning as planning
+
+    def bumpy(x):  # G = (1 + 4 exp(−|x|²/0.1))·I: a geodesic bends around the bump at the origin
+        w = 1.0 + 4.0 * torch.exp(-(x * x).sum(-1) / 0.1)
+        return w[..., None, None] * torch.eye(2, dtype=x.dtype)
+
+    straight = np.linspace([-1.0, 0.05], [1.0, -0.01], 9)  # off the symmetric saddle through the centre
+    ours = refine_geodesic(bumpy, straight, -2.0, 2.0, segments=32, iterations=10)
+    keep = planning._LBFGS
+    planning._LBFGS = torch.optim.LBFGS
+    try:
+        theirs = refine_geodesic(bumpy, straight, -2.0, 2.0, segments=32, iterations=10)
+    finally:
+        planning._LBFGS = keep
+    assert ours.cost < 0.95 * ours.initial_cost  # it did bend around the bump
+    assert np.array_equal(ours.points, theirs.points) and ours.cost == theirs.cost
+    code = ("import sys, torch; from robotics.common.planning import _LBFGS; "
+            "_LBFGS([torch.zeros(2, requires_grad=True)]); print(any(m.startswith('torch._dynamo') for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "False"

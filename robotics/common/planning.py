@@ -491,6 +491,21 @@ class Refinement:
     seconds: float
 
 
+class _LBFGS(torch.optim.LBFGS):
+    """``torch.optim.LBFGS`` itself, constructed without importing ``torch._dynamo``: ``Optimizer.__init__`` adds
+    the parameters through ``add_param_group``, which ``torch._disable_dynamo`` wraps, and that wrapper imports
+    ``torch._dynamo`` on its first call — 2.0–2.2 s here (``python -c "import torch; import torch._dynamo"``), the
+    first refinement of every process (a planar suite, a ``plan2d`` call).  The refinement never runs under
+    torch.compile, where the wrapper matters, so the wrapped function is called directly (``__wrapped__``, kept by
+    its ``functools.wraps``); where a torch version does not keep it, the wrapper runs as before."""
+
+    def add_param_group(self, param_group: dict) -> None:
+        add = getattr(torch.optim.Optimizer.add_param_group, "__wrapped__", None)
+        if add is None:
+            return super().add_param_group(param_group)
+        return add(self, param_group)
+
+
 def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, hi: np.ndarray | float,
                     segments: int = 128, iterations: int = 10, objective: str = "energy",
                     tol: float = 1e-12, levels: int = 4) -> Refinement:
@@ -519,8 +534,8 @@ def refine_geodesic(metric: Metric, points: np.ndarray, lo: np.ndarray | float, 
         def full() -> torch.Tensor:
             return torch.cat([a, torch.maximum(torch.minimum(inner, hi_t), lo_t), b])
 
-        opt = torch.optim.LBFGS([inner], lr=1.0, max_iter=iterations, tolerance_grad=tol, tolerance_change=tol,
-                                history_size=20, line_search_fn="strong_wolfe")
+        opt = _LBFGS([inner], lr=1.0, max_iter=iterations, tolerance_grad=tol, tolerance_change=tol,
+                     history_size=20, line_search_fn="strong_wolfe")
 
         def closure():
             nonlocal count
