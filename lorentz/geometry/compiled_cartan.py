@@ -1,9 +1,10 @@
-"""The clamped exponential of 3×3 symmetric matrices for training, forward and backward, as compiled loops (numba).
+"""The clamped exponential of symmetric matrices (n ≥ 3) for training, forward and backward, as compiled loops (numba).
 
-The same mathematics as ``symexp._CartanExp`` with the closed-form eigendecomposition ``symexp._eigh_3x3``, one
-matrix at a time instead of ~200 tensor operations over the batch:
+The same mathematics as ``symexp._CartanExp`` after the same eigendecomposition (for n = 3 the closed form
+``symexp._eigh_3x3``, compiled here too; LAPACK's for n ≥ 4 and where asked), one matrix at a time instead of
+~200 tensor operations over the batch (3×3; for n ≥ 4 tens of batched n×n products):
 
-    H = U diag(λ) Uᵀ (Smith's closed form),  s = max_i |λ_i|,  c = tanh(s/L)/(s/L + ε),  μ = c·λ,
+    H = U diag(λ) Uᵀ,  s = max_i |λ_i|,  c = tanh(s/L)/(s/L + ε),  μ = c·λ,
     E = U diag(e^μ) Uᵀ;
 
 backward (Daleckii–Krein, then the clamp's chain rule)
@@ -14,16 +15,17 @@ backward (Daleckii–Krein, then the clamp's chain rule)
 with ∂s/∂H the mean of sign(λ_i) u_i u_iᵀ over the eigenvalues that attain s; ``CompiledCartanMetric`` also forms
 G = E η E and takes Ē = Ḡ E η + η E Ḡ.  Why: at the training batch (9,600 matrices a btz3d step) the tensor path
 is ~200 launches of small elementwise kernels forward and ~30 batched 3×3 products backward, each paying its
-dispatch; here each matrix is a few hundred flops in registers.  The btz3d training step takes 0.85–0.91× the
-time (``python benchmarks/bench_compiled_step.py --switch cartan``).  The exponential, backward and metric loops
-are written for any n, the eigendecomposition only for n = 3: with the 2×2 closed form in front of them the
-planar2d step took 1.01× the time of ``symexp._cartan_exp_2x2``'s tensor operations, so n = 2 keeps those.
+dispatch; here each matrix is a few hundred flops in registers.  H ↦ G forward and backward takes 0.41× the
+tensor path's time in 3D, 0.70× in 4D, 0.79× in 6D (``python benchmarks/bench_assembly.py``), the btz3d training
+step 0.85–0.91× (``python benchmarks/bench_compiled_step.py --switch cartan``).  n = 2 keeps the tensor closed form
+``symexp._cartan_exp_2x2``: with a compiled 2×2 eigendecomposition in front of these loops the planar2d step took
+1.01× its time.
 
 Arithmetic: float64 throughout, the operations of the tensor path in its order, so the two agree to rounding
 (the transcendental functions are libm's here and torch's vectorised ones there).  ``tests/test_compiled_cartan.py``
 compares values and gradients.
 
-Shapes: H (N, 3, 3), L (N,) or none → E (N, 3, 3), μ (N, 3) ascending, s (N,).
+Shapes: H (N, n, n), L (N,) or none → E or G (N, n, n), μ (N, n) ascending, s (N,).
 """
 
 from __future__ import annotations
@@ -76,7 +78,7 @@ class CompiledCartanExp(torch.autograd.Function):
 
 
 class CompiledCartanMetric(torch.autograd.Function):
-    """(H (N, 3, 3), L (N,) or None, η (3,) the signature's diagonal) → (G = E η E (N, 3, 3), μ (N, 3), s (N,)),
+    """(H (N, n, n), L (N,) or None, η (n,) the signature's diagonal) → (G = E η E (N, n, n), μ (N, n), s (N,)),
     with E = exp(H̃) as ``CompiledCartanExp``'s; differentiable in H, L.  Backward: Ē = Ḡ E η + η E Ḡ (E is
     symmetric, η diagonal), then ``CompiledCartanExp``'s."""
 

@@ -35,8 +35,8 @@ def clamped_metric(H: torch.Tensor, L: torch.Tensor | None, signature: Signature
                    closed_form_3x3: bool | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """(G: (..., n, n), μ: (..., n), s: (...)): the metric exp(H̃) η exp(H̃) of the clamped H̃ = c·H for
     H: (..., n, n), L: (...) or None, with the eigenvalues μ of H̃ and s = ‖H‖ (``symexp.cartan_exp`` then
-    ``assemble_metric``).  Where the compiled loops serve the call (3×3 under a gradient, ``symexp.compiled_call``)
-    the product with η runs inside them (training's btz3d batch: ``benchmarks/bench_compiled_step.py``)."""
+    ``assemble_metric``).  Where the compiled loops serve the call (n ≥ 3 under a gradient, ``symexp.compiled_call``)
+    the product with η runs inside them (``benchmarks/bench_assembly.py``, ``benchmarks/bench_compiled_step.py``)."""
     from lorentz.geometry.symexp import cartan_exp, compiled_call
 
     if H.shape[-1] != signature.n:

@@ -237,8 +237,9 @@ def _cartan_exp_2x2(H: torch.Tensor, L: torch.Tensor | None):
 
 # Training (a gradient to H) of n ≥ 3 fields on the CPU in float64: the compiled loops of
 # ``lorentz.geometry.compiled_cartan`` (numba), the tensor path's arithmetic one matrix at a time after the same
-# eigendecomposition (3×3 in closed form, also compiled), forward and backward in about half the tensor path's
-# time at the btz3d batch (``benchmarks/bench_compiled_step.py``).
+# eigendecomposition (3×3 in closed form, also compiled), forward and backward in 0.41× the tensor path's time
+# at the btz3d batch, 0.70× in 4D, 0.79× in 6D (``benchmarks/bench_assembly.py``; the steps:
+# ``benchmarks/bench_compiled_step.py``).
 # COMPILED = False: the tensor path (a benchmark that counts operations under a dispatch mode, which sees
 # the tensor path's and not a compiled loop's, sets it).
 COMPILED = True
