@@ -90,7 +90,7 @@ def rows_for(name: str, r: dict) -> list[tuple[str, str, str, str, bool | str | 
                             f"[{st['ratio_rounds_min']:.2f}, {st['ratio_rounds_max']:.2f}] (FLOPs at this machine's "
                             f"rates re-measured each round; {meas / floor:.1f}× the rates measured once, {floor:.1f} ms)",
                             "≤ 2× floor", med <= 2.0 or kernel_bound(v)))
-                bound = torch_kernel_bound(v)
+                bound = None if med <= 2.0 else torch_kernel_bound(v)  # where it is not met: how far torch's kernels go
                 if bound is not None:
                     out.append((f"  {v['regime']}: with every piece but the CNN and MLP head at its floor",
                                 f"{1e3 * bound[0]:.1f} ms", f"{bound[2]:.2f}× its floor as the rounds read it "
