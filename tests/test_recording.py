@@ -290,3 +290,24 @@ def test_analysis_recording_of_btz(tmp_path):
     X1, X2 = np.meshgrid(x1, x2[::-1])  # rows x² descending, columns x¹
     np.testing.assert_allclose(gtt, M - X1**2 - X2**2, rtol=1e-12, atol=1e-15)
     assert np.abs(_tensor(data["/maps/cross_radial"]["Tensor:data"][0][1])).max() == 0.0  # static form: G_ti = 0
+
+
+def test_the_recording_reuses_the_evaluations_feature_map(tmp_path):
+    """At an epoch with a held-out evaluation the recorder draws the field from the evaluation's feature map
+    (``TrainState.fmap``) instead of encoding the scene again: 2 epochs, both evaluated and drawn, take 2 training
+    encodings, 2 evaluation encodings and the recorder's one at the start, 5 (7 without the reuse)."""
+    cfg = _Run("plane_test", _small_field(2, "riemannian", (-1.5, 1.5)))
+    torch.manual_seed(0)
+    state = new_state(cfg, MetricField(cfg.field), torch.device("cpu"))
+    calls = []
+    encode = state.field.encode
+
+    def counted(*a, **k):
+        calls.append(torch.is_grad_enabled())
+        return encode(*a, **k)
+
+    state.field.encode = counted
+    train(state, _PlaneTask(), [PlanarRecorder(tmp_path / "train.rrd", cfg, task=_PlaneTask(), resolution=8,
+                                               ellipses=2)])
+    assert calls == [False, True, False, True, False]  # start; per epoch the step, then the evaluation
+    assert state.fmap[0] == 2 and torch.equal(state.fmap[1], encode())

@@ -158,6 +158,9 @@ class TrainState:
     history: list[dict] = dc_field(default_factory=list)
     device: torch.device = torch.device("cpu")
     task_state: dict | None = None  # the task's ``state_dict()`` after the last epoch (None: it keeps nothing)
+    # (epoch, the scene's feature map without gradient after that epoch's step) where the evaluation encoded it,
+    # for observers that draw the field at the same epoch (``recording``): one CNN pass instead of two
+    fmap: tuple[int, torch.Tensor] | None = None
 
 
 class Observer:
@@ -224,7 +227,8 @@ def train(state: TrainState, task: Task, observers: list[Observer] = ()) -> Trai
         if epoch % tc.eval_every == 0 or epoch == tc.epochs:
             field.eval()
             with torch.no_grad():
-                metrics.update(task.evaluate(field, field.encode(scene)))
+                state.fmap = (epoch, field.encode(scene))
+                metrics.update(task.evaluate(field, state.fmap[1]))
         if on_epoch is not None:
             field.eval()
             with torch.no_grad():

@@ -222,7 +222,12 @@ class TrainingRecorder(Observer):
                 self.rec.log(_entity(k), style, static=True)
             self.rec.log(_entity(k), rr.Scalars(v))
 
-    def _fmap(self, field):
+    def _fmap(self, state: TrainState):
+        """The scene's feature map at the current weights: the evaluation's of this epoch where it made one
+        (``TrainState.fmap``, the same encoding), else encoded here."""
+        if state.fmap is not None and state.fmap[0] == state.epoch:
+            return state.fmap[1]
+        field = state.field
         scene = self.task.scene() if self.task is not None else None
         dev = next(field.parameters()).device
         return field.encode(None if scene is None else scene.to(dev))
@@ -233,7 +238,7 @@ class TrainingRecorder(Observer):
         was_training = field.training
         field.eval()
         try:
-            fmap = self._fmap(field)
+            fmap = self._fmap(state)
             self.rec.set_time("epoch", sequence=int(epoch))
             self.log_field(field, fmap)
             self._last_view = epoch
