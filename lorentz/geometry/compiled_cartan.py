@@ -223,6 +223,7 @@ def _clamped_exp(L, has_L, lam, U, E, s_out, c_out, mu_out):
 
 @numba.njit(cache=True)
 def _backward(H, L, has_L, lam, U, s_arr, c_arr, mu, gE, gmu, gH, gL):
+    """H̄ (N, n, n) and L̄ (N,) from Ē (N, n, n) and μ̄ (N, n): Daleckii–Krein, then the clamp (module doc)."""
     N, n = lam.shape
     F = np.empty((n, n))
     M = np.empty((n, n))
