@@ -1,9 +1,10 @@
-"""The compiled 3×3 clamped exponential (``lorentz.geometry.compiled_cartan``) against the tensor path's closed
-form (``symexp._CartanExp`` on ``_eigh_3x3``): values and gradients, degenerate spectra, exact zeros, shapes, and
-which calls take it.
+"""The compiled clamped exponential (``lorentz.geometry.compiled_cartan``) against the tensor path
+(``symexp._CartanExp`` after the same eigendecomposition: the 3×3 closed form ``_eigh_3x3`` or LAPACK's): values
+and gradients for n = 3, 4 and 6, degenerate spectra, exact zeros, shapes, which calls take it, and
+``metric.clamped_metric`` for both signatures.
 
-Tolerances (float64): values and gradients to 1e-12 relative (measured ≤ 3e-14: the same operations in the
-same order, libm's transcendental functions against torch's vectorised ones)."""
+Tolerances (float64): values and gradients to 1e-12 relative (measured ≤ 3e-14 entrywise, ≤ 3e-15 of the largest
+entry: the same operations in the same order, libm's transcendental functions against torch's vectorised ones)."""
 
 import contextlib
 
