@@ -36,7 +36,8 @@ import numba
 import numpy as np
 import torch
 
-EPS_CLAMP = 1e-12  # clamp.EPS, the ε of c(s) (the engine's value; copied, as a compiled loop reads a constant)
+from lorentz.geometry.clamp import EPS as EPS_CLAMP  # the ε of c(s); a compiled loop reads it as a constant
+
 _F64_EPS = float(np.finfo(np.float64).eps)
 _TINY = float(np.finfo(np.float64).tiny)
 
@@ -52,9 +53,9 @@ class CompiledCartanExp(torch.autograd.Function):
         N, n = Hn.shape[0], Hn.shape[-1]
         has_L = L is not None
         Ln = np.ascontiguousarray(L.detach().numpy()) if has_L else np.ones(N)
-        E, lam, U = np.empty((N, n, n)), np.empty((N, n)), np.empty((N, n, n))
-        s, c, mu = np.empty(N), np.empty(N), np.empty((N, n))
+        E, s, c, mu = np.empty((N, n, n)), np.empty(N), np.empty(N), np.empty((N, n))
         if n == 3 and closed_form:
+            lam, U = np.empty((N, n)), np.empty((N, n, n))
             _eigh_3x3(Hn, lam, U)
         else:  # LAPACK's, as the tensor path takes it (symexp.symmetric_eigh)
             lam_t, U_t = torch.linalg.eigh(H.detach())

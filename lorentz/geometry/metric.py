@@ -46,5 +46,5 @@ def clamped_metric(H: torch.Tensor, L: torch.Tensor | None, signature: Signature
     if out is not None:
         G, mu, s = out
         return (eigenvalue_floor(G, mu) if signature.is_riemannian else G), mu, s
-    E, mu, s = cartan_exp(H, L, closed_form_3x3)
+    E, mu, s = cartan_exp(H, Lb, closed_form_3x3)
     return assemble_metric(E, mu, signature), mu, s
